@@ -1,0 +1,180 @@
+"""The expression kernels the generated code is made of: name, inputs, outputs.
+
+Each kernel is straight-line code (one CSE over all its outputs). The solvers in templates/
+call them: the W polynomial (seed eq. 2.42), the arm-3 equations that polish each root
+(eq. 2.38-2.41), the actuators (eq. 2.47-2.51), the Jacobians (eq. 2.55 and its 5x5
+correction, NOTES erratum 8) and the constraints forward kinematics solves.
+
+Kernels never divide by zero or take the root of a negative number: divisions go through
+`safe_inverse` and roots through `safe_sqrt`, and the kernel also returns the quantity that was
+guarded (radicand, pivot, determinant), so the caller decides the status. Hence no NaN.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from gantrytau.geometry import Geometry
+
+from . import model, w_polynomial
+from .model import POSE6, X, Y, Z, alpha, beta, ca, cb, cg, gamma, q1, q2, q3, q4, q5, sa, sb, sg
+
+
+class safe_inverse(sp.Function):
+    """1/x, or 0 where |x| is below the singularity threshold (the caller checks x)."""
+    nargs = 1
+
+
+class safe_sqrt(sp.Function):
+    """sqrt(max(x, 0)) (the caller checks x >= 0)."""
+    nargs = 1
+
+
+sign1, sign2 = sp.symbols("sign1 sign2", real=True)  # -1 right-hand, +1 left-hand (eq. 2.47-2.48)
+
+TRIG_POSE = (X, Y, Z, ca, sa, cg, sg)
+TRIG_POSE_BETA = TRIG_POSE + (cb, sb)
+
+
+@dataclass(frozen=True)
+class Kernel:
+    name: str
+    doc: str
+    inputs: tuple[tuple[str, tuple[sp.Symbol, ...]], ...]   # argument name -> symbols, in order
+    outputs: tuple[tuple[str, tuple[sp.Expr, ...]], ...]    # output name -> flattened values
+
+
+def _d(expr, variable):
+    """Derivative with respect to a pose variable, then angles -> (cos, sin) symbols."""
+    return sp.diff(expr, variable)
+
+
+def _trig(exprs):
+    return tuple(model.to_trig_symbols(e) for e in exprs)
+
+
+def w_poly_kernel(geometry: Geometry) -> Kernel:
+    return Kernel(
+        name="w_poly_coefficients",
+        doc="Coefficients c0..c8 (ascending) of the degree-8 polynomial in W = tan(beta/2), seed eq. 2.42.",
+        inputs=(("pose", TRIG_POSE),),
+        outputs=(("c", tuple(w_polynomial.w_poly_coefficients(geometry))),),
+    )
+
+
+def arm3_kernel(geometry: Geometry) -> Kernel:
+    """Residuals of links D and E in (beta, q3) and their partial derivatives, for Newton."""
+    phi_d = model.constraint(geometry, "D")
+    phi_e = model.constraint(geometry, "E")
+    xd = model.link_vector(geometry, "D")[0].subs(q3, 0)
+    xe = model.link_vector(geometry, "E")[0].subs(q3, 0)
+    # eq. 2.41: q3 from the difference of the two length equations (linear in q3).
+    u = phi_d.subs(q3, 0) - xd**2
+    v = phi_e.subs(q3, 0) - xe**2
+    q3_numerator = xe**2 - xd**2 + v - u
+    q3_denominator = 2 * (xe - xd)
+    values = (phi_d, phi_e, _d(phi_d, beta), _d(phi_e, beta), _d(phi_d, q3), _d(phi_e, q3),
+              q3_numerator, q3_denominator, xd)
+    return Kernel(
+        name="arm3_equations",
+        doc="Links D, E: residuals, d/dbeta, d/dq3; eq. 2.41 numerator and denominator; x of D without q3.",
+        inputs=(("pose", TRIG_POSE_BETA), ("cart3", (q3,))),
+        outputs=(("out", _trig(values)),),
+    )
+
+
+def _cart_terms(geometry: Geometry, name: str):
+    """x of Kp - b (without the cart position) and the radicand of eq. 2.47-2.49."""
+    vector = model.link_vector(geometry, name)
+    x = vector[0].subs(model.CART_POSITION[geometry.link(name).cart], 0)
+    radicand = model.link_length(geometry, name) ** 2 - vector[1] ** 2 - vector[2] ** 2
+    return x, radicand
+
+
+def actuators_kernel(geometry: Geometry) -> Kernel:
+    xa, rad_a = _cart_terms(geometry, "A")
+    xb, rad_b = _cart_terms(geometry, "B")
+    cart1 = xa + sign1 * safe_sqrt(rad_a)
+    cart2 = xb + sign2 * safe_sqrt(rad_b)
+    # eq. 2.50-2.51 (Appendix B's radicand uses the base offsets: NOTES erratum 1).
+    vc = model.link_vector(geometry, "C").subs(q2, cart2)
+    vf = model.link_vector(geometry, "F")
+    values = (cart1, cart2, safe_sqrt(vc.dot(vc)), safe_sqrt(vf.dot(vf)), rad_a, rad_b)
+    return Kernel(
+        name="actuators",
+        doc="q1, q2, q4, q5 for given beta, q3 and cart signs; the radicands of q1 and q2.",
+        inputs=(("pose", TRIG_POSE_BETA), ("signs", (sign1, sign2)), ("cart3", (q3,))),
+        outputs=(("out", _trig(values)),),
+    )
+
+
+def jacobians_kernel(geometry: Geometry) -> Kernel:
+    """dq/dpose by implicit differentiation of the constraints that define each actuator.
+
+    q1, q2, q3 are fixed by links A, B, D; q4 by C (with q2); q5 by F (with q3). Implicit
+    differentiation gives the seed's 5x6 matrix (eq. 2.55) without square roots. The true 5x5
+    map adds d(beta)/d(pose) from links D and E (NOTES erratum 8).
+    """
+    phi = {name: model.constraint(geometry, name) for name in "ABCDEF"}
+    pivots = {"A": _d(phi["A"], q1), "B": _d(phi["B"], q2), "C": _d(phi["C"], q4),
+              "D": _d(phi["D"], q3), "F": _d(phi["F"], q5)}
+    inv = {name: safe_inverse(model.to_trig_symbols(p)) for name, p in pivots.items()}
+    j6 = []
+    for var in POSE6:
+        dq1 = -_d(phi["A"], var) * inv["A"]
+        dq2 = -_d(phi["B"], var) * inv["B"]
+        dq3 = -_d(phi["D"], var) * inv["D"]
+        dq4 = -(_d(phi["C"], var) + _d(phi["C"], q2) * dq2) * inv["C"]
+        dq5 = -(_d(phi["F"], var) + _d(phi["F"], q3) * dq3) * inv["F"]
+        j6.append([dq1, dq2, dq3, dq4, dq5])
+    j5x6 = [[model.to_trig_symbols(j6[col][row]) for col in range(6)] for row in range(5)]
+
+    # d(beta)/d(pose) from Phi_D = Phi_E = 0 in the unknowns (beta, q3), Cramer's rule.
+    dd_b, de_b = _d(phi["D"], beta), _d(phi["E"], beta)
+    dd_q, de_q = _d(phi["D"], q3), _d(phi["E"], q3)
+    det = model.to_trig_symbols(dd_b * de_q - dd_q * de_b)
+    beta_col = POSE6.index(beta)
+    j5x5 = [[None] * 5 for _ in range(5)]
+    for col, var in enumerate((X, Y, Z, alpha, gamma)):
+        dbeta = model.to_trig_symbols(-(_d(phi["D"], var) * de_q - dd_q * _d(phi["E"], var))) * safe_inverse(det)
+        pose6_col = POSE6.index(var)
+        for row in range(5):
+            j5x5[row][col] = j5x6[row][pose6_col] + j5x6[row][beta_col] * dbeta
+    pivot_values = tuple(model.to_trig_symbols(pivots[n]) for n in "ABCDF") + (det,)
+    return Kernel(
+        name="jacobians",
+        doc="J5x6 = dq/d(X,Y,Z,alpha,beta,gamma) (eq. 2.55) and J5x5 = dq/d(X,Y,Z,alpha,gamma), row-major; "
+            "pivots dPhiA/dq1, dPhiB/dq2, dPhiC/dq4, dPhiD/dq3, dPhiF/dq5 and the arm-3 determinant.",
+        inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
+        outputs=(("j5x6", tuple(e for row in j5x6 for e in row)),
+                 ("j5x5", tuple(e for row in j5x5 for e in row)),
+                 ("pivots", pivot_values)),
+    )
+
+
+def constraints_kernel(geometry: Geometry) -> Kernel:
+    phi = model.constraints(geometry)
+    dphi_dpose = [_d(phi[row], var) for row in range(6) for var in POSE6]
+    return Kernel(
+        name="constraints",
+        doc="Phi (A..F) and dPhi/d(X,Y,Z,alpha,beta,gamma) (6x6, row-major) for forward kinematics.",
+        inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
+        outputs=(("phi", _trig(phi)), ("dphi_dpose", _trig(dphi_dpose))),
+    )
+
+
+def constraints_dq_kernel(geometry: Geometry) -> Kernel:
+    phi = model.constraints(geometry)
+    dphi_dq = [_d(phi[row], var) for row in range(6) for var in (q1, q2, q3, q4, q5)]
+    return Kernel(
+        name="constraints_dq",
+        doc="dPhi/dq (6x5, row-major): with dPhi/dpose it maps actuator rates to platform rates.",
+        inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
+        outputs=(("dphi_dq", _trig(dphi_dq)),),
+    )
+
+
+def all_kernels(geometry: Geometry) -> list[Kernel]:
+    return [w_poly_kernel(geometry), arm3_kernel(geometry), actuators_kernel(geometry),
+            jacobians_kernel(geometry), constraints_kernel(geometry), constraints_dq_kernel(geometry)]

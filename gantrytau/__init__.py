@@ -1,0 +1,1 @@
+"""gantry-tau codegen: verified, reproducible kinematics of the 5-DoF Gantry-Tau."""

@@ -1,0 +1,205 @@
+"""The machine's geometry: a TOML file read into a typed, validated, exact object.
+
+Values are kept as exact rationals (Fraction of the decimal written in the file), so the
+symbolic model folds them without floating-point noise and regenerated code depends only on
+what the file says.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+
+# The machine's topology is fixed: which cart carries which link, and which links are the
+# telescopic actuators (q4 = length of C, q5 = length of F).
+LINK_NAMES = ("A", "B", "C", "D", "E", "F")
+CART_OF_LINK = {"A": 1, "B": 2, "C": 2, "D": 3, "E": 3, "F": 3}
+TELESCOPIC_LINKS = {"C": 4, "F": 5}
+SOURCES = ("seed", "assumed")
+
+DEFAULT_GEOMETRY_FILE = Path(__file__).resolve().parent.parent / "geometry" / "gantry_tau_default.toml"
+
+Vector3 = tuple[Fraction, Fraction, Fraction]
+
+
+class GeometryError(ValueError):
+    """A geometry file that cannot describe this machine; the message names the field."""
+
+
+@dataclass(frozen=True)
+class Link:
+    name: str
+    cart: int
+    platform_offset: Vector3
+    base_offset: Vector3
+    # Fixed links have a length; telescopic links have none (it is q4/q5) but a locked length.
+    length: Fraction | None
+    locked_length: Fraction | None
+    sources: tuple[tuple[str, str], ...]
+
+    @property
+    def telescopic(self) -> bool:
+        return self.length is None
+
+
+@dataclass(frozen=True)
+class Geometry:
+    links: tuple[Link, ...]
+    home_pose: tuple[Fraction, ...]  # X, Y, Z, alpha, gamma
+    source_file: str
+
+    def link(self, name: str) -> Link:
+        return self.links[LINK_NAMES.index(name)]
+
+    def canonical_text(self) -> str:
+        """The geometry's values in one fixed textual form (for content-derived identifiers)."""
+        rows = []
+        for link in self.links:
+            rows.append(
+                f"{link.name} cart={link.cart} p={list(map(str, link.platform_offset))} "
+                f"b={list(map(str, link.base_offset))} L={link.length} locked={link.locked_length}"
+            )
+        rows.append(f"home={list(map(str, self.home_pose))}")
+        return "\n".join(rows) + "\n"
+
+
+_LINK_KEYS_FIXED = {"cart", "platform_offset", "base_offset", "length", "source"}
+_LINK_KEYS_TELESCOPIC = {"cart", "telescopic", "platform_offset", "base_offset", "locked_length", "source"}
+
+
+def _exact_number(value, field: str) -> Fraction:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise GeometryError(f"{field}: expected a number, got {value!r}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise GeometryError(f"{field}: must be finite, got {value!r}")
+    # repr() gives the shortest decimal that reads back as the same double: the value as written.
+    return Fraction(repr(value)) if isinstance(value, float) else Fraction(value)
+
+
+def _vector3(value, field: str) -> Vector3:
+    if not isinstance(value, list) or len(value) != 3:
+        raise GeometryError(f"{field}: expected a list of 3 numbers [x, y, z], got {value!r}")
+    x, y, z = (_exact_number(v, f"{field}[{i}]") for i, v in enumerate(value))
+    return (x, y, z)
+
+
+def _positive_length(value, field: str) -> Fraction:
+    length = _exact_number(value, field)
+    if length <= 0:
+        raise GeometryError(f"{field}: a link length must be positive, got {value!r}")
+    return length
+
+
+def _parse_link(name: str, table, prefix: str) -> Link:
+    if not isinstance(table, dict):
+        raise GeometryError(f"{prefix}: expected a table, got {table!r}")
+    telescopic = name in TELESCOPIC_LINKS
+    flag = table.get("telescopic", False)
+    if not isinstance(flag, bool):
+        raise GeometryError(f"{prefix}.telescopic: expected true or false, got {flag!r}")
+    if flag != telescopic:
+        kind = "telescopic (actuated by q%d)" % TELESCOPIC_LINKS[name] if telescopic else "of fixed length"
+        raise GeometryError(f"{prefix}.telescopic: link {name} is {kind} in this machine")
+    if telescopic and "length" in table:
+        raise GeometryError(
+            f"{prefix}.length: link {name} is telescopic (its length is q{TELESCOPIC_LINKS[name]}); "
+            "give locked_length instead of a fixed length"
+        )
+    allowed = _LINK_KEYS_TELESCOPIC if telescopic else _LINK_KEYS_FIXED
+    for key in sorted(table):
+        if key not in allowed:
+            raise GeometryError(f"{prefix}.{key}: unknown key (allowed: {', '.join(sorted(allowed))})")
+    required = sorted(allowed - {"telescopic"})
+    for key in required:
+        if key not in table:
+            raise GeometryError(f"{prefix}.{key}: missing")
+
+    cart = table["cart"]
+    if isinstance(cart, bool) or cart != CART_OF_LINK[name]:
+        raise GeometryError(f"{prefix}.cart: link {name} sits on cart {CART_OF_LINK[name]}, got {cart!r}")
+
+    value_keys = sorted(allowed - {"cart", "telescopic", "source"})
+    source = table["source"]
+    if not isinstance(source, dict):
+        raise GeometryError(f"{prefix}.source: expected a table naming the source of each value")
+    for key in sorted(source):
+        if key not in value_keys:
+            raise GeometryError(f"{prefix}.source.{key}: names no value of this link")
+        if source[key] not in SOURCES:
+            raise GeometryError(f"{prefix}.source.{key}: must be one of {SOURCES}, got {source[key]!r}")
+    for key in value_keys:
+        if key not in source:
+            raise GeometryError(f"{prefix}.source.{key}: missing (every value needs its source)")
+
+    return Link(
+        name=name,
+        cart=cart,
+        platform_offset=_vector3(table["platform_offset"], f"{prefix}.platform_offset"),
+        base_offset=_vector3(table["base_offset"], f"{prefix}.base_offset"),
+        length=None if telescopic else _positive_length(table["length"], f"{prefix}.length"),
+        locked_length=_positive_length(table["locked_length"], f"{prefix}.locked_length") if telescopic else None,
+        sources=tuple(sorted(source.items())),
+    )
+
+
+def _check_arm3_triangle(links: dict[str, Link]) -> None:
+    # D and E together fix beta (seed eq. 2.38-2.42): they must be distinct links.
+    d, e = links["D"], links["E"]
+    if d.platform_offset == e.platform_offset:
+        raise GeometryError("links.E.platform_offset: equals links.D.platform_offset; D and E cannot fix beta")
+    if d.base_offset[1:] == e.base_offset[1:]:
+        raise GeometryError("links.E.base_offset: same (y, z) as links.D.base_offset; D and E cannot fix beta")
+
+
+def _parse_home(table) -> tuple[Fraction, ...]:
+    if not isinstance(table, dict):
+        raise GeometryError("home: missing (expected a table with pose = [X, Y, Z, alpha, gamma])")
+    for key in sorted(table):
+        if key not in ("pose", "source"):
+            raise GeometryError(f"home.{key}: unknown key (allowed: pose, source)")
+    pose = table.get("pose")
+    if not isinstance(pose, list) or len(pose) != 5:
+        raise GeometryError(f"home.pose: expected [X, Y, Z, alpha, gamma], got {pose!r}")
+    if table.get("source") not in SOURCES:
+        raise GeometryError(f"home.source: must be one of {SOURCES}, got {table.get('source')!r}")
+    return tuple(_exact_number(v, f"home.pose[{i}]") for i, v in enumerate(pose))
+
+
+def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
+    where = f"{source_file}: "
+    try:
+        if not isinstance(data, dict):
+            raise GeometryError("top level: expected a table")
+        for key in sorted(data):
+            if key not in ("links", "home"):
+                raise GeometryError(f"{key}: unknown key (allowed: home, links)")
+        if "links" not in data or not isinstance(data["links"], dict):
+            raise GeometryError("links: missing (expected tables links.A .. links.F)")
+        table = data["links"]
+        for key in sorted(table):
+            if key not in LINK_NAMES:
+                raise GeometryError(f"links.{key}: unknown joint (the machine has {', '.join(LINK_NAMES)})")
+        for name in LINK_NAMES:
+            if name not in table:
+                raise GeometryError(f"links.{name}: missing joint")
+        links = {name: _parse_link(name, table[name], f"links.{name}") for name in LINK_NAMES}
+        _check_arm3_triangle(links)
+        home = _parse_home(data.get("home"))
+    except GeometryError as error:
+        raise GeometryError(where + str(error)) from None
+    return Geometry(links=tuple(links[n] for n in LINK_NAMES), home_pose=home, source_file=source_file)
+
+
+def load_geometry(path: str | Path = DEFAULT_GEOMETRY_FILE) -> Geometry:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise GeometryError(f"{path}: cannot read geometry file ({error.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise GeometryError(f"{path}: not valid TOML ({error})") from None
+    return geometry_from_dict(data, source_file=path.name)
