@@ -1,0 +1,143 @@
+"""The generated C, built as a shared library and called through ctypes.
+
+It offers the same functions, with the same return values, as the pure-Python backend
+(gantrytau.generated.solver), so either can stand behind gantrytau.api. The library's file
+name carries a hash of its sources: a regenerated C source can never be served by a stale
+library.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import subprocess
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+C_SOURCES = (ROOT / "generated" / "c" / "gantrytau.c", ROOT / "generated" / "c" / "gantrytau.h")
+BUILD = ROOT / "build" / "lib"
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror")
+
+MAX_BETA_ROOTS = 8
+MAX_SOLUTIONS = 32
+
+
+class CBackendError(RuntimeError):
+    pass
+
+
+class _Solution(ctypes.Structure):
+    _fields_ = [("beta", ctypes.c_double), ("q", ctypes.c_double * 5), ("mode", ctypes.c_int)]
+
+
+def _source_hash() -> str:
+    digest = hashlib.sha256()
+    for path in C_SOURCES:
+        digest.update(path.read_bytes())
+    digest.update(" ".join(CFLAGS).encode())
+    return digest.hexdigest()[:16]
+
+
+def build_library() -> Path:
+    """Compile the generated C into build/lib (once per source hash) and return its path."""
+    target = BUILD / f"libgantrytau-{_source_hash()}.so"
+    if target.exists():
+        return target
+    BUILD.mkdir(parents=True, exist_ok=True)
+    fd, temporary = tempfile.mkstemp(dir=BUILD, suffix=".so")
+    os.close(fd)
+    compiler = os.environ.get("CC", "gcc")
+    command = [compiler, *CFLAGS, str(C_SOURCES[0]), "-o", temporary, "-lm"]
+    try:
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise CBackendError(f"building the C backend failed:\n{' '.join(command)}\n{result.stderr}")
+        os.replace(temporary, target)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+    return target
+
+
+@lru_cache(maxsize=1)
+def _library() -> ctypes.CDLL:
+    library = ctypes.CDLL(str(build_library()))
+    double_p = ctypes.POINTER(ctypes.c_double)
+    int_p = ctypes.POINTER(ctypes.c_int)
+    solution_p = ctypes.POINTER(_Solution)
+    signatures = {
+        "gt_ik_all": [double_p, solution_p, int_p, int_p],
+        "gt_ik": [double_p, ctypes.c_int, solution_p, int_p],
+        "gt_ik_track": [double_p, ctypes.c_int, ctypes.c_double, solution_p, int_p],
+        "gt_beta_roots": [double_p, double_p, double_p, int_p],
+        "gt_jacobians": [double_p, solution_p, double_p, double_p],
+        "gt_fk": [double_p, double_p, double_p, int_p],
+        "gt_constraints": [double_p, double_p, double_p, double_p, double_p],
+    }
+    for name, argtypes in signatures.items():
+        function = getattr(library, name)
+        function.argtypes = argtypes
+        function.restype = ctypes.c_int
+    return library
+
+
+def _doubles(values, size):
+    values = [float(v) for v in values]
+    if len(values) != size:
+        raise ValueError(f"expected {size} values, got {len(values)}")
+    return (ctypes.c_double * size)(*values)
+
+
+def _solution_tuple(solution: _Solution):
+    return (solution.beta, list(solution.q), solution.mode)
+
+
+def beta_roots(pose5):
+    beta, q3, count = (ctypes.c_double * MAX_BETA_ROOTS)(), (ctypes.c_double * MAX_BETA_ROOTS)(), ctypes.c_int()
+    status = _library().gt_beta_roots(_doubles(pose5, 5), beta, q3, ctypes.byref(count))
+    return status, [(beta[i], q3[i]) for i in range(count.value)]
+
+
+def ik_all(pose5):
+    solutions = (_Solution * MAX_SOLUTIONS)()
+    count, link = ctypes.c_int(), ctypes.c_int()
+    status = _library().gt_ik_all(_doubles(pose5, 5), solutions, ctypes.byref(count), ctypes.byref(link))
+    return status, link.value, [_solution_tuple(solutions[i]) for i in range(count.value)]
+
+
+def ik(pose5, mode=0):
+    solution, link = _Solution(), ctypes.c_int()
+    status = _library().gt_ik(_doubles(pose5, 5), int(mode), ctypes.byref(solution), ctypes.byref(link))
+    return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+
+
+def ik_track(pose5, mode, beta_previous):
+    solution, link = _Solution(), ctypes.c_int()
+    status = _library().gt_ik_track(_doubles(pose5, 5), int(mode), float(beta_previous), ctypes.byref(solution),
+                                    ctypes.byref(link))
+    return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+
+
+def jacobians(pose5, beta, q):
+    solution = _Solution(float(beta), _doubles(q, 5), 0)
+    j5, j6 = (ctypes.c_double * 25)(), (ctypes.c_double * 30)()
+    status = _library().gt_jacobians(_doubles(pose5, 5), ctypes.byref(solution), j5, j6)
+    return status, [list(j5[5 * r:5 * r + 5]) for r in range(5)], [list(j6[6 * r:6 * r + 6]) for r in range(5)]
+
+
+def constraints(pose6, q):
+    phi, dpose, dq = (ctypes.c_double * 6)(), (ctypes.c_double * 36)(), (ctypes.c_double * 30)()
+    status = _library().gt_constraints(_doubles(pose6, 6), _doubles(q, 5), phi, dpose, dq)
+    return status, list(phi), [list(dpose[6 * r:6 * r + 6]) for r in range(6)], [list(dq[5 * r:5 * r + 5]) for r in range(6)]
+
+
+def fk(q, guess6=None):
+    pose, iterations = (ctypes.c_double * 6)(), ctypes.c_int()
+    guess = _doubles(guess6, 6) if guess6 is not None else None
+    status = _library().gt_fk(_doubles(q, 5), guess, pose, ctypes.byref(iterations))
+    return status, list(pose), iterations.value
+
+
+__all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "constraints", "fk", "build_library"]

@@ -1,0 +1,77 @@
+"""Shared fixtures: the default geometry, an independent numpy model, random reachable poses."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gantrytau.api import Kinematics
+from gantrytau.geometry import LINK_NAMES, load_geometry
+
+HOME = (0.6542, 0.7964, 1.0886, 0.0, 0.0)
+
+
+def rotation(alpha, beta, gamma):
+    """R = Rx(alpha) Rz(gamma) Ry(beta), written out again here from NOTES.md."""
+    ca, sa, cb, sb, cg, sg = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta), np.cos(gamma), np.sin(gamma)
+    rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
+    rz = np.array([[cg, -sg, 0], [sg, cg, 0], [0, 0, 1]])
+    ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
+    return rx @ rz @ ry
+
+
+class ReferenceModel:
+    """Link lengths from (pose6, q), with nothing taken from derive/ or generated/."""
+
+    def __init__(self, geometry):
+        self.platform = {n: np.array([float(v) for v in geometry.link(n).platform_offset]) for n in LINK_NAMES}
+        self.base = {n: np.array([float(v) for v in geometry.link(n).base_offset]) for n in LINK_NAMES}
+        self.cart = {n: geometry.link(n).cart for n in LINK_NAMES}
+        self.fixed = {n: float(geometry.link(n).length) for n in LINK_NAMES if not geometry.link(n).telescopic}
+
+    def lengths(self, pose6, q):
+        x, y, z, alpha, beta, gamma = pose6
+        r = rotation(alpha, beta, gamma)
+        out = {}
+        for n in LINK_NAMES:
+            kp = r @ self.platform[n] + np.array([x, y, z])
+            kb = self.base[n] + np.array([q[self.cart[n] - 1], 0.0, 0.0])
+            out[n] = float(np.linalg.norm(kp - kb))
+        return out
+
+    def length_errors(self, pose6, q):
+        lengths = self.lengths(pose6, q)
+        target = dict(self.fixed, C=q[3], F=q[4])
+        return {n: lengths[n] - target[n] for n in LINK_NAMES}
+
+
+@pytest.fixture(scope="session")
+def geometry():
+    return load_geometry()
+
+
+@pytest.fixture(scope="session")
+def reference(geometry):
+    return ReferenceModel(geometry)
+
+
+@pytest.fixture(scope="session")
+def c_kinematics():
+    return Kinematics("c")
+
+
+@pytest.fixture(scope="session")
+def py_kinematics():
+    return Kinematics("python")
+
+
+@pytest.fixture(scope="session")
+def random_poses(c_kinematics):
+    """1000 reachable poses (principal mode 000 solvable) around the SHORT PATH's workspace."""
+    rng = np.random.default_rng(20261212)
+    poses = []
+    while len(poses) < 1000:
+        pose = (rng.uniform(0.3, 1.9), rng.uniform(0.6, 1.0), rng.uniform(0.65, 1.2),
+                rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3))
+        if c_kinematics.ik(pose).status == "ok":
+            poses.append(tuple(float(v) for v in pose))
+    return poses
