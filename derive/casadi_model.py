@@ -14,8 +14,7 @@ import casadi as ca
 
 from gantrytau.geometry import Geometry, Link, LINK_NAMES, TELESCOPIC_LINKS
 
-W_DEGREE = 8
-ARM3_SIGN_INDEX = 2  # signs = (sol1, sol2, sol3)
+W_DEGREE = 8  # of N(W) (eq. 2.42 after the Weierstrass substitution)
 
 
 def _column(values) -> ca.DM:
@@ -83,24 +82,44 @@ def beta_equation(geometry: Geometry, tcp, rot):
     return (x_d - q3) ** 2 + u - l_d2, x_e - x_d
 
 
-def w_polynomial(geometry: Geometry, p5, w) -> ca.SX:
+def w_polynomial(geometry: Geometry, p5, w, about_pi: bool = False) -> ca.SX:
     """N(W) = (1+W^2)^4 * 4 (xE-xD)^2 * LHS(beta(W)): eq. 2.42 with the Weierstrass
-    substitution, denominators cleared so that N is a degree-8 polynomial in W."""
+    substitution W = tan(beta/2) (eq. 2.43-2.45), denominators cleared so that N is a
+    degree-8 polynomial in W.
+
+    about_pi=True gives the reversed polynomial W^8 N(1/W) instead: the same formula with
+    W = cot(beta/2), where cos(beta) = -(1-W^2)/(1+W^2) and sin(beta) = 2W/(1+W^2). Its low
+    coefficients are N's high ones.
+    """
     x, y, z, alpha, gamma = ca.vertsplit(p5)
     one_w2 = 1 + w**2
-    rot = rotation(ca.cos(alpha), ca.sin(alpha), (1 - w**2) / one_w2, 2 * w / one_w2, ca.cos(gamma), ca.sin(gamma))
+    cos_b, sin_b = (1 - w**2) / one_w2, 2 * w / one_w2
+    if about_pi:
+        cos_b = -cos_b
+    rot = rotation(ca.cos(alpha), ca.sin(alpha), cos_b, sin_b, ca.cos(gamma), ca.sin(gamma))
     lhs, dx = beta_equation(geometry, ca.vertcat(x, y, z), rot)
     return one_w2**4 * 4 * dx**2 * lhs
 
 
 def taylor_coefficients(expr, w, degree: int) -> list:
-    """Coefficients c_k = N^(k)(0) / k! by repeated AD in W; exact for a polynomial of this
-    degree (up to rounding), with no fitting or sampling."""
+    """Coefficients c_k = expr^(k)(0) / k!, k = 0..degree, by repeated AD in w (no fitting or
+    sampling: exact for a polynomial, up to rounding)."""
     coefficients, derivative = [], expr
     for k in range(degree + 1):
         coefficients.append(ca.substitute(derivative, w, 0) / math.factorial(k))
         derivative = ca.jacobian(derivative, w)
     return coefficients
+
+
+def w_poly_coefficients(geometry: Geometry, p5) -> ca.SX:
+    """c0..c8 of N(W). c0..c4 are expanded about W = 0 (beta = 0) and c5..c8 about W = oo
+    (beta = pi, from the reversed polynomial): four AD levels instead of eight, which keeps
+    the rounding of the top coefficient at ~1e-15 instead of ~1e-14 and the graph small."""
+    w = ca.SX.sym("W")
+    half = W_DEGREE // 2
+    low = taylor_coefficients(w_polynomial(geometry, p5, w), w, half)
+    high = taylor_coefficients(w_polynomial(geometry, p5, w, about_pi=True), w, W_DEGREE - half - 1)
+    return ca.cse(ca.vertcat(*low, *reversed(high)))
 
 
 def cart_displacement(link: Link, tcp, rot, sign) -> ca.SX:
@@ -119,24 +138,33 @@ def telescopic_length(link: Link, tcp, rot, q_cart) -> ca.SX:
 def actuators(geometry: Geometry, tcp, rot, signs) -> ca.SX:
     q1 = cart_displacement(geometry.link("A"), tcp, rot, signs[0])
     q2 = cart_displacement(geometry.link("B"), tcp, rot, signs[1])
-    q3 = cart_displacement(geometry.link("D"), tcp, rot, signs[ARM3_SIGN_INDEX])
+    q3 = cart_displacement(geometry.link("D"), tcp, rot, signs[2])
     q4 = telescopic_length(geometry.link("C"), tcp, rot, q2)
     q5 = telescopic_length(geometry.link("F"), tcp, rot, q3)
     return ca.vertcat(q1, q2, q3, q4, q5)
 
 
 def casadi_functions(geometry: Geometry) -> dict[str, ca.Function]:
+    """The model as CasADi Functions (column-vector inputs, dense outputs):
+
+    w_poly_coefficients(p5) -> c[9]          c0..c8 of N(W), ascending powers
+    phi(pose6, q) -> Phi[6]                  constraints A..F; pose6 = (X, Y, Z, alpha, beta, gamma)
+    dphi_dpose(pose6, q) -> 6x6, dphi_dq(pose6, q) -> 6x5
+    actuators(p5, beta, signs[3]) -> q[5]    eq. 2.47-2.51; signs = (sol1, sol2, sol3), -1 right-hand
+    jacobian_5x6(p5, beta, signs) -> 5x6     dq/d(pose6), beta free (eq. 2.55)
+    jacobian_5x5(p5, beta, signs) -> 5x5     total dq/d(p5) with beta = beta(p5); valid only where
+                                             beta is a real root of N on the branch signs[2]
+                                             (so that Phi_D = Phi_E = 0)
+    """
     x, y, z, alpha, beta, gamma = (ca.SX.sym(n) for n in ("X", "Y", "Z", "alpha", "beta", "gamma"))
     tcp = ca.vertcat(x, y, z)
     p5 = ca.vertcat(x, y, z, alpha, gamma)
     pose6 = ca.vertcat(x, y, z, alpha, beta, gamma)
     q = ca.SX.sym("q", 5)
     signs = ca.SX.sym("signs", 3)
-    w = ca.SX.sym("W")
     rot = rotation_from_angles(alpha, beta, gamma)
 
-    # W polynomial; cse() merges the many identical subtrees that nested AD creates.
-    coefficients = ca.cse(ca.vertcat(*taylor_coefficients(w_polynomial(geometry, p5, w), w, W_DEGREE)))
+    coefficients = w_poly_coefficients(geometry, p5)
 
     phi = constraints(geometry, tcp, rot, q)
     q_of_pose = actuators(geometry, tcp, rot, signs)

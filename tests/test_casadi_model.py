@@ -135,15 +135,18 @@ def test_coefficients_match_direct_formula_at_real_w(f):
 
 def test_coefficients_match_fourier_interpolation_to_1e_14(f):
     # Sampling N on a circle of complex W and taking the FFT recovers the coefficients with
-    # error ~ eps (well-conditioned), independently of CasADi's AD; indices 9..15 must vanish.
+    # error ~ 1e-15 (well-conditioned), independently of CasADi's AD; indices 9..15 must vanish.
     m = 16
     points = np.exp(1j * (2 * np.pi * np.arange(m) / m + np.pi / m))  # avoids W = +-i
-    for p5 in near_home_poses(4, seed=2) + [HOME]:
+    simulation_2 = np.array([1.2, 0.8, 1.0, 0.2, 0.6])  # the seed's Simulation 2 pose
+    rng = np.random.default_rng(2)
+    wide = [np.array([0.65, 0.8, 1.0, 0, 0]) + rng.uniform(-1, 1, 5) * [0.6, 0.3, 0.3, 0.6, 0.6] for _ in range(10)]
+    for p5 in [HOME, simulation_2] + wide:
         samples = np.array([n_direct(p5, w) for w in points])
         ck = np.fft.fft(samples) / m / np.exp(1j * np.pi / m) ** np.arange(m)
         c = vec(f["w_poly_coefficients"](p5))
         scale = np.max(np.abs(c))
-        np.testing.assert_allclose(ck[:9].real, c, rtol=0, atol=1e-14 * scale * 10)
+        np.testing.assert_allclose(ck[:9].real, c, rtol=0, atol=1e-14 * scale)
         assert np.max(np.abs(ck[9:])) < 1e-13 * scale
         assert np.max(np.abs(ck.imag)) < 1e-13 * scale
 

@@ -1,0 +1,85 @@
+"""The `gantrytau` command's contract: arguments, JSON shapes, CSV input, errors."""
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from conftest import HOME
+
+
+def run(*args, check=True):
+    result = subprocess.run([sys.executable, "-m", "gantrytau.cli", *map(str, args)], capture_output=True, text=True)
+    if check:
+        assert result.returncode == 0, result.stderr
+    return result
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_ik_json(backend):
+    out = json.loads(run("ik", *HOME, "--json", "--backend", backend).stdout)
+    assert out["pose"] == list(HOME)
+    assert out["status"] == "ok"
+    (solution,) = out["solutions"]
+    assert solution["mode"] == "000"
+    assert solution["beta"] == pytest.approx(0.62850, abs=5e-6)
+    assert len(solution["q"]) == 5
+
+
+def test_ik_all_and_near_beta():
+    out = json.loads(run("ik", *HOME, "--all", "--json").stdout)
+    assert out["status"] == "ok" and len(out["solutions"]) == 16
+    assert len({(s["mode"], s["beta"]) for s in out["solutions"]}) == 16
+    assert all(-math.pi < s["beta"] <= math.pi for s in out["solutions"])
+    near = json.loads(run("ik", *HOME, "--near-beta", "2.7", "--mode", "001", "--json").stdout)
+    assert near["solutions"][0]["beta"] == pytest.approx(2.72841, abs=1e-4)
+
+
+def test_negative_arguments_are_numbers():
+    out = json.loads(run("ik", 1.2, 0.8, 1.0, -0.2, -0.1, "--json").stdout)
+    assert out["status"] == "ok"
+
+
+def test_ik_csv_input(tmp_path):
+    path = tmp_path / "poses.csv"
+    path.write_text("X,Y,Z,alpha,gamma\n0.6542,0.7964,1.0886,0,0\n0.6,3.0,1.0,0,0\nnan,0.8,1,0,0\n1.2,0.8,1.0,0.2,0.6\n")
+    lines = [json.loads(line) for line in run("ik", "--input", path, "--json").stdout.splitlines()]
+    assert [line["status"] for line in lines] == ["ok", "unreachable", "invalid_input", "ok"]
+    assert lines[1]["solutions"] == [] and lines[1]["link"] == "D/E"
+    assert lines[2]["pose"][0] is None
+    assert lines[3]["pose"] == [1.2, 0.8, 1.0, 0.2, 0.6]
+
+
+def test_ik_csv_bad_header(tmp_path):
+    path = tmp_path / "poses.csv"
+    path.write_text("x,y,z\n1,2,3\n")
+    result = run("ik", "--input", path, "--json", check=False)
+    assert result.returncode == 2 and "header X,Y,Z,alpha,gamma" in result.stderr
+
+
+def test_jacobian_json():
+    out = json.loads(run("jacobian", *HOME, "--json").stdout)
+    assert out["status"] == "ok"
+    assert len(out["J5x5"]) == 5 and all(len(r) == 5 for r in out["J5x5"])
+    assert len(out["J5x6"]) == 5 and all(len(r) == 6 for r in out["J5x6"])
+    assert len(out["q"]) == 5 and out["beta"] == pytest.approx(0.6285, abs=1e-4)
+
+
+def test_fk_json():
+    ik = json.loads(run("ik", 1.2, 0.8, 1.0, 0.2, 0.6, "--json").stdout)["solutions"][0]
+    out = json.loads(run("fk", *ik["q"], "--guess", 1.2, 0.8, 1.0, 0.2, ik["beta"], 0.6, "--json").stdout)
+    assert out["status"] == "ok" and isinstance(out["iterations"], int)
+    assert out["pose"] == pytest.approx([1.2, 0.8, 1.0, 0.2, ik["beta"], 0.6], abs=1e-10)
+
+
+def test_usage_errors():
+    assert run("ik", 1, 2, 3, check=False).returncode == 2
+    result = run("ik", *HOME, "--mode", "0102", check=False)
+    assert result.returncode == 2 and "mode must be three flags" in result.stderr
+
+
+def test_demo_prints_the_seed_poses():
+    out = run("demo").stdout
+    assert "home pose" in out and "Simulation 1" in out and "Simulation 2" in out
+    assert out.count("FK from these q: ok") == 3

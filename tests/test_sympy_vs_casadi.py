@@ -1,0 +1,85 @@
+"""The SymPy derivation (what the code is generated from) against CasADi's independent one."""
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from gantrytau.derive import kernels as sympy_kernels
+from gantrytau.derive.casadi_model import casadi_functions
+
+
+@pytest.fixture(scope="module")
+def casadi_model(geometry):
+    return casadi_functions(geometry)
+
+
+@pytest.fixture(scope="module")
+def sympy_model(geometry):
+    """Each SymPy kernel lambdified as it stands in derive/ (before CSE and printing)."""
+    safe = {"safe_inverse": lambda x: 1.0 / x, "safe_sqrt": math.sqrt}
+    out = {}
+    for kernel in sympy_kernels.all_kernels(geometry):
+        arguments = [s for _, symbols in kernel.inputs for s in symbols]
+        values = [e for _, vs in kernel.outputs for e in vs]
+        out[kernel.name] = sp.lambdify(arguments, values, modules=[safe, "math"])
+    return out
+
+
+def _trig(pose5, beta):
+    x, y, z, a, g = pose5
+    return [x, y, z, math.cos(a), math.sin(a), math.cos(g), math.sin(g), math.cos(beta), math.sin(beta)]
+
+
+def _relative(a, b):
+    a, b = np.asarray(a, dtype=float).ravel(), np.asarray(b, dtype=float).ravel()
+    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+
+def test_w_polynomial_coefficients_agree(random_poses, sympy_model, casadi_model):
+    worst = 0.0
+    for pose in random_poses[:300]:
+        ours = sympy_model["w_poly_coefficients"](*_trig(pose, 0.0)[:7])
+        theirs = casadi_model["w_poly_coefficients"](pose)
+        worst = max(worst, _relative(ours, theirs))
+    assert worst <= 1e-12
+
+
+def test_actuators_and_jacobians_agree(random_poses, c_kinematics, sympy_model, casadi_model):
+    worst = {"q": 0.0, "J5x6": 0.0, "J5x5": 0.0}
+    for pose in random_poses[:300]:
+        for s in c_kinematics.ik(pose, all_solutions=True).solutions:
+            signs = [1.0 if s.mode[i] == "1" else -1.0 for i in range(3)]
+            trig = _trig(pose, s.beta)
+            q_casadi = np.ravel(casadi_model["actuators"](pose, s.beta, signs))
+            q1, q2, q4, q5, _, _ = sympy_model["actuators"](*trig, signs[0], signs[1], s.q[2])
+            worst["q"] = max(worst["q"], _relative([q1, q2, s.q[2], q4, q5], q_casadi))
+            values = sympy_model["jacobians"](*trig, *s.q)
+            j6, j5 = np.reshape(values[:30], (5, 6)), np.reshape(values[30:55], (5, 5))
+            # Where a link is nearly perpendicular to its track, the seed's explicit square root
+            # (CasADi's route) loses digits as L^2 / radicand: compare there on that scale.
+            conditioning = max(1.0, float(np.max(np.abs(j6))) / 20.0) ** 2
+            worst["J5x6"] = max(worst["J5x6"],
+                                _relative(j6, casadi_model["jacobian_5x6"](pose, s.beta, signs)) / conditioning)
+            worst["J5x5"] = max(worst["J5x5"], _relative(j5, casadi_model["jacobian_5x5"](pose, s.beta, signs)))
+    assert worst["q"] <= 1e-12, worst
+    # derivative entries reach ~1e2 near a link perpendicular to its track: relative to max(1, |J|)
+    assert worst["J5x6"] <= 1e-12 and worst["J5x5"] <= 1e-12, worst
+
+
+def test_constraints_and_their_jacobians_agree(random_poses, c_kinematics, sympy_model, casadi_model):
+    rng = np.random.default_rng(3)
+    worst = 0.0
+    for pose in random_poses[:300]:
+        s = c_kinematics.ik(pose).solutions[0]
+        # away from the solution too, so the residuals are not all zero
+        pose6 = np.array((*pose[:4], s.beta, pose[4])) + rng.uniform(-0.05, 0.05, 6)
+        q = np.array(s.q) + rng.uniform(-0.05, 0.05, 5)
+        trig = _trig((pose6[0], pose6[1], pose6[2], pose6[3], pose6[5]), pose6[4])
+        values = sympy_model["constraints"](*trig, *q)
+        phi, dpose = values[:6], values[6:]
+        dq = sympy_model["constraints_dq"](*trig, *q)
+        worst = max(worst, _relative(phi, casadi_model["phi"](pose6, q)),
+                    _relative(np.reshape(dpose, (6, 6)), casadi_model["dphi_dpose"](pose6, q)),
+                    _relative(np.reshape(dq, (6, 5)), casadi_model["dphi_dq"](pose6, q)))
+    assert worst <= 1e-12
