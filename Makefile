@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 CC     ?= gcc
 CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2
 
-.PHONY: venv demo test regenerate check-generated lib example clean
+.PHONY: venv demo test regenerate check-generated lib example bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -47,3 +47,11 @@ example: build/lib/libgantrytau.a examples/ik_example.c
 
 clean:
 	rm -rf build
+
+## speed of the generated C (medians; a benchmark, not a test)
+bench: build/lib/libgantrytau.a bench/bench_kinematics.c
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib bench/bench_kinematics.c build/lib/libgantrytau.a -lm -o build/bench_kinematics
+	./build/bench_kinematics
+	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \
+	  subprocess.run([sys.executable, '-m', 'gantrytau.cli', 'regenerate', '--output', tempfile.mkdtemp()], check=True, capture_output=True); \
+	  print(f'gantrytau regenerate: {time.perf_counter() - t:.2f} s')"
