@@ -263,3 +263,26 @@ def test_fk_bad_input(c_kinematics):
     far = c_kinematics.fk((0.0, 0.0, 0.0, 9.0, 9.0))
     assert far.status in ("not_converged", "singular")
     assert all(v == 0.0 for v in far.pose)
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_roots_near_pi_and_clustered(backend, reference, c_kinematics, py_kinematics):
+    """Along Z at (0.6542, 1.0, Z, 0.1, 0.05) two roots near beta = pi (where the leading
+    coefficient of P vanishes) approach each other and merge at Z* ~ 1.02068. Up to the merge,
+    four roots must be found, each on links D and E."""
+    kinematics = c_kinematics if backend == "c" else py_kinematics
+    low, high = 1.0, 1.2
+    for _ in range(60):
+        mid = 0.5 * (low + high)
+        if len(c_kinematics.beta_roots((0.6542, 1.0, mid, 0.1, 0.05))[1]) == 4:
+            low = mid
+        else:
+            high = mid
+    for dz in (1e-2, 1e-4, 1e-6, 1e-8):
+        pose = (0.6542, 1.0, low - dz, 0.1, 0.05)
+        status, roots = kinematics.beta_roots(pose)
+        assert status == "ok" and len(roots) == 4, (dz, roots)
+        assert max(abs(b) for b, _ in roots) > 2.9
+        for beta, q3 in roots:
+            errors = reference.length_errors((*pose[:4], beta, pose[4]), (0.0, 0.0, q3, 1.0, 1.0))
+            assert abs(errors["D"]) <= 1e-12 and abs(errors["E"]) <= 1e-12, (dz, beta, errors)

@@ -988,24 +988,29 @@ static void gt_sort_roots(double beta[], double q3[], double x_d[], int n)
 }
 
 /* All real beta roots of the W polynomial, polished, deduplicated, sorted. |W| <= 1 from P
- * itself; |W| > 1 from the reversed polynomial in V = 1/W, so beta near pi (leading
+ * itself (deflated); |W| > 1 from the reversed polynomial in V = 1/W, so beta near pi (leading
  * coefficient vanishing, NOTES erratum 10) is an ordinary root V near 0. */
 static int gt_arm3_roots(const double pose5[5], double beta[GT_MAX_BETA_ROOTS], double q3[GT_MAX_BETA_ROOTS],
                          double x_d[GT_MAX_BETA_ROOTS])
 {
-    double trig[9], c[9], reversed[9], unit_roots[8], scale = 0.0;
+    double trig[9], c[9], deflated[9], reversed[9], unit_roots[8], scale = 0.0;
     double candidates[16];
     int n_candidates = 0, n = 0, i, k, half;
     gt_trig_pose(pose5, 0.0, trig);
     gt_kernel_w_poly_coefficients(trig, c);
     for (k = 0; k < 9; ++k) scale = fmax(scale, fabs(c[k]));
     if (!(scale > 0.0)) return 0;
-    for (k = 0; k < 9; ++k) {
-        c[k] /= scale;
-        reversed[8 - k] = c[k];
-    }
+    for (k = 0; k < 9; ++k) c[k] /= scale;
+    /* The quartic terms of eq. 2.42 cancel identically, so (1 + W^2) divides P: the real roots
+     * are those of the sextic quotient (synthetic division; the remainder is rounding). */
+    deflated[6] = c[8];
+    deflated[5] = c[7];
+    for (k = 4; k >= 0; --k) deflated[k] = c[k + 2] - deflated[k + 2];
+    deflated[7] = deflated[8] = 0.0;
+    for (k = 0; k <= 6; ++k) reversed[6 - k] = deflated[k];
+    reversed[7] = reversed[8] = 0.0;
     for (half = 0; half < 2; ++half) {
-        const int count = gt_unit_interval_roots(half == 0 ? c : reversed, 8, unit_roots);
+        const int count = gt_unit_interval_roots(half == 0 ? deflated : reversed, 6, unit_roots);
         for (i = 0; i < count; ++i) {
             const double w = unit_roots[i];
             if (half == 0) {

@@ -159,9 +159,15 @@ def arm3_roots(pose5):
     if not scale > 0.0:
         return []
     c = [v / scale for v in c]
-    reversed_c = c[::-1]
-    candidates = [2.0 * math.atan(w) for w in unit_interval_roots(c)]
-    candidates += [(math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w) for w in unit_interval_roots(reversed_c)]
+    # (1 + W^2) divides P (the quartic terms of eq. 2.42 cancel): roots of the sextic quotient
+    deflated = [0.0] * 7
+    deflated[6], deflated[5] = c[8], c[7]
+    for k in range(4, -1, -1):
+        deflated[k] = c[k + 2] - deflated[k + 2]
+    reversed_c = deflated[::-1]
+    candidates = [2.0 * math.atan(w) for w in unit_interval_roots(deflated, 6)]
+    candidates += [(math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
+                   for w in unit_interval_roots(reversed_c, 6)]
     roots = []
     for b in candidates:
         q = _q3_estimate(pose5, b, 0)
