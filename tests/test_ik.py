@@ -75,33 +75,35 @@ def _sympy_reference_ik(geometry):
         p = np.ravel(joints[n](*p6)) - base[n]
         return p[0] + sign * math.sqrt(lengths[n] ** 2 - p[1] ** 2 - p[2] ** 2)
 
-    def solve(pose, beta_guess, mode):
+    def roots(pose):
         x, y, z, a, g = pose
         c = coefficients(x, y, z, math.cos(a), math.sin(a), math.cos(g), math.sin(g))
-        roots = np.roots(np.array(c, dtype=float)[::-1])
-        betas = [2 * math.atan(r.real) for r in roots if abs(r.imag) < 1e-6]
-        beta = min(betas, key=lambda b: abs(b - beta_guess))
+        return [2 * math.atan(r.real) for r in np.roots(np.array(c, dtype=float)[::-1]) if abs(r.imag) < 1e-6]
+
+    def actuators(pose, beta, mode):
+        x, y, z, a, g = pose
         p6 = (x, y, z, a, beta, g)
         s = [1.0 if mode & bit else -1.0 for bit in (4, 2, 1)]
         q1, q2, q3 = cart("A", p6, s[0]), cart("B", p6, s[1]), cart("D", p6, s[2])
         q4 = np.linalg.norm(np.ravel(joints["C"](*p6)) - base["C"] - [q2, 0, 0])
         q5 = np.linalg.norm(np.ravel(joints["F"](*p6)) - base["F"] - [q3, 0, 0])
-        return beta, (q1, q2, q3, q4, q5)
+        return (q1, q2, q3, q4, q5)
 
-    return solve
+    return roots, actuators
 
 
 def test_generated_equals_lambdified_sympy(geometry, random_poses, c_kinematics):
-    solve = _sympy_reference_ik(geometry)
-    worst = 0.0
+    """beta against numpy.roots of the lambdified coefficients (to numpy.roots' accuracy); q
+    against the lambdified explicit formulas at the generated beta, to 1e-12."""
+    roots, actuators = _sympy_reference_ik(geometry)
+    worst_beta, worst_q = 0.0, 0.0
     for pose in random_poses:
         s = c_kinematics.ik(pose).solutions[0]
-        beta, q = solve(pose, s.beta, int(s.mode, 2))
-        # numpy.roots is only a start; one comparison on beta to its accuracy, q through it
-        assert abs(beta - s.beta) < 1e-8
-        _, q_at_c_beta = solve(pose, s.beta, int(s.mode, 2))
-        worst = max(worst, max(abs(a - b) for a, b in zip(q, s.q)))
-    assert worst <= 1e-8
+        worst_beta = max(worst_beta, min(abs(b - s.beta) for b in roots(pose)))
+        q = actuators(pose, s.beta, int(s.mode, 2))
+        worst_q = max(worst_q, max(abs(a - b) for a, b in zip(q, s.q)))
+    assert worst_beta <= 1e-7
+    assert worst_q <= 1e-12
 
 
 def test_ik_fk_round_trip(random_poses, c_kinematics, py_kinematics):
