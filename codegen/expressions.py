@@ -27,10 +27,7 @@ def count_ops(expr) -> int:
         return 0
     own = 0
     if isinstance(expr, (sp.Add, sp.Mul)):
-        args = expr.args
-        own = len(args) - 1
-        if isinstance(expr, sp.Mul) and args[0] == -1:
-            own = len(args) - 1  # the sign folds into a subtraction
+        own = len(expr.args) - 1
     elif isinstance(expr, sp.Pow):
         exponent = expr.exp
         if exponent.is_Integer:

@@ -58,7 +58,6 @@ def _kernel_context(line: StraightLine) -> dict:
         args.append({
             "name": name,
             "size": len(symbols),
-            "symbols": [str(s) for s in symbols],
             "used": [{"symbol": str(s), "index": i} for i, s in enumerate(symbols) if s in used],
         })
     return {

@@ -46,7 +46,7 @@ class Kernel:
 
 
 def _d(expr, variable):
-    """Derivative with respect to a pose variable, then angles -> (cos, sin) symbols."""
+    """Partial derivative in the angle symbols (callers map angles to (cos, sin) symbols after)."""
     return sp.diff(expr, variable)
 
 

@@ -88,8 +88,9 @@ def cmd_ik(args) -> int:
                 print(_dump({"pose": None, "status": "invalid_input", "solutions": []}))
                 continue
             result = kinematics.ik(pose, args.mode, args.near_beta, args.all)
-            print(_dump(result.as_dict()) if args.json else "", end="\n" if args.json else "")
-            if not args.json:
+            if args.json:
+                print(_dump(result.as_dict()))
+            else:
                 _print_ik_text(result)
         return 0
     if len(args.values) != 5:
