@@ -831,12 +831,15 @@ static void gt_poly_eval(const double *p, int degree, double x, double *value, d
     *slope = d;
 }
 
-/* Root of p on [a, b] where p(a), p(b) have opposite signs and p is monotone: Newton, kept
- * inside the bracket by bisection, so it converges in a bounded number of steps. */
-static double gt_bracketed_root(const double *p, int degree, double a, double b, double fa)
+/* Root of p on [a, b] where p(a), p(b) have opposite signs and p is monotone: Newton from the
+ * secant point, kept inside the bracket by bisection, so it converges in a bounded number of
+ * steps. A Newton step below rounding ends it, wherever it points (it may point just outside
+ * the bracket when x already is the root to the last bit). */
+static double gt_bracketed_root(const double *p, int degree, double a, double b, double fa, double fb)
 {
-    double x = 0.5 * (a + b);
+    double x = a - fa * (b - a) / (fb - fa);
     int it;
+    if (!(x > a && x < b)) x = 0.5 * (a + b);
     for (it = 0; it < GT_ROOT_MAX_ITERATIONS; ++it) {
         double f, df, next;
         gt_poly_eval(p, degree, x, &f, &df);
@@ -847,11 +850,15 @@ static double gt_bracketed_root(const double *p, int degree, double a, double b,
         } else {
             b = x;
         }
-        next = (df != 0.0) ? x - f / df : 0.5 * (a + b);
-        if (!(next > a && next < b)) next = 0.5 * (a + b);
-        if (fabs(next - x) <= 4.0 * DBL_EPSILON * (fabs(x) + DBL_MIN) || b - a <= 4.0 * DBL_EPSILON) {
-            return next;
+        if (df != 0.0) {
+            const double step = f / df;
+            if (fabs(step) <= 4.0 * DBL_EPSILON * (fabs(x) + DBL_MIN)) return x;
+            next = x - step;
+            if (!(next > a && next < b)) next = 0.5 * (a + b);
+        } else {
+            next = 0.5 * (a + b);
         }
+        if (b - a <= 4.0 * DBL_EPSILON * (fabs(next) + DBL_MIN)) return next;
         x = next;
     }
     return x;
@@ -895,7 +902,7 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
                 /* an edge on zero: a root there (interior edges are extrema: a touching root) */
                 if (n_next == 0 || next_found[n_next - 1] != edges[i]) next_found[n_next++] = edges[i];
             } else if (fabs(fb) > 64.0 * DBL_EPSILON * bound && (fa < 0.0) != (fb < 0.0)) {
-                next_found[n_next++] = gt_bracketed_root(d, deg, edges[i], edges[i + 1], fa);
+                next_found[n_next++] = gt_bracketed_root(d, deg, edges[i], edges[i + 1], fa, fb);
             }
         }
         {

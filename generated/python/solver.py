@@ -59,8 +59,10 @@ def _poly_eval(p, degree, x):
     return v, d
 
 
-def _bracketed_root(p, degree, a, b, fa):
-    x = 0.5 * (a + b)
+def _bracketed_root(p, degree, a, b, fa, fb):
+    x = a - fa * (b - a) / (fb - fa)
+    if not (a < x < b):
+        x = 0.5 * (a + b)
     for _ in range(ROOT_MAX_ITERATIONS):
         f, df = _poly_eval(p, degree, x)
         if f == 0.0:
@@ -69,10 +71,16 @@ def _bracketed_root(p, degree, a, b, fa):
             a, fa = x, f
         else:
             b = x
-        nxt = x - f / df if df != 0.0 else 0.5 * (a + b)
-        if not (a < nxt < b):
+        if df != 0.0:
+            step = f / df
+            if abs(step) <= 4.0 * EPSILON * (abs(x) + DOUBLE_MIN):
+                return x
+            nxt = x - step
+            if not (a < nxt < b):
+                nxt = 0.5 * (a + b)
+        else:
             nxt = 0.5 * (a + b)
-        if abs(nxt - x) <= 4.0 * EPSILON * (abs(x) + DOUBLE_MIN) or b - a <= 4.0 * EPSILON:
+        if b - a <= 4.0 * EPSILON * (abs(nxt) + DOUBLE_MIN):
             return nxt
         x = nxt
     return x
@@ -103,7 +111,7 @@ def unit_interval_roots(p, degree=8):
                 if not nxt or nxt[-1] != edges[i]:
                     nxt.append(edges[i])
             elif abs(fb) > tolerance and (fa < 0.0) != (fb < 0.0):
-                nxt.append(_bracketed_root(d, deg, edges[i], edges[i + 1], fa))
+                nxt.append(_bracketed_root(d, deg, edges[i], edges[i + 1], fa, fb))
         f_end, _ = _poly_eval(d, deg, 1.0)
         if abs(f_end) <= tolerance and (not nxt or nxt[-1] != 1.0):
             nxt.append(1.0)
