@@ -922,41 +922,66 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
 
 /* ---------------------------------------------------------------- arm 3: beta and q3 */
 
-/* Newton on the length equations of D and E in (beta, q3). Returns 1 when the result
- * satisfies both to GT_LENGTH_TOLERANCE; *x_d gets x of Dp - Db without q3 (arm-3 side). */
-static int gt_polish_arm3(const double pose5[5], double *beta, double *q3, double *x_d)
+/* A polished root: beta with its cosine and sine, q3, and x of Dp - Db without q3 (q3 above
+ * it is the left-hand arm-3 solution). */
+typedef struct {
+    double beta, cb, sb, q3, x_d;
+} gt_arm3_root;
+
+/* (cos, sin) of beta + delta from those of beta. Newton steps near a root are tiny, and a
+ * Taylor series to delta^7 is then exact to rounding and far cheaper than cos and sin. */
+static void gt_rotate(double trig[9], double delta)
 {
-    double trig[9], out[9];
+    double c, s, cb;
+    if (fabs(delta) < 1e-2) {
+        const double d2 = delta * delta;
+        c = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
+        s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    } else {
+        c = cos(delta);
+        s = sin(delta);
+    }
+    cb = trig[7];
+    trig[7] = cb * c - trig[8] * s;
+    trig[8] = trig[8] * c + cb * s;
+}
+
+/* Newton on the length equations of D and E in (beta, q3), from root->beta (whose cosine and
+ * sine are in trig[7], trig[8]) and root->q3. Returns 1 when the result satisfies both to
+ * GT_LENGTH_TOLERANCE; trig[7], trig[8] then hold the cosine and sine of the result. */
+static int gt_polish_arm3(double trig[9], gt_arm3_root *root)
+{
+    double out[9];
     int it;
-    gt_trig_pose(pose5, *beta, trig);
     for (it = 0; it < GT_POLISH_MAX_ITERATIONS; ++it) {
         double det, step_beta, step_q3;
-        gt_kernel_arm3_equations(trig, q3, out);
+        gt_kernel_arm3_equations(trig, &root->q3, out);
         det = out[2] * out[5] - out[4] * out[3];
         if (fabs(det) <= GT_INVERSE_FLOOR) break;
         step_beta = (-out[0] * out[5] + out[1] * out[4]) / det;
         step_q3 = (-out[2] * out[1] + out[3] * out[0]) / det;
         if (fabs(step_beta) > 0.5) break; /* not near a root: leave it to the caller */
-        *beta += step_beta;
-        *q3 += step_q3;
-        trig[7] = cos(*beta);
-        trig[8] = sin(*beta);
+        root->beta += step_beta;
+        root->q3 += step_q3;
+        gt_rotate(trig, step_beta);
         if (fabs(step_beta) <= 1e-15 && fabs(step_q3) <= 1e-15) break;
     }
-    gt_kernel_arm3_equations(trig, q3, out);
-    *x_d = out[8];
-    *beta = gt_wrap_angle(*beta);
+    gt_kernel_arm3_equations(trig, &root->q3, out);
+    root->x_d = out[8];
+    root->beta = gt_wrap_angle(root->beta);
+    root->cb = trig[7];
+    root->sb = trig[8];
     return fabs(out[0]) <= 2.0 * gt_link_length_d * GT_LENGTH_TOLERANCE
         && fabs(out[1]) <= 2.0 * gt_link_length_e * GT_LENGTH_TOLERANCE;
 }
 
-/* q3 for a beta estimate: eq. 2.41, or where its denominator vanishes the D solution (eq.
- * 2.49) with the smaller E residual. side < 0: right-hand, > 0: left-hand, 0: either. */
-static int gt_q3_estimate(const double pose5[5], double beta, int side, double *q3)
+/* q3 for a beta estimate (cosine and sine in trig[7], trig[8]): eq. 2.41, or where its
+ * denominator vanishes the D solution (eq. 2.49) with the smaller E residual. side < 0:
+ * right-hand, > 0: left-hand, 0: either. */
+static int gt_q3_estimate(const double trig[9], int side, double *q3)
 {
-    double trig[9], out[9], zero = 0.0, radicand, candidates[2], residual[2];
+    double out[9], zero = 0.0, radicand, candidates[2], residual[2];
     int i;
-    gt_trig_pose(pose5, beta, trig);
     gt_kernel_arm3_equations(trig, &zero, out);
     if (side == 0 && fabs(out[7]) > 1e-9) {
         *q3 = out[6] / out[7];
@@ -978,33 +1003,25 @@ static int gt_q3_estimate(const double pose5[5], double beta, int side, double *
     return 1;
 }
 
-static void gt_sort_roots(double beta[], double q3[], double x_d[], int n)
+static void gt_sort_roots(gt_arm3_root roots[], int n)
 {
     int i, j;
     for (i = 1; i < n; ++i) {
-        double b = beta[i], q = q3[i], x = x_d[i];
-        for (j = i - 1; j >= 0 && beta[j] > b; --j) {
-            beta[j + 1] = beta[j];
-            q3[j + 1] = q3[j];
-            x_d[j + 1] = x_d[j];
-        }
-        beta[j + 1] = b;
-        q3[j + 1] = q;
-        x_d[j + 1] = x;
+        const gt_arm3_root r = roots[i];
+        for (j = i - 1; j >= 0 && roots[j].beta > r.beta; --j) roots[j + 1] = roots[j];
+        roots[j + 1] = r;
     }
 }
 
-/* All real beta roots of the W polynomial, polished, deduplicated, sorted. |W| <= 1 from P
- * itself (deflated); |W| > 1 from the reversed polynomial in V = 1/W, so beta near pi (leading
+/* All real beta roots of the W polynomial, polished, deduplicated, sorted. trig holds the
+ * pose's part (X, Y, Z and the cosines and sines of alpha, gamma). |W| <= 1 from P itself
+ * (deflated); |W| > 1 from the reversed polynomial in V = 1/W, so beta near pi (leading
  * coefficient vanishing, NOTES erratum 10) is an ordinary root V near 0. */
-static int gt_arm3_roots(const double pose5[5], double beta[GT_MAX_BETA_ROOTS], double q3[GT_MAX_BETA_ROOTS],
-                         double x_d[GT_MAX_BETA_ROOTS])
+static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BETA_ROOTS])
 {
-    double trig[9], c[9], deflated[9], reversed[9], unit_roots[8], scale = 0.0;
-    double candidates[16];
-    int n_candidates = 0, n = 0, i, k, half;
-    gt_trig_pose(pose5, 0.0, trig);
-    gt_kernel_w_poly_coefficients(trig, c);
+    double c[9], deflated[9], reversed[9], unit_roots[8], scale = 0.0;
+    int n = 0, i, k, half;
+    gt_kernel_w_poly_coefficients(pose_trig, c);
     for (k = 0; k < 9; ++k) scale = fmax(scale, fabs(c[k]));
     if (!(scale > 0.0)) return 0;
     for (k = 0; k < 9; ++k) c[k] /= scale;
@@ -1019,45 +1036,44 @@ static int gt_arm3_roots(const double pose5[5], double beta[GT_MAX_BETA_ROOTS], 
     for (half = 0; half < 2; ++half) {
         const int count = gt_unit_interval_roots(half == 0 ? deflated : reversed, 6, unit_roots);
         for (i = 0; i < count; ++i) {
-            const double w = unit_roots[i];
-            if (half == 0) {
-                candidates[n_candidates++] = 2.0 * atan(w);
-            } else {
-                candidates[n_candidates++] = (w >= 0.0 ? GT_PI : -GT_PI) - 2.0 * atan(w);
+            /* beta = 2 atan(W), with W = w or 1/w; its cosine and sine are rational in w */
+            const double w = unit_roots[i], w2 = w * w;
+            double trig[9];
+            gt_arm3_root root;
+            int j, duplicate = 0;
+            for (k = 0; k < 7; ++k) trig[k] = pose_trig[k];
+            trig[7] = (half == 0 ? 1.0 - w2 : w2 - 1.0) / (1.0 + w2);
+            trig[8] = 2.0 * w / (1.0 + w2);
+            root.beta = half == 0 ? 2.0 * atan(w) : (w >= 0.0 ? GT_PI : -GT_PI) - 2.0 * atan(w);
+            if (!gt_q3_estimate(trig, 0, &root.q3)) continue;
+            if (!gt_polish_arm3(trig, &root)) continue;
+            for (j = 0; j < n; ++j) {
+                if (fabs(gt_wrap_angle(root.beta - roots[j].beta)) < GT_ROOT_MERGE) duplicate = 1;
             }
+            if (duplicate || n == GT_MAX_BETA_ROOTS) continue;
+            roots[n++] = root;
         }
     }
-    for (i = 0; i < n_candidates; ++i) {
-        double b = candidates[i], q = 0.0, x = 0.0;
-        int j, duplicate = 0;
-        if (!gt_q3_estimate(pose5, b, 0, &q)) continue;
-        if (!gt_polish_arm3(pose5, &b, &q, &x)) continue;
-        for (j = 0; j < n; ++j) {
-            if (fabs(gt_wrap_angle(b - beta[j])) < GT_ROOT_MERGE) duplicate = 1;
-        }
-        if (duplicate || n == GT_MAX_BETA_ROOTS) continue;
-        beta[n] = b;
-        q3[n] = q;
-        x_d[n] = x;
-        ++n;
-    }
-    gt_sort_roots(beta, q3, x_d, n);
+    gt_sort_roots(roots, n);
     return n;
 }
 
 /* ---------------------------------------------------------------- actuators */
 
-static int gt_arm3_side(double q3, double x_d) { return q3 > x_d ? 1 : 0; }
+static int gt_arm3_side(const gt_arm3_root *root) { return root->q3 > root->x_d ? 1 : 0; }
 
-/* q1..q5 for a polished (beta, q3) and cart choices; 0 or the unreachable link. */
-static int gt_fill_solution(const double pose5[5], double beta, double q3, int mode, gt_solution *solution,
+/* q1..q5 for a polished root and cart choices; 0 or the unreachable link. */
+static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root, int mode, gt_solution *solution,
                             int *link)
 {
     double trig[9], signs[2], out[6];
-    gt_trig_pose(pose5, beta, trig);
+    int k;
+    for (k = 0; k < 7; ++k) trig[k] = pose_trig[k];
+    trig[7] = root->cb;
+    trig[8] = root->sb;
     signs[0] = (mode & 4) ? 1.0 : -1.0;
     signs[1] = (mode & 2) ? 1.0 : -1.0;
-    gt_kernel_actuators(trig, signs, &q3, out);
+    gt_kernel_actuators(trig, signs, &root->q3, out);
     if (out[4] < 0.0) {
         *link = GT_LINK_A;
         return 0;
@@ -1066,10 +1082,10 @@ static int gt_fill_solution(const double pose5[5], double beta, double q3, int m
         *link = GT_LINK_B;
         return 0;
     }
-    solution->beta = beta;
+    solution->beta = root->beta;
     solution->q[0] = out[0];
     solution->q[1] = out[1];
-    solution->q[2] = q3;
+    solution->q[2] = root->q3;
     solution->q[3] = out[2];
     solution->q[4] = out[3];
     solution->mode = mode;
@@ -1092,37 +1108,45 @@ static void gt_set_link(int *link, int value)
 
 gt_status gt_beta_roots(const double pose5[5], double beta[GT_MAX_BETA_ROOTS], double q3[GT_MAX_BETA_ROOTS], int *count)
 {
-    double x_d[GT_MAX_BETA_ROOTS];
-    int n;
+    double trig[9];
+    gt_arm3_root roots[GT_MAX_BETA_ROOTS];
+    int n, i;
     *count = 0;
     gt_zero(beta, GT_MAX_BETA_ROOTS);
     gt_zero(q3, GT_MAX_BETA_ROOTS);
     if (!gt_all_finite(pose5, 5)) return GT_INVALID_INPUT;
-    n = gt_arm3_roots(pose5, beta, q3, x_d);
+    gt_trig_pose(pose5, 0.0, trig);
+    n = gt_arm3_roots(trig, roots);
+    for (i = 0; i < n; ++i) {
+        beta[i] = roots[i].beta;
+        q3[i] = roots[i].q3;
+    }
     *count = n;
     return n > 0 ? GT_OK : GT_UNREACHABLE;
 }
 
 gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTIONS], int *count, int *link)
 {
-    double beta[GT_MAX_BETA_ROOTS], q3[GT_MAX_BETA_ROOTS], x_d[GT_MAX_BETA_ROOTS];
+    double trig[9];
+    gt_arm3_root roots[GT_MAX_BETA_ROOTS];
     int n_roots, i, cart1, cart2, n = 0, failed_link = GT_LINK_NONE;
     *count = 0;
     gt_set_link(link, GT_LINK_NONE);
     for (i = 0; i < GT_MAX_SOLUTIONS; ++i) gt_clear_solution(&solutions[i]);
     if (!gt_all_finite(pose5, 5)) return GT_INVALID_INPUT;
-    n_roots = gt_arm3_roots(pose5, beta, q3, x_d);
+    gt_trig_pose(pose5, 0.0, trig);
+    n_roots = gt_arm3_roots(trig, roots);
     if (n_roots == 0) {
         gt_set_link(link, GT_LINK_ARM3);
         return GT_UNREACHABLE;
     }
     for (i = 0; i < n_roots; ++i) {
-        const int side = gt_arm3_side(q3[i], x_d[i]);
+        const int side = gt_arm3_side(&roots[i]);
         for (cart1 = 0; cart1 < 2; ++cart1) {
             for (cart2 = 0; cart2 < 2; ++cart2) {
                 const int mode = cart1 * 4 + cart2 * 2 + side;
                 int bad_link = GT_LINK_NONE;
-                if (gt_fill_solution(pose5, beta[i], q3[i], mode, &solutions[n], &bad_link)) {
+                if (gt_fill_solution(trig, &roots[i], mode, &solutions[n], &bad_link)) {
                     /* a radicand of exactly zero gives one solution, not two */
                     int j, duplicate = 0;
                     for (j = 0; j < n; ++j) {
@@ -1145,10 +1169,10 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
     return GT_OK;
 }
 
-static gt_status gt_finish(const double pose5[5], double beta, double q3, int mode, gt_solution *solution, int *link)
+static gt_status gt_finish(const double trig[9], const gt_arm3_root *root, int mode, gt_solution *solution, int *link)
 {
     int bad_link = GT_LINK_NONE;
-    if (!gt_fill_solution(pose5, beta, q3, mode, solution, &bad_link)) {
+    if (!gt_fill_solution(trig, root, mode, solution, &bad_link)) {
         gt_clear_solution(solution);
         gt_set_link(link, bad_link);
         return GT_UNREACHABLE;
@@ -1158,21 +1182,21 @@ static gt_status gt_finish(const double pose5[5], double beta, double q3, int mo
 
 /* Branch selection among the polished roots: principal (smallest |beta| below pi/2) when
  * beta_previous is NaN, else the nearest to beta_previous. */
-static gt_status gt_select(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link)
+static gt_status gt_select(const double trig[9], int mode, double beta_previous, gt_solution *solution, int *link)
 {
-    double beta[GT_MAX_BETA_ROOTS], q3[GT_MAX_BETA_ROOTS], x_d[GT_MAX_BETA_ROOTS];
+    gt_arm3_root roots[GT_MAX_BETA_ROOTS];
     int n_roots, i, best = -1;
     double best_distance = 0.0;
     const int tracking = !isnan(beta_previous);
-    n_roots = gt_arm3_roots(pose5, beta, q3, x_d);
+    n_roots = gt_arm3_roots(trig, roots);
     if (n_roots == 0) {
         gt_set_link(link, GT_LINK_ARM3);
         return GT_UNREACHABLE;
     }
     for (i = 0; i < n_roots; ++i) {
         double distance;
-        if (gt_arm3_side(q3[i], x_d[i]) != (mode & 1)) continue;
-        distance = tracking ? fabs(gt_wrap_angle(beta[i] - beta_previous)) : fabs(beta[i]);
+        if (gt_arm3_side(&roots[i]) != (mode & 1)) continue;
+        distance = tracking ? fabs(gt_wrap_angle(roots[i].beta - beta_previous)) : fabs(roots[i].beta);
         if (!tracking && distance >= 0.5 * GT_PI) continue;
         if (best < 0 || distance < best_distance) {
             best = i;
@@ -1180,29 +1204,34 @@ static gt_status gt_select(const double pose5[5], int mode, double beta_previous
         }
     }
     if (best < 0) return GT_NO_SOLUTION_FOR_MODE;
-    return gt_finish(pose5, beta[best], q3[best], mode, solution, link);
+    return gt_finish(trig, &roots[best], mode, solution, link);
 }
 
 gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *link)
 {
+    double trig[9];
     gt_clear_solution(solution);
     gt_set_link(link, GT_LINK_NONE);
     if (!gt_all_finite(pose5, 5) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
-    return gt_select(pose5, mode, NAN, solution, link);
+    gt_trig_pose(pose5, 0.0, trig);
+    return gt_select(trig, mode, NAN, solution, link);
 }
 
 gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link)
 {
-    double beta = beta_previous, q3 = 0.0, x_d = 0.0;
+    double trig[9];
+    gt_arm3_root root;
     const int side = (mode & 1) ? 1 : -1;
     gt_clear_solution(solution);
     gt_set_link(link, GT_LINK_NONE);
     if (!gt_all_finite(pose5, 5) || !isfinite(beta_previous) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
-    if (gt_q3_estimate(pose5, beta, side, &q3) && gt_polish_arm3(pose5, &beta, &q3, &x_d)
-        && gt_arm3_side(q3, x_d) == (mode & 1) && fabs(gt_wrap_angle(beta - beta_previous)) <= GT_TRACK_MAX_JUMP) {
-        return gt_finish(pose5, beta, q3, mode, solution, link);
+    gt_trig_pose(pose5, beta_previous, trig);
+    root.beta = beta_previous;
+    if (gt_q3_estimate(trig, side, &root.q3) && gt_polish_arm3(trig, &root) && gt_arm3_side(&root) == (mode & 1)
+        && fabs(gt_wrap_angle(root.beta - beta_previous)) <= GT_TRACK_MAX_JUMP) {
+        return gt_finish(trig, &root, mode, solution, link);
     }
-    return gt_select(pose5, mode, gt_wrap_angle(beta_previous), solution, link);
+    return gt_select(trig, mode, gt_wrap_angle(beta_previous), solution, link);
 }
 
 gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, double j5x5[25], double j5x6[30])

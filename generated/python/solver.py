@@ -119,11 +119,32 @@ def unit_interval_roots(p, degree=8):
     return found
 
 
-def _polish_arm3(pose5, beta, q3):
-    """Newton on D and E in (beta, q3): (converged, beta, q3, x_d)."""
-    trig = _trig_pose(pose5, beta)
+class _Root:
+    """A polished root: beta with its cosine and sine, q3, and x of Dp - Db without q3."""
+    __slots__ = ("beta", "cb", "sb", "q3", "x_d")
+
+    def __init__(self, beta, q3):
+        self.beta, self.q3 = beta, q3
+        self.cb = self.sb = self.x_d = 0.0
+
+
+def _rotate(trig, delta):
+    """(cos, sin) of beta + delta from those of beta, as C's gt_rotate."""
+    if abs(delta) < 1e-2:
+        d2 = delta * delta
+        c = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+        s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+    else:
+        c, s = math.cos(delta), math.sin(delta)
+    cb = trig[7]
+    trig[7] = cb * c - trig[8] * s
+    trig[8] = trig[8] * c + cb * s
+
+
+def _polish_arm3(trig, root):
+    """Newton on D and E in (beta, q3) from root (cos, sin of root.beta in trig[7:9])."""
     for _ in range(POLISH_MAX_ITERATIONS):
-        out = kernels.arm3_equations(trig, [q3])[0]
+        out = kernels.arm3_equations(trig, [root.q3])[0]
         det = out[2] * out[5] - out[4] * out[3]
         if abs(det) <= INVERSE_FLOOR:
             break
@@ -131,21 +152,21 @@ def _polish_arm3(pose5, beta, q3):
         step_q3 = (-out[2] * out[1] + out[3] * out[0]) / det
         if abs(step_beta) > 0.5:
             break
-        beta += step_beta
-        q3 += step_q3
-        trig[7] = math.cos(beta)
-        trig[8] = math.sin(beta)
+        root.beta += step_beta
+        root.q3 += step_q3
+        _rotate(trig, step_beta)
         if abs(step_beta) <= 1e-15 and abs(step_q3) <= 1e-15:
             break
-    out = kernels.arm3_equations(trig, [q3])[0]
-    ok = (abs(out[0]) <= 2.0 * LINK_LENGTH_D * LENGTH_TOLERANCE
-          and abs(out[1]) <= 2.0 * LINK_LENGTH_E * LENGTH_TOLERANCE)
-    return ok, wrap_angle(beta), q3, out[8]
+    out = kernels.arm3_equations(trig, [root.q3])[0]
+    root.x_d = out[8]
+    root.beta = wrap_angle(root.beta)
+    root.cb, root.sb = trig[7], trig[8]
+    return (abs(out[0]) <= 2.0 * LINK_LENGTH_D * LENGTH_TOLERANCE
+            and abs(out[1]) <= 2.0 * LINK_LENGTH_E * LENGTH_TOLERANCE)
 
 
-def _q3_estimate(pose5, beta, side):
+def _q3_estimate(trig, side):
     """q3 for a beta estimate (eq. 2.41, or eq. 2.49 on the given side): value or None."""
-    trig = _trig_pose(pose5, beta)
     out = kernels.arm3_equations(trig, [0.0])[0]
     if side == 0 and abs(out[7]) > 1e-9:
         return out[6] / out[7]
@@ -159,10 +180,9 @@ def _q3_estimate(pose5, beta, side):
     return candidates[0] if residual[0] <= residual[1] else candidates[1]
 
 
-def arm3_roots(pose5):
-    """Polished real beta roots: sorted list of (beta, q3, x_d)."""
-    trig = _trig_pose(pose5, 0.0)
-    c = list(kernels.w_poly_coefficients(trig[:7])[0])
+def arm3_roots(pose_trig):
+    """Polished real beta roots, sorted by beta (pose_trig: X, Y, Z, cos/sin alpha, gamma)."""
+    c = list(kernels.w_poly_coefficients(pose_trig[:7])[0])
     scale = max(abs(v) for v in c)
     if not scale > 0.0:
         return []
@@ -172,62 +192,63 @@ def arm3_roots(pose5):
     deflated[6], deflated[5] = c[8], c[7]
     for k in range(4, -1, -1):
         deflated[k] = c[k + 2] - deflated[k + 2]
-    reversed_c = deflated[::-1]
-    candidates = [2.0 * math.atan(w) for w in unit_interval_roots(deflated, 6)]
-    candidates += [(math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
-                   for w in unit_interval_roots(reversed_c, 6)]
     roots = []
-    for b in candidates:
-        q = _q3_estimate(pose5, b, 0)
-        if q is None:
-            continue
-        ok, b, q, x = _polish_arm3(pose5, b, q)
-        if not ok:
-            continue
-        if any(abs(wrap_angle(b - r[0])) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
-            continue
-        roots.append((b, q, x))
-    roots.sort(key=lambda r: r[0])
+    for half, poly in ((0, deflated), (1, deflated[::-1])):
+        for w in unit_interval_roots(poly, 6):
+            w2 = w * w
+            trig = list(pose_trig[:7]) + [((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2), 2.0 * w / (1.0 + w2)]
+            beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
+            q3 = _q3_estimate(trig, 0)
+            if q3 is None:
+                continue
+            root = _Root(beta, q3)
+            if not _polish_arm3(trig, root):
+                continue
+            if any(abs(wrap_angle(root.beta - r.beta)) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
+                continue
+            roots.append(root)
+    roots.sort(key=lambda r: r.beta)
     return roots
 
 
-def _arm3_side(q3, x_d):
-    return 1 if q3 > x_d else 0
+def _arm3_side(root):
+    return 1 if root.q3 > root.x_d else 0
 
 
-def _fill_solution(pose5, beta, q3, mode):
+def _fill_solution(pose_trig, root, mode):
     """(solution, link): solution = (beta, [q1..q5], mode) or None with the unreachable link."""
-    trig = _trig_pose(pose5, beta)
+    trig = list(pose_trig[:7]) + [root.cb, root.sb]
     signs = [1.0 if mode & 4 else -1.0, 1.0 if mode & 2 else -1.0]
-    out = kernels.actuators(trig, signs, [q3])[0]
+    out = kernels.actuators(trig, signs, [root.q3])[0]
     if out[4] < 0.0:
         return None, LINK_A
     if out[5] < 0.0:
         return None, LINK_B
-    return (beta, [out[0], out[1], q3, out[2], out[3]], mode), LINK_NONE
+    return (root.beta, [out[0], out[1], root.q3, out[2], out[3]], mode), LINK_NONE
 
 
 def beta_roots(pose5):
     """(status, [(beta, q3), ...])"""
     if not _finite(pose5):
         return INVALID_INPUT, []
-    roots = arm3_roots(pose5)
-    return (OK if roots else UNREACHABLE), [(b, q) for b, q, _ in roots]
+    roots = arm3_roots(_trig_pose(pose5, 0.0))
+    return (OK if roots else UNREACHABLE), [(r.beta, r.q3) for r in roots]
 
 
 def ik_all(pose5):
     """(status, link, [solution, ...]) with every real solution."""
     if not _finite(pose5):
         return INVALID_INPUT, LINK_NONE, []
-    roots = arm3_roots(pose5)
+    trig = _trig_pose(pose5, 0.0)
+    roots = arm3_roots(trig)
     if not roots:
         return UNREACHABLE, LINK_ARM3, []
     solutions, failed_link = [], LINK_NONE
-    for beta, q3, x_d in roots:
-        side = _arm3_side(q3, x_d)
+    for root in roots:
+        side = _arm3_side(root)
         for cart1 in range(2):
             for cart2 in range(2):
-                solution, link = _fill_solution(pose5, beta, q3, cart1 * 4 + cart2 * 2 + side)
+                solution, link = _fill_solution(trig, root, cart1 * 4 + cart2 * 2 + side)
                 if solution is None:
                     if failed_link == LINK_NONE:
                         failed_link = link
@@ -241,50 +262,51 @@ def ik_all(pose5):
     return OK, LINK_NONE, solutions
 
 
-def _finish(pose5, beta, q3, mode):
-    solution, link = _fill_solution(pose5, beta, q3, mode)
+def _finish(trig, root, mode):
+    solution, link = _fill_solution(trig, root, mode)
     if solution is None:
         return UNREACHABLE, link, None
     return OK, LINK_NONE, solution
 
 
-def _select(pose5, mode, beta_previous):
-    roots = arm3_roots(pose5)
+def _select(trig, mode, beta_previous):
+    roots = arm3_roots(trig)
     if not roots:
         return UNREACHABLE, LINK_ARM3, None
     tracking = beta_previous is not None
     best, best_distance = None, 0.0
-    for beta, q3, x_d in roots:
-        if _arm3_side(q3, x_d) != (mode & 1):
+    for root in roots:
+        if _arm3_side(root) != (mode & 1):
             continue
-        distance = abs(wrap_angle(beta - beta_previous)) if tracking else abs(beta)
+        distance = abs(wrap_angle(root.beta - beta_previous)) if tracking else abs(root.beta)
         if not tracking and distance >= 0.5 * math.pi:
             continue
         if best is None or distance < best_distance:
-            best, best_distance = (beta, q3), distance
+            best, best_distance = root, distance
     if best is None:
         return NO_SOLUTION_FOR_MODE, LINK_NONE, None
-    return _finish(pose5, best[0], best[1], mode)
+    return _finish(trig, best, mode)
 
 
 def ik(pose5, mode=0):
     """Principal branch: (status, link, solution or None)."""
     if not _finite(pose5) or not 0 <= mode <= 7:
         return INVALID_INPUT, LINK_NONE, None
-    return _select(pose5, mode, None)
+    return _select(_trig_pose(pose5, 0.0), mode, None)
 
 
 def ik_track(pose5, mode, beta_previous):
     """Tracking: Newton from beta_previous, full solve (nearest root) if that fails."""
     if not _finite(pose5) or not math.isfinite(beta_previous) or not 0 <= mode <= 7:
         return INVALID_INPUT, LINK_NONE, None
-    side = 1 if mode & 1 else -1
-    q3 = _q3_estimate(pose5, beta_previous, side)
+    trig = _trig_pose(pose5, beta_previous)
+    q3 = _q3_estimate(trig, 1 if mode & 1 else -1)
     if q3 is not None:
-        ok, beta, q3, x_d = _polish_arm3(pose5, beta_previous, q3)
-        if ok and _arm3_side(q3, x_d) == (mode & 1) and abs(wrap_angle(beta - beta_previous)) <= TRACK_MAX_JUMP:
-            return _finish(pose5, beta, q3, mode)
-    return _select(pose5, mode, wrap_angle(beta_previous))
+        root = _Root(beta_previous, q3)
+        if (_polish_arm3(trig, root) and _arm3_side(root) == (mode & 1)
+                and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
+            return _finish(trig, root, mode)
+    return _select(trig, mode, wrap_angle(beta_previous))
 
 
 def jacobians(pose5, beta, q):
