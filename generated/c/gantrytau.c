@@ -864,60 +864,133 @@ static double gt_bracketed_root(const double *p, int degree, double a, double b,
     return x;
 }
 
-/* Real roots on [-1, 1] of p (ascending, degree <= 8), sorted: roots of each derivative split
- * the interval into pieces where the next one is monotone (a derivative cascade). A local
- * extremum that touches zero within rounding is a double root. */
+/* Real roots on [-1, 1] of p (ascending, degree <= 8), sorted, by Bernstein subdivision: on
+ * an interval where the Bernstein coefficients change sign once there is exactly one root
+ * (Descartes' rule), found by bracketed Newton; otherwise the interval is halved (de
+ * Casteljau). A root on a split point or an end, and a double root or tight cluster (where
+ * rounding hides the sign changes), leave a coefficient within rounding of zero: there p is
+ * evaluated, and a point where it vanishes within rounding is reported too. Candidates may
+ * come twice or be spurious; the D, E polish and the merge after it sort them out. */
+#define GT_ROOT_CLUSTER 1e-11
+#define GT_ROOT_TOUCH (64.0 * DBL_EPSILON)
+#define GT_SUBDIVISION_STACK 48
+#define GT_SUBDIVISION_MAX_STEPS 400
+typedef struct {
+    double x0, x1;
+    double b[9];
+} gt_bernstein_piece;
+
+static int gt_sign_changes(const double *b, int degree)
+{
+    int k, changes = 0;
+    double last = 0.0;
+    for (k = 0; k <= degree; ++k) {
+        if (b[k] == 0.0) continue;
+        if (last != 0.0 && (b[k] < 0.0) != (last < 0.0)) ++changes;
+        last = b[k];
+    }
+    return changes;
+}
+
 static int gt_unit_interval_roots(const double p[9], int degree, double roots[8])
 {
-    double derivatives[9][9];
-    double found[9];
-    double next_found[9];
-    int n_found = 0;
-    int level, k, i;
-    double bound = 0.0;
+    static const double binomial[9][9] = {
+        { 1 }, { 1, 1 }, { 1, 2, 1 }, { 1, 3, 3, 1 }, { 1, 4, 6, 4, 1 }, { 1, 5, 10, 10, 5, 1 },
+        { 1, 6, 15, 20, 15, 6, 1 }, { 1, 7, 21, 35, 35, 21, 7, 1 }, { 1, 8, 28, 56, 70, 56, 28, 8, 1 }
+    };
+    gt_bernstein_piece stack[GT_SUBDIVISION_STACK];
+    double t[9], bound = 0.0;
+    int n_stack = 0, n_roots = 0, steps, i, j, k;
 
     while (degree > 0 && p[degree] == 0.0) --degree;
     if (degree <= 0) return 0;
-    for (k = 0; k <= degree; ++k) derivatives[0][k] = p[k];
-    for (level = 1; level < degree; ++level) {
-        for (k = 0; k <= degree - level; ++k) derivatives[level][k] = (double)(k + 1) * derivatives[level - 1][k + 1];
+    for (k = 0; k <= degree; ++k) bound += fabs(p[k]);
+    /* p(2 s - 1) in powers of s in [0, 1]: a Taylor shift by -1, then scaling by 2^k */
+    for (k = 0; k <= degree; ++k) t[k] = p[k];
+    for (i = 0; i < degree; ++i) {
+        for (k = degree - 1; k >= i; --k) t[k] -= t[k + 1];
     }
-    for (level = degree - 1; level >= 0; --level) {
-        const double *d = derivatives[level];
-        const int deg = degree - level;
-        double edges[10];
-        int n_edges = 0, n_next = 0;
-        bound = 0.0;
-        for (k = 0; k <= deg; ++k) bound += fabs(d[k]);
-        edges[n_edges++] = -1.0;
-        for (i = 0; i < n_found; ++i) {
-            if (found[i] > -1.0 && found[i] < 1.0) edges[n_edges++] = found[i];
+    {
+        double scale = 1.0;
+        for (k = 0; k <= degree; ++k) {
+            t[k] *= scale;
+            scale *= 2.0;
         }
-        edges[n_edges++] = 1.0;
-        for (i = 0; i + 1 < n_edges; ++i) {
+    }
+    stack[0].x0 = -1.0;
+    stack[0].x1 = 1.0;
+    for (i = 0; i <= degree; ++i) {
+        double sum = 0.0;
+        for (j = 0; j <= i; ++j) sum += binomial[i][j] / binomial[degree][j] * t[j];
+        stack[0].b[i] = sum;
+    }
+    n_stack = 1;
+    for (steps = 0; steps < GT_SUBDIVISION_MAX_STEPS && n_stack > 0; ++steps) {
+        const gt_bernstein_piece piece = stack[--n_stack];
+        const int changes = gt_sign_changes(piece.b, degree);
+        double touch_x = 0.0;
+        int touch = 0;
+        if (changes == 1) {
             double fa, fb, slope;
-            gt_poly_eval(d, deg, edges[i], &fa, &slope);
-            gt_poly_eval(d, deg, edges[i + 1], &fb, &slope);
-            if (fabs(fa) <= 64.0 * DBL_EPSILON * bound) {
-                /* an edge on zero: a root there (interior edges are extrema: a touching root) */
-                if (n_next == 0 || next_found[n_next - 1] != edges[i]) next_found[n_next++] = edges[i];
-            } else if (fabs(fb) > 64.0 * DBL_EPSILON * bound && (fa < 0.0) != (fb < 0.0)) {
-                next_found[n_next++] = gt_bracketed_root(d, deg, edges[i], edges[i + 1], fa, fb);
+            gt_poly_eval(p, degree, piece.x0, &fa, &slope);
+            gt_poly_eval(p, degree, piece.x1, &fb, &slope);
+            if ((fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0) {
+                if (n_roots < 8) roots[n_roots++] = gt_bracketed_root(p, degree, piece.x0, piece.x1, fa, fb);
+            } else {
+                /* the one root sits on an end, within rounding */
+                touch = 1;
+                touch_x = fabs(fa) <= fabs(fb) ? piece.x0 : piece.x1;
             }
+        } else if (changes == 0) {
+            /* no root, unless rounding hides one where a coefficient is about zero */
+            int smallest = 0;
+            for (k = 1; k <= degree; ++k) {
+                if (fabs(piece.b[k]) < fabs(piece.b[smallest])) smallest = k;
+            }
+            touch = fabs(piece.b[smallest]) <= GT_ROOT_TOUCH * bound;
+            touch_x = piece.x0 + (piece.x1 - piece.x0) * (double)smallest / (double)degree;
+        } else if (piece.x1 - piece.x0 < GT_ROOT_CLUSTER || n_stack + 2 > GT_SUBDIVISION_STACK) {
+            touch = 1;
+            touch_x = 0.5 * (piece.x0 + piece.x1);
         }
+        if (touch) {
+            double f, slope;
+            gt_poly_eval(p, degree, touch_x, &f, &slope);
+            if (fabs(f) <= GT_ROOT_TOUCH * bound && n_roots < 8) roots[n_roots++] = touch_x;
+            continue;
+        }
+        if (changes < 2) continue;
         {
-            double f_end, slope;
-            gt_poly_eval(d, deg, 1.0, &f_end, &slope);
-            if (fabs(f_end) <= 64.0 * DBL_EPSILON * bound && (n_next == 0 || next_found[n_next - 1] != 1.0)) {
-                next_found[n_next++] = 1.0;
+            /* de Casteljau at the midpoint; the right half is pushed first so the left one is
+             * taken next */
+            gt_bernstein_piece *right = &stack[n_stack++];
+            gt_bernstein_piece *left = &stack[n_stack++];
+            double work[9];
+            const double mid = 0.5 * (piece.x0 + piece.x1);
+            for (k = 0; k <= degree; ++k) work[k] = piece.b[k];
+            left->b[0] = work[0];
+            right->b[degree] = work[degree];
+            for (i = 1; i <= degree; ++i) {
+                for (k = 0; k <= degree - i; ++k) work[k] = 0.5 * (work[k] + work[k + 1]);
+                left->b[i] = work[0];
+                right->b[degree - i] = work[degree - i];
             }
+            left->x0 = piece.x0;
+            left->x1 = mid;
+            right->x0 = mid;
+            right->x1 = piece.x1;
         }
-        if (n_next > deg) n_next = deg;
-        for (i = 0; i < n_next; ++i) found[i] = next_found[i];
-        n_found = n_next;
     }
-    for (i = 0; i < n_found; ++i) roots[i] = found[i];
-    return n_found;
+    /* sorted, each once */
+    for (i = 1; i < n_roots; ++i) {
+        const double r = roots[i];
+        for (j = i - 1; j >= 0 && roots[j] > r; --j) roots[j + 1] = roots[j];
+        roots[j + 1] = r;
+    }
+    for (i = 0, j = 0; i < n_roots; ++i) {
+        if (j == 0 || roots[i] - roots[j - 1] > 1e-12) roots[j++] = roots[i];
+    }
+    return j;
 }
 
 /* ---------------------------------------------------------------- arm 3: beta and q3 */

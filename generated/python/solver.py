@@ -86,37 +86,95 @@ def _bracketed_root(p, degree, a, b, fa, fb):
     return x
 
 
+ROOT_CLUSTER = 1e-11
+ROOT_TOUCH = 64.0 * EPSILON
+SUBDIVISION_STACK = 48
+SUBDIVISION_MAX_STEPS = 400
+_BINOMIAL = [[math.comb(n, k) for k in range(n + 1)] for n in range(9)]
+
+
+def _sign_changes(b):
+    changes, last = 0, 0.0
+    for v in b:
+        if v == 0.0:
+            continue
+        if last != 0.0 and (v < 0.0) != (last < 0.0):
+            changes += 1
+        last = v
+    return changes
+
+
 def unit_interval_roots(p, degree=8):
-    """Real roots of p (ascending) on [-1, 1], sorted: the derivative cascade of the C."""
+    """Real roots of p (ascending) on [-1, 1], sorted: the Bernstein subdivision of the C."""
     while degree > 0 and p[degree] == 0.0:
         degree -= 1
     if degree <= 0:
         return []
-    derivatives = [list(p[:degree + 1])]
-    for level in range(1, degree):
-        prev = derivatives[-1]
-        derivatives.append([(k + 1) * prev[k + 1] for k in range(degree - level + 1)])
-    found = []
-    for level in range(degree - 1, -1, -1):
-        d = derivatives[level]
-        deg = degree - level
-        bound = sum(abs(c) for c in d)
-        tolerance = 64.0 * EPSILON * bound
-        edges = [-1.0] + [r for r in found if -1.0 < r < 1.0] + [1.0]
-        nxt = []
-        for i in range(len(edges) - 1):
-            fa, _ = _poly_eval(d, deg, edges[i])
-            fb, _ = _poly_eval(d, deg, edges[i + 1])
-            if abs(fa) <= tolerance:
-                if not nxt or nxt[-1] != edges[i]:
-                    nxt.append(edges[i])
-            elif abs(fb) > tolerance and (fa < 0.0) != (fb < 0.0):
-                nxt.append(_bracketed_root(d, deg, edges[i], edges[i + 1], fa, fb))
-        f_end, _ = _poly_eval(d, deg, 1.0)
-        if abs(f_end) <= tolerance and (not nxt or nxt[-1] != 1.0):
-            nxt.append(1.0)
-        found = nxt[:deg]
-    return found
+    bound = sum(abs(c) for c in p[:degree + 1])
+    t = list(p[:degree + 1])
+    for i in range(degree):
+        for k in range(degree - 1, i - 1, -1):
+            t[k] -= t[k + 1]
+    scale = 1.0
+    for k in range(degree + 1):
+        t[k] *= scale
+        scale *= 2.0
+    b0 = []
+    for i in range(degree + 1):
+        total = 0.0
+        for j in range(i + 1):
+            total += _BINOMIAL[i][j] / _BINOMIAL[degree][j] * t[j]
+        b0.append(total)
+    stack = [(-1.0, 1.0, b0)]
+    roots = []
+    touch_tolerance = ROOT_TOUCH * bound
+    for _ in range(SUBDIVISION_MAX_STEPS):
+        if not stack:
+            break
+        x0, x1, b = stack.pop()
+        changes = _sign_changes(b)
+        touch, touch_x = False, 0.0
+        if changes == 1:
+            fa, _ = _poly_eval(p, degree, x0)
+            fb, _ = _poly_eval(p, degree, x1)
+            if (fa < 0.0) != (fb < 0.0) and fa != 0.0 and fb != 0.0:
+                if len(roots) < 8:
+                    roots.append(_bracketed_root(p, degree, x0, x1, fa, fb))
+            else:
+                touch, touch_x = True, (x0 if abs(fa) <= abs(fb) else x1)
+        elif changes == 0:
+            smallest = 0
+            for k in range(1, degree + 1):
+                if abs(b[k]) < abs(b[smallest]):
+                    smallest = k
+            touch = abs(b[smallest]) <= touch_tolerance
+            touch_x = x0 + (x1 - x0) * smallest / degree
+        elif x1 - x0 < ROOT_CLUSTER or len(stack) + 2 > SUBDIVISION_STACK:
+            touch, touch_x = True, 0.5 * (x0 + x1)
+        if touch:
+            f, _ = _poly_eval(p, degree, touch_x)
+            if abs(f) <= touch_tolerance and len(roots) < 8:
+                roots.append(touch_x)
+            continue
+        if changes < 2:
+            continue
+        work = list(b)
+        left, right = [0.0] * (degree + 1), [0.0] * (degree + 1)
+        left[0], right[degree] = work[0], work[degree]
+        for i in range(1, degree + 1):
+            for k in range(degree - i + 1):
+                work[k] = 0.5 * (work[k] + work[k + 1])
+            left[i] = work[0]
+            right[degree - i] = work[degree - i]
+        mid = 0.5 * (x0 + x1)
+        stack.append((mid, x1, right))
+        stack.append((x0, mid, left))
+    roots.sort()
+    unique = []
+    for r in roots:
+        if not unique or r - unique[-1] > 1e-12:
+            unique.append(r)
+    return unique
 
 
 class _Root:
