@@ -831,13 +831,13 @@ static void gt_poly_eval(const double *p, int degree, double x, double *value, d
     *slope = d;
 }
 
-/* Root of p on [a, b] where p(a), p(b) have opposite signs and p is monotone: Newton from the
- * secant point, kept inside the bracket by bisection, so it converges in a bounded number of
- * steps. A Newton step below rounding ends it, wherever it points (it may point just outside
- * the bracket when x already is the root to the last bit). */
-static double gt_bracketed_root(const double *p, int degree, double a, double b, double fa, double fb)
+/* The one root of p on [a, b], where p(a), p(b) have opposite signs: Newton from x_start (or
+ * the secant point), kept inside the bracket by bisection, so it converges in a bounded number
+ * of steps. Once a step is below 1e-9 the next is below ~1e-18 (quadratic convergence): that
+ * step is taken, clamped to the bracket, and ends it. */
+static double gt_bracketed_root(const double *p, int degree, double a, double b, double fa, double fb, double x_start)
 {
-    double x = a - fa * (b - a) / (fb - fa);
+    double x = (x_start > a && x_start < b) ? x_start : a - fa * (b - a) / (fb - fa);
     int it;
     if (!(x > a && x < b)) x = 0.5 * (a + b);
     for (it = 0; it < GT_ROOT_MAX_ITERATIONS; ++it) {
@@ -852,8 +852,8 @@ static double gt_bracketed_root(const double *p, int degree, double a, double b,
         }
         if (df != 0.0) {
             const double step = f / df;
-            if (fabs(step) <= 4.0 * DBL_EPSILON * (fabs(x) + DBL_MIN)) return x;
             next = x - step;
+            if (fabs(step) <= 1e-9) return next < a ? a : (next > b ? b : next);
             if (!(next > a && next < b)) next = 0.5 * (a + b);
         } else {
             next = 0.5 * (a + b);
@@ -890,6 +890,19 @@ static int gt_sign_changes(const double *b, int degree)
         last = b[k];
     }
     return changes;
+}
+
+/* Where the Bernstein control polygon crosses zero: a start for Newton close to the root. */
+static double gt_control_polygon_zero(const gt_bernstein_piece *piece, int degree)
+{
+    int k;
+    for (k = 0; k < degree; ++k) {
+        const double u = piece->b[k], v = piece->b[k + 1];
+        if (u != 0.0 && v != 0.0 && (u < 0.0) != (v < 0.0)) {
+            return piece->x0 + (piece->x1 - piece->x0) * ((double)k + u / (u - v)) / (double)degree;
+        }
+    }
+    return 0.5 * (piece->x0 + piece->x1);
 }
 
 static int gt_unit_interval_roots(const double p[9], int degree, double roots[8])
@@ -935,7 +948,10 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
             gt_poly_eval(p, degree, piece.x0, &fa, &slope);
             gt_poly_eval(p, degree, piece.x1, &fb, &slope);
             if ((fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0) {
-                if (n_roots < 8) roots[n_roots++] = gt_bracketed_root(p, degree, piece.x0, piece.x1, fa, fb);
+                if (n_roots < 8) {
+                    roots[n_roots++] = gt_bracketed_root(p, degree, piece.x0, piece.x1, fa, fb,
+                                                         gt_control_polygon_zero(&piece, degree));
+                }
             } else {
                 /* the one root sits on an end, within rounding */
                 touch = 1;
@@ -1037,7 +1053,8 @@ static int gt_polish_arm3(double trig[9], gt_arm3_root *root)
         root->beta += step_beta;
         root->q3 += step_q3;
         gt_rotate(trig, step_beta);
-        if (fabs(step_beta) <= 1e-15 && fabs(step_q3) <= 1e-15) break;
+        /* Newton converges quadratically: after a step this small the error left is ~1e-24 */
+        if (fabs(step_beta) <= 1e-12 && fabs(step_q3) <= 1e-12) break;
     }
     gt_kernel_arm3_equations(trig, &root->q3, out);
     root->x_d = out[8];

@@ -59,8 +59,8 @@ def _poly_eval(p, degree, x):
     return v, d
 
 
-def _bracketed_root(p, degree, a, b, fa, fb):
-    x = a - fa * (b - a) / (fb - fa)
+def _bracketed_root(p, degree, a, b, fa, fb, x_start):
+    x = x_start if a < x_start < b else a - fa * (b - a) / (fb - fa)
     if not (a < x < b):
         x = 0.5 * (a + b)
     for _ in range(ROOT_MAX_ITERATIONS):
@@ -73,9 +73,9 @@ def _bracketed_root(p, degree, a, b, fa, fb):
             b = x
         if df != 0.0:
             step = f / df
-            if abs(step) <= 4.0 * EPSILON * (abs(x) + DOUBLE_MIN):
-                return x
             nxt = x - step
+            if abs(step) <= 1e-9:
+                return a if nxt < a else (b if nxt > b else nxt)
             if not (a < nxt < b):
                 nxt = 0.5 * (a + b)
         else:
@@ -102,6 +102,14 @@ def _sign_changes(b):
             changes += 1
         last = v
     return changes
+
+
+def _control_polygon_zero(x0, x1, b, degree):
+    for k in range(degree):
+        u, v = b[k], b[k + 1]
+        if u != 0.0 and v != 0.0 and (u < 0.0) != (v < 0.0):
+            return x0 + (x1 - x0) * (k + u / (u - v)) / degree
+    return 0.5 * (x0 + x1)
 
 
 def unit_interval_roots(p, degree=8):
@@ -139,7 +147,7 @@ def unit_interval_roots(p, degree=8):
             fb, _ = _poly_eval(p, degree, x1)
             if (fa < 0.0) != (fb < 0.0) and fa != 0.0 and fb != 0.0:
                 if len(roots) < 8:
-                    roots.append(_bracketed_root(p, degree, x0, x1, fa, fb))
+                    roots.append(_bracketed_root(p, degree, x0, x1, fa, fb, _control_polygon_zero(x0, x1, b, degree)))
             else:
                 touch, touch_x = True, (x0 if abs(fa) <= abs(fb) else x1)
         elif changes == 0:
@@ -213,7 +221,7 @@ def _polish_arm3(trig, root):
         root.beta += step_beta
         root.q3 += step_q3
         _rotate(trig, step_beta)
-        if abs(step_beta) <= 1e-15 and abs(step_q3) <= 1e-15:
+        if abs(step_beta) <= 1e-12 and abs(step_q3) <= 1e-12:
             break
     out = kernels.arm3_equations(trig, [root.q3])[0]
     root.x_d = out[8]
