@@ -796,7 +796,12 @@ static void gt_zero(double *x, int n)
 /* beta into (-pi, pi]. */
 static double gt_wrap_angle(double angle)
 {
-    double wrapped = fmod(angle, 2.0 * GT_PI);
+    double wrapped = angle;
+    /* one turn off at most is the common case: no fmod needed */
+    if (wrapped > GT_PI) wrapped -= 2.0 * GT_PI;
+    else if (wrapped <= -GT_PI) wrapped += 2.0 * GT_PI;
+    if (wrapped > -GT_PI && wrapped <= GT_PI) return wrapped;
+    wrapped = fmod(angle, 2.0 * GT_PI);
     if (wrapped > GT_PI) wrapped -= 2.0 * GT_PI;
     if (wrapped <= -GT_PI) wrapped += 2.0 * GT_PI;
     return wrapped;
@@ -1041,7 +1046,7 @@ static void gt_rotate(double trig[9], double delta)
 static int gt_polish_arm3(double trig[9], gt_arm3_root *root)
 {
     double out[9];
-    int it;
+    int it, converged = 0;
     for (it = 0; it < GT_POLISH_MAX_ITERATIONS; ++it) {
         double det, step_beta, step_q3;
         gt_kernel_arm3_equations(trig, &root->q3, out);
@@ -1053,10 +1058,14 @@ static int gt_polish_arm3(double trig[9], gt_arm3_root *root)
         root->beta += step_beta;
         root->q3 += step_q3;
         gt_rotate(trig, step_beta);
-        /* Newton converges quadratically: after a step this small the error left is ~1e-24 */
-        if (fabs(step_beta) <= 1e-12 && fabs(step_q3) <= 1e-12) break;
+        /* Newton converges quadratically: after a step this small the error left is ~1e-24, and
+         * the residuals just evaluated (before the step) already bound the result's */
+        if (fabs(step_beta) <= 1e-12 && fabs(step_q3) <= 1e-12) {
+            converged = 1;
+            break;
+        }
     }
-    gt_kernel_arm3_equations(trig, &root->q3, out);
+    if (!converged) gt_kernel_arm3_equations(trig, &root->q3, out);
     root->x_d = out[8];
     root->beta = gt_wrap_angle(root->beta);
     root->cb = trig[7];

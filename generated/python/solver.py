@@ -36,7 +36,14 @@ def _finite(values):
 
 
 def wrap_angle(angle):
-    """Angle into (-pi, pi], as C's fmod-based gt_wrap_angle."""
+    """Angle into (-pi, pi], as C's gt_wrap_angle."""
+    wrapped = angle
+    if wrapped > math.pi:
+        wrapped -= 2.0 * math.pi
+    elif wrapped <= -math.pi:
+        wrapped += 2.0 * math.pi
+    if -math.pi < wrapped <= math.pi:
+        return wrapped
     wrapped = math.fmod(angle, 2.0 * math.pi)
     if wrapped > math.pi:
         wrapped -= 2.0 * math.pi
@@ -209,6 +216,7 @@ def _rotate(trig, delta):
 
 def _polish_arm3(trig, root):
     """Newton on D and E in (beta, q3) from root (cos, sin of root.beta in trig[7:9])."""
+    converged = False
     for _ in range(POLISH_MAX_ITERATIONS):
         out = kernels.arm3_equations(trig, [root.q3])[0]
         det = out[2] * out[5] - out[4] * out[3]
@@ -222,8 +230,10 @@ def _polish_arm3(trig, root):
         root.q3 += step_q3
         _rotate(trig, step_beta)
         if abs(step_beta) <= 1e-12 and abs(step_q3) <= 1e-12:
+            converged = True
             break
-    out = kernels.arm3_equations(trig, [root.q3])[0]
+    if not converged:
+        out = kernels.arm3_equations(trig, [root.q3])[0]
     root.x_d = out[8]
     root.beta = wrap_angle(root.beta)
     root.cb, root.sb = trig[7], trig[8]
