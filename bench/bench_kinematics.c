@@ -8,7 +8,7 @@
 #include "gantrytau.h"
 
 #define N_POSES 1000
-#define REPEATS 15
+#define REPEATS 21
 
 static double now_ns(void)
 {
@@ -38,7 +38,6 @@ int main(void)
 {
     unsigned long state = 12345;
     int n = 0, r, i, link, count;
-    double samples[REPEATS];
     while (n < N_POSES) {
         double u[5];
         for (i = 0; i < 5; ++i) {
@@ -60,26 +59,51 @@ int main(void)
             ++n;
         }
     }
-#define BENCH(label, body)                                              \
-    for (r = 0; r < REPEATS; ++r) {                                     \
-        const double start = now_ns();                                  \
-        for (i = 0; i < N_POSES; ++i) { body; }                         \
-        samples[r] = (now_ns() - start) / N_POSES;                      \
-    }                                                                   \
-    printf("%-34s %8.1f ns/call (median of %d x %d)\n", label, median_of(samples), REPEATS, N_POSES);
-
+    /* The entry points are timed in turn within each repeat, so a slow spell of the machine
+     * (2 shared cores) falls on all of them alike; each figure is the median over repeats,
+     * with the fastest repeat beside it, and as a multiple of the 5x5 + 5x6 Jacobian measured
+     * in the same repeats (fixed straight-line code, the steadiest yardstick here). */
     {
+        enum { N_BENCH = 7 };
+        static const char *labels[N_BENCH] = {
+            "gt_ik (all roots + principal)", "gt_ik_all (every solution)", "gt_beta_roots",
+            "gt_ik_track (from beta - 1e-3)", "gt_jacobians (5x5 and 5x6)", "gt_jacobians (5x5 only)",
+            "gt_fk (warm start, 1e-3 away)"
+        };
+        double times[N_BENCH][REPEATS];
         gt_solution s, all[GT_MAX_SOLUTIONS];
         double j5[25], j6[30], pose6[6], beta[GT_MAX_BETA_ROOTS], q3[GT_MAX_BETA_ROOTS];
-        int it;
-        BENCH("gt_ik (all roots + principal)", gt_ik(poses[i], 0, &s, &link); sink = s.q[0]);
-        BENCH("gt_ik_all (every solution)", gt_ik_all(poses[i], all, &count, &link); sink = all[0].q[0]);
-        BENCH("gt_beta_roots", gt_beta_roots(poses[i], beta, q3, &count); sink = beta[0]);
-        BENCH("gt_ik_track (from beta - 1e-3)",
-              gt_ik_track(poses[i], 0, solutions[i].beta - 1e-3, &s, &link); sink = s.q[0]);
-        BENCH("gt_jacobians (5x5 and 5x6)", gt_jacobians(poses[i], &solutions[i], j5, j6); sink = j5[0]);
-        BENCH("gt_jacobians (5x5 only)", gt_jacobians(poses[i], &solutions[i], j5, NULL); sink = j5[0]);
-        BENCH("gt_fk (warm start, 1e-3 away)", gt_fk(solutions[i].q, guesses[i], pose6, &it); sink = pose6[0]);
+        int it, b;
+        for (r = 0; r < REPEATS; ++r) {
+            for (b = 0; b < N_BENCH; ++b) {
+                const double start = now_ns();
+                for (i = 0; i < N_POSES; ++i) {
+                    switch (b) {
+                    case 0: gt_ik(poses[i], 0, &s, &link); sink = s.q[0]; break;
+                    case 1: gt_ik_all(poses[i], all, &count, &link); sink = all[0].q[0]; break;
+                    case 2: gt_beta_roots(poses[i], beta, q3, &count); sink = beta[0]; break;
+                    case 3: gt_ik_track(poses[i], 0, solutions[i].beta - 1e-3, &s, &link); sink = s.q[0]; break;
+                    case 4: gt_jacobians(poses[i], &solutions[i], j5, j6); sink = j5[0]; break;
+                    case 5: gt_jacobians(poses[i], &solutions[i], j5, NULL); sink = j5[0]; break;
+                    default: gt_fk(solutions[i].q, guesses[i], pose6, &it); sink = pose6[0]; break;
+                    }
+                }
+                times[b][r] = (now_ns() - start) / N_POSES;
+            }
+        }
+        {
+            double yardstick[REPEATS];
+            for (r = 0; r < REPEATS; ++r) yardstick[r] = times[4][r];
+            const double unit = median_of(yardstick);
+            printf("%-34s %10s %10s %12s   (%d repeats x %d poses)\n", "", "median ns", "best ns", "x Jacobian",
+                   REPEATS, N_POSES);
+            for (b = 0; b < N_BENCH; ++b) {
+                double best;
+                const double median = median_of(times[b]);
+                best = times[b][0]; /* sorted by median_of */
+                printf("%-34s %10.1f %10.1f %12.2f\n", labels[b], median, best, median / unit);
+            }
+        }
     }
     return 0;
 }
