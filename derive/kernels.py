@@ -64,22 +64,22 @@ def w_poly_kernel(geometry: Geometry) -> Kernel:
 
 
 def arm3_kernel(geometry: Geometry) -> Kernel:
-    """Residuals of links D and E in (beta, q3) and their partial derivatives, for Newton."""
-    phi_d = model.constraint(geometry, "D")
-    phi_e = model.constraint(geometry, "E")
+    """Links D and E at q3 = 0, from which the solvers have them at any q3.
+
+    Phi_k = (x_k - q3)^2 + (rest of k), so with x_k the x of Kp - Kb without q3:
+    Phi_k(q3) = Phi_k(0) + q3 (q3 - 2 x_k) and dPhi_k/dbeta(q3) = dPhi_k/dbeta(0) - 2 q3 dx_k/dbeta.
+    One evaluation per beta then serves eq. 2.41 (q3 from Phi_D = Phi_E) and every Newton step.
+    """
+    phi_d = model.constraint(geometry, "D").subs(q3, 0)
+    phi_e = model.constraint(geometry, "E").subs(q3, 0)
     xd = model.link_vector(geometry, "D")[0].subs(q3, 0)
     xe = model.link_vector(geometry, "E")[0].subs(q3, 0)
-    # eq. 2.41: q3 from the difference of the two length equations (linear in q3).
-    u = phi_d.subs(q3, 0) - xd**2
-    v = phi_e.subs(q3, 0) - xe**2
-    q3_numerator = xe**2 - xd**2 + v - u
-    q3_denominator = 2 * (xe - xd)
-    values = (phi_d, phi_e, _d(phi_d, beta), _d(phi_e, beta), _d(phi_d, q3), _d(phi_e, q3),
-              q3_numerator, q3_denominator, xd)
+    values = (phi_d, phi_e, _d(phi_d, beta), _d(phi_e, beta), xd, xe, _d(xd, beta), _d(xe, beta))
     return Kernel(
         name="arm3_equations",
-        doc="Links D, E: residuals, d/dbeta, d/dq3; eq. 2.41 numerator and denominator; x of D without q3.",
-        inputs=(("pose", TRIG_POSE_BETA), ("cart3", (q3,))),
+        doc="Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), "
+            "their d/dbeta.",
+        inputs=(("pose", TRIG_POSE_BETA),),
         outputs=(("out", _trig(values)),),
     )
 

@@ -126,9 +126,9 @@ static void gt_kernel_w_poly_coefficients(const double pose[7], double c[9])
     c[8] = t55*t57 + (t58*t58);
 }
 
-/* Links D, E: residuals, d/dbeta, d/dq3; eq. 2.41 numerator and denominator; x of D without q3.
- * 156 operations after CSE. */
-static void gt_kernel_arm3_equations(const double pose[9], const double cart3[1], double out[9])
+/* Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta.
+ * 123 operations after CSE. */
+static void gt_kernel_arm3_equations(const double pose[9], double out[8])
 {
     (void)pose;
     const double X = pose[0];
@@ -140,58 +140,49 @@ static void gt_kernel_arm3_equations(const double pose[9], const double cart3[1]
     const double sg = pose[6];
     const double cb = pose[7];
     const double sb = pose[8];
-    (void)cart3;
-    const double q3 = cart3[0];
     const double t0 = cb*cg;
     const double t1 = (0.1126)*t0;
     const double t2 = cg*sb;
-    const double t3 = (0.065)*t2;
-    const double t4 = X - t3;
-    const double t5 = t1 + t4;
-    const double t6 = -q3 + t5;
-    const double t7 = (0.1126)*sb;
-    const double t8 = ca*t7;
-    const double t9 = sa*sg;
+    const double t3 = X - 0.065*t2;
+    const double t4 = t1 + t3;
+    const double t5 = (0.065)*cb;
+    const double t6 = (0.065)*sb;
+    const double t7 = ca*sg;
+    const double t8 = t6*t7;
+    const double t9 = (0.1126)*sb;
     const double t10 = (0.1126)*cb;
-    const double t11 = t10*t9;
-    const double t12 = (0.065)*cb;
-    const double t13 = (0.065)*sb;
-    const double t14 = -Z + ca*t12 + t13*t9 + 0.188;
-    const double t15 = t11 - t14 - t8;
-    const double t16 = ca*sg;
-    const double t17 = t13*t16;
-    const double t18 = sa*t7 + t10*t16;
-    const double t19 = Y + sa*t12 - t17 + t18 + (-0.125);
-    const double t20 = (t15*t15) + (t19*t19);
-    const double t21 = X - q3 + (0.125)*sg - t1 - t3;
-    const double t22 = (0.125)*cg;
-    const double t23 = Y - ca*t22 + (0.065)*cb*sa - t17 - t18;
-    const double t24 = (t23*t23);
-    const double t25 = -sa*t22 - t11 - t14 + t8;
-    const double t26 = (t25*t25);
-    const double t27 = (0.13)*t0;
-    const double t28 = (0.2252)*t2;
-    const double t29 = (0.13)*cb;
-    const double t30 = t29*t9;
-    const double t31 = (0.2252)*cb;
-    const double t32 = (0.2252)*sb;
-    const double t33 = ca*t31 + t32*t9;
-    const double t34 = sa*t31;
-    const double t35 = t16*t32;
-    const double t36 = (0.13)*sb;
-    const double t37 = sa*t36 + t16*t29;
-    const double t38 = 2.0*X;
-    const double t39 = (0.2252)*t0;
-    const double t40 = -0.25*sg;
-    out[0] = t20 + (t6*t6) + (-1.5625);
-    out[1] = (t21*t21) + t24 + t26 + (-1.5625);
-    out[2] = t15*((0.13)*ca*sb - t30 - t33) + t19*(t34 - t35 - t37) + t6*(-t27 - t28);
-    out[3] = t21*(-t27 + t28) + t23*(-t34 + t35 - t37) + t25*(ca*t36 - t30 + t33);
-    out[4] = (0.13)*cg*sb + 2.0*q3 - t38 - t39;
-    out[5] = 2.0*q3 + (0.13)*t2 - t38 + t39 + t40;
-    out[6] = -t20 + t24 + t26 - (t5*t5) + (((0.125)*sg - t1 + t4)*((0.125)*sg - t1 + t4));
-    out[7] = -0.4504*t0 - t40;
-    out[8] = t5;
+    const double t11 = sa*t9 + t10*t7;
+    const double t12 = Y + sa*t5 + t11 - t8 + (-0.125);
+    const double t13 = ca*t9;
+    const double t14 = sa*sg;
+    const double t15 = t10*t14;
+    const double t16 = -Z + ca*t5 + t14*t6 + 0.188;
+    const double t17 = -t13 + t15 - t16;
+    const double t18 = (0.125)*sg - t1 + t3;
+    const double t19 = (0.125)*cg;
+    const double t20 = Y - ca*t19 + (0.065)*cb*sa - t11 - t8;
+    const double t21 = -sa*t19 + t13 - t15 - t16;
+    const double t22 = (0.13)*t0;
+    const double t23 = (0.2252)*t2;
+    const double t24 = (0.13)*cb;
+    const double t25 = t14*t24;
+    const double t26 = (0.2252)*cb;
+    const double t27 = (0.2252)*sb;
+    const double t28 = ca*t26 + t14*t27;
+    const double t29 = sa*t26;
+    const double t30 = t27*t7;
+    const double t31 = (0.13)*sb;
+    const double t32 = sa*t31 + t24*t7;
+    const double t33 = (0.065)*t0;
+    const double t34 = (0.1126)*t2;
+    out[0] = (t12*t12) + (t17*t17) + (t4*t4) + (-1.5625);
+    out[1] = (t18*t18) + (t20*t20) + (t21*t21) + (-1.5625);
+    out[2] = t12*(t29 - t30 - t32) + t17*((0.13)*ca*sb - t25 - t28) + t4*(-t22 - t23);
+    out[3] = t18*(-t22 + t23) + t20*(-t29 + t30 - t32) + t21*(ca*t31 - t25 + t28);
+    out[4] = t4;
+    out[5] = t18;
+    out[6] = -t33 - t34;
+    out[7] = -t33 + t34;
 }
 
 /* q1, q2, q4, q5 for given beta, q3 and cart signs; the radicands of q1 and q2.
@@ -929,9 +920,10 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
         for (k = degree - 1; k >= i; --k) t[k] -= t[k + 1];
     }
     {
+        /* then the Bernstein coefficients b_i = sum_j C(i, j) / C(n, j) t_j */
         double scale = 1.0;
         for (k = 0; k <= degree; ++k) {
-            t[k] *= scale;
+            t[k] *= scale / binomial[degree][k];
             scale *= 2.0;
         }
     }
@@ -939,7 +931,7 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
     stack[0].x1 = 1.0;
     for (i = 0; i <= degree; ++i) {
         double sum = 0.0;
-        for (j = 0; j <= i; ++j) sum += binomial[i][j] / binomial[degree][j] * t[j];
+        for (j = 0; j <= i; ++j) sum += binomial[i][j] * t[j];
         stack[0].b[i] = sum;
     }
     n_stack = 1;
@@ -1040,20 +1032,34 @@ static void gt_rotate(double trig[9], double delta)
     trig[8] = trig[8] * c + cb * s;
 }
 
-/* Newton on the length equations of D and E in (beta, q3), from root->beta (whose cosine and
- * sine are in trig[7], trig[8]) and root->q3. Returns 1 when the result satisfies both to
- * GT_LENGTH_TOLERANCE; trig[7], trig[8] then hold the cosine and sine of the result. */
-static int gt_polish_arm3(double trig[9], gt_arm3_root *root)
+/* Links D and E at q3 from the arm-3 kernel's values at q3 = 0 (k): Phi_D, Phi_E, their
+ * derivatives in beta and in q3. */
+static void gt_arm3_residuals(const double k[8], double q3, double r[6])
 {
-    double out[9];
-    int it, converged = 0;
+    r[0] = k[0] + q3 * (q3 - 2.0 * k[4]);
+    r[1] = k[1] + q3 * (q3 - 2.0 * k[5]);
+    r[2] = k[2] - 2.0 * q3 * k[6];
+    r[3] = k[3] - 2.0 * q3 * k[7];
+    r[4] = 2.0 * (q3 - k[4]);
+    r[5] = 2.0 * (q3 - k[5]);
+}
+
+/* Newton on the length equations of D and E in (beta, q3), from root->beta (cosine and sine in
+ * trig[7], trig[8]; k the arm-3 kernel there) and root->q3. Returns 1 when the result
+ * satisfies both to GT_LENGTH_TOLERANCE; trig[7], trig[8] then hold the result's cosine and
+ * sine. */
+static int gt_polish_arm3(double trig[9], const double k_start[8], gt_arm3_root *root)
+{
+    double k[8], r[6];
+    int it, i, converged = 0;
+    for (i = 0; i < 8; ++i) k[i] = k_start[i];
     for (it = 0; it < GT_POLISH_MAX_ITERATIONS; ++it) {
         double det, step_beta, step_q3;
-        gt_kernel_arm3_equations(trig, &root->q3, out);
-        det = out[2] * out[5] - out[4] * out[3];
+        gt_arm3_residuals(k, root->q3, r);
+        det = r[2] * r[5] - r[4] * r[3];
         if (fabs(det) <= GT_INVERSE_FLOOR) break;
-        step_beta = (-out[0] * out[5] + out[1] * out[4]) / det;
-        step_q3 = (-out[2] * out[1] + out[3] * out[0]) / det;
+        step_beta = (-r[0] * r[5] + r[1] * r[4]) / det;
+        step_q3 = (-r[2] * r[1] + r[3] * r[0]) / det;
         if (fabs(step_beta) > 0.5) break; /* not near a root: leave it to the caller */
         root->beta += step_beta;
         root->q3 += step_q3;
@@ -1064,39 +1070,39 @@ static int gt_polish_arm3(double trig[9], gt_arm3_root *root)
             converged = 1;
             break;
         }
+        gt_kernel_arm3_equations(trig, k);
     }
-    if (!converged) gt_kernel_arm3_equations(trig, &root->q3, out);
-    root->x_d = out[8];
+    if (!converged) gt_arm3_residuals(k, root->q3, r);
+    root->x_d = k[4];
     root->beta = gt_wrap_angle(root->beta);
     root->cb = trig[7];
     root->sb = trig[8];
-    return fabs(out[0]) <= 2.0 * gt_link_length_d * GT_LENGTH_TOLERANCE
-        && fabs(out[1]) <= 2.0 * gt_link_length_e * GT_LENGTH_TOLERANCE;
+    return fabs(r[0]) <= 2.0 * gt_link_length_d * GT_LENGTH_TOLERANCE
+        && fabs(r[1]) <= 2.0 * gt_link_length_e * GT_LENGTH_TOLERANCE;
 }
 
-/* q3 for a beta estimate (cosine and sine in trig[7], trig[8]): eq. 2.41, or where its
- * denominator vanishes the D solution (eq. 2.49) with the smaller E residual. side < 0:
- * right-hand, > 0: left-hand, 0: either. */
-static int gt_q3_estimate(const double trig[9], int side, double *q3)
+/* q3 for a beta estimate, from the arm-3 kernel there (k): eq. 2.41 (Phi_D = Phi_E, linear in
+ * q3), or where its denominator vanishes the D solution (eq. 2.49) with the smaller E
+ * residual. side < 0: right-hand, > 0: left-hand, 0: either. */
+static int gt_q3_estimate(const double k[8], int side, double *q3)
 {
-    double out[9], zero = 0.0, radicand, candidates[2], residual[2];
+    double radicand, candidates[2], residual[2], r[6];
     int i;
-    gt_kernel_arm3_equations(trig, &zero, out);
-    if (side == 0 && fabs(out[7]) > 1e-9) {
-        *q3 = out[6] / out[7];
+    if (side == 0 && fabs(2.0 * (k[4] - k[5])) > 1e-9) {
+        *q3 = (k[0] - k[1]) / (2.0 * (k[4] - k[5]));
         return 1;
     }
-    radicand = out[8] * out[8] - out[0]; /* Phi_D at q3 = 0 is x_d^2 + U - L^2 */
+    radicand = k[4] * k[4] - k[0]; /* Phi_D(0) = x_D^2 + U - L^2 */
     if (radicand < 0.0) return 0;
-    candidates[0] = out[8] - sqrt(radicand);
-    candidates[1] = out[8] + sqrt(radicand);
+    candidates[0] = k[4] - sqrt(radicand);
+    candidates[1] = k[4] + sqrt(radicand);
     if (side != 0) {
         *q3 = candidates[side > 0 ? 1 : 0];
         return 1;
     }
     for (i = 0; i < 2; ++i) {
-        gt_kernel_arm3_equations(trig, &candidates[i], out);
-        residual[i] = fabs(out[1]);
+        gt_arm3_residuals(k, candidates[i], r);
+        residual[i] = fabs(r[1]);
     }
     *q3 = residual[0] <= residual[1] ? candidates[0] : candidates[1];
     return 1;
@@ -1137,15 +1143,16 @@ static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BE
         for (i = 0; i < count; ++i) {
             /* beta = 2 atan(W), with W = w or 1/w; its cosine and sine are rational in w */
             const double w = unit_roots[i], w2 = w * w;
-            double trig[9];
+            double trig[9], k3[8];
             gt_arm3_root root;
             int j, duplicate = 0;
             for (k = 0; k < 7; ++k) trig[k] = pose_trig[k];
             trig[7] = (half == 0 ? 1.0 - w2 : w2 - 1.0) / (1.0 + w2);
             trig[8] = 2.0 * w / (1.0 + w2);
             root.beta = half == 0 ? 2.0 * atan(w) : (w >= 0.0 ? GT_PI : -GT_PI) - 2.0 * atan(w);
-            if (!gt_q3_estimate(trig, 0, &root.q3)) continue;
-            if (!gt_polish_arm3(trig, &root)) continue;
+            gt_kernel_arm3_equations(trig, k3);
+            if (!gt_q3_estimate(k3, 0, &root.q3)) continue;
+            if (!gt_polish_arm3(trig, k3, &root)) continue;
             for (j = 0; j < n; ++j) {
                 if (fabs(gt_wrap_angle(root.beta - roots[j].beta)) < GT_ROOT_MERGE) duplicate = 1;
             }
@@ -1318,7 +1325,7 @@ gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *lin
 
 gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link)
 {
-    double trig[9];
+    double trig[9], k3[8];
     gt_arm3_root root;
     const int side = (mode & 1) ? 1 : -1;
     gt_clear_solution(solution);
@@ -1326,7 +1333,8 @@ gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_
     if (!gt_all_finite(pose5, 5) || !isfinite(beta_previous) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
     gt_trig_pose(pose5, beta_previous, trig);
     root.beta = beta_previous;
-    if (gt_q3_estimate(trig, side, &root.q3) && gt_polish_arm3(trig, &root) && gt_arm3_side(&root) == (mode & 1)
+    gt_kernel_arm3_equations(trig, k3);
+    if (gt_q3_estimate(k3, side, &root.q3) && gt_polish_arm3(trig, k3, &root) && gt_arm3_side(&root) == (mode & 1)
         && fabs(gt_wrap_angle(root.beta - beta_previous)) <= GT_TRACK_MAX_JUMP) {
         return gt_finish(trig, &root, mode, solution, link);
     }

@@ -203,8 +203,8 @@ def w_poly_coefficients_batch(pose):
     )
 
 
-def arm3_equations(pose, cart3):
-    """Links D, E: residuals, d/dbeta, d/dq3; eq. 2.41 numerator and denominator; x of D without q3. (156 operations)"""
+def arm3_equations(pose):
+    """Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta. (123 operations)"""
     X = pose[0]
     Y = pose[1]
     Z = pose[2]
@@ -214,67 +214,58 @@ def arm3_equations(pose, cart3):
     sg = pose[6]
     cb = pose[7]
     sb = pose[8]
-    q3 = cart3[0]
     t0 = cb*cg
     t1 = (0.1126)*t0
     t2 = cg*sb
-    t3 = (0.065)*t2
-    t4 = X - t3
-    t5 = t1 + t4
-    t6 = -q3 + t5
-    t7 = (0.1126)*sb
-    t8 = ca*t7
-    t9 = sa*sg
+    t3 = X - 0.065*t2
+    t4 = t1 + t3
+    t5 = (0.065)*cb
+    t6 = (0.065)*sb
+    t7 = ca*sg
+    t8 = t6*t7
+    t9 = (0.1126)*sb
     t10 = (0.1126)*cb
-    t11 = t10*t9
-    t12 = (0.065)*cb
-    t13 = (0.065)*sb
-    t14 = -Z + ca*t12 + t13*t9 + 0.188
-    t15 = t11 - t14 - t8
-    t16 = ca*sg
-    t17 = t13*t16
-    t18 = sa*t7 + t10*t16
-    t19 = Y + sa*t12 - t17 + t18 + (-0.125)
-    t20 = (t15*t15) + (t19*t19)
-    t21 = X - q3 + (0.125)*sg - t1 - t3
-    t22 = (0.125)*cg
-    t23 = Y - ca*t22 + (0.065)*cb*sa - t17 - t18
-    t24 = (t23*t23)
-    t25 = -sa*t22 - t11 - t14 + t8
-    t26 = (t25*t25)
-    t27 = (0.13)*t0
-    t28 = (0.2252)*t2
-    t29 = (0.13)*cb
-    t30 = t29*t9
-    t31 = (0.2252)*cb
-    t32 = (0.2252)*sb
-    t33 = ca*t31 + t32*t9
-    t34 = sa*t31
-    t35 = t16*t32
-    t36 = (0.13)*sb
-    t37 = sa*t36 + t16*t29
-    t38 = 2.0*X
-    t39 = (0.2252)*t0
-    t40 = -0.25*sg
+    t11 = sa*t9 + t10*t7
+    t12 = Y + sa*t5 + t11 - t8 + (-0.125)
+    t13 = ca*t9
+    t14 = sa*sg
+    t15 = t10*t14
+    t16 = -Z + ca*t5 + t14*t6 + 0.188
+    t17 = -t13 + t15 - t16
+    t18 = (0.125)*sg - t1 + t3
+    t19 = (0.125)*cg
+    t20 = Y - ca*t19 + (0.065)*cb*sa - t11 - t8
+    t21 = -sa*t19 + t13 - t15 - t16
+    t22 = (0.13)*t0
+    t23 = (0.2252)*t2
+    t24 = (0.13)*cb
+    t25 = t14*t24
+    t26 = (0.2252)*cb
+    t27 = (0.2252)*sb
+    t28 = ca*t26 + t14*t27
+    t29 = sa*t26
+    t30 = t27*t7
+    t31 = (0.13)*sb
+    t32 = sa*t31 + t24*t7
+    t33 = (0.065)*t0
+    t34 = (0.1126)*t2
     return (
         [
-            t20 + (t6*t6) + (-1.5625),
-            (t21*t21) + t24 + t26 + (-1.5625),
-            t15*((0.13)*ca*sb - t30 - t33) + t19*(t34 - t35 - t37) + t6*(-t27 - t28),
-            t21*(-t27 + t28) + t23*(-t34 + t35 - t37) + t25*(ca*t36 - t30 + t33),
-            (0.13)*cg*sb + 2.0*q3 - t38 - t39,
-            2.0*q3 + (0.13)*t2 - t38 + t39 + t40,
-            -t20 + t24 + t26 - (t5*t5) + (((0.125)*sg - t1 + t4)*((0.125)*sg - t1 + t4)),
-            -0.4504*t0 - t40,
-            t5,
+            (t12*t12) + (t17*t17) + (t4*t4) + (-1.5625),
+            (t18*t18) + (t20*t20) + (t21*t21) + (-1.5625),
+            t12*(t29 - t30 - t32) + t17*((0.13)*ca*sb - t25 - t28) + t4*(-t22 - t23),
+            t18*(-t22 + t23) + t20*(-t29 + t30 - t32) + t21*(ca*t31 - t25 + t28),
+            t4,
+            t18,
+            -t33 - t34,
+            -t33 + t34,
         ],
     )
 
 
-def arm3_equations_batch(pose, cart3):
+def arm3_equations_batch(pose):
     """Batch arm3_equations: each argument an array of shape (N, size); outputs of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
-    cart3 = np.asarray(cart3, dtype=float)
     rows = pose.shape[0]
     _safe_inverse = _batch_safe_inverse
     _safe_sqrt = _batch_safe_sqrt
@@ -287,59 +278,51 @@ def arm3_equations_batch(pose, cart3):
     sg = pose[:, 6]
     cb = pose[:, 7]
     sb = pose[:, 8]
-    q3 = cart3[:, 0]
     t0 = cb*cg
     t1 = (0.1126)*t0
     t2 = cg*sb
-    t3 = (0.065)*t2
-    t4 = X - t3
-    t5 = t1 + t4
-    t6 = -q3 + t5
-    t7 = (0.1126)*sb
-    t8 = ca*t7
-    t9 = sa*sg
+    t3 = X - 0.065*t2
+    t4 = t1 + t3
+    t5 = (0.065)*cb
+    t6 = (0.065)*sb
+    t7 = ca*sg
+    t8 = t6*t7
+    t9 = (0.1126)*sb
     t10 = (0.1126)*cb
-    t11 = t10*t9
-    t12 = (0.065)*cb
-    t13 = (0.065)*sb
-    t14 = -Z + ca*t12 + t13*t9 + 0.188
-    t15 = t11 - t14 - t8
-    t16 = ca*sg
-    t17 = t13*t16
-    t18 = sa*t7 + t10*t16
-    t19 = Y + sa*t12 - t17 + t18 + (-0.125)
-    t20 = (t15*t15) + (t19*t19)
-    t21 = X - q3 + (0.125)*sg - t1 - t3
-    t22 = (0.125)*cg
-    t23 = Y - ca*t22 + (0.065)*cb*sa - t17 - t18
-    t24 = (t23*t23)
-    t25 = -sa*t22 - t11 - t14 + t8
-    t26 = (t25*t25)
-    t27 = (0.13)*t0
-    t28 = (0.2252)*t2
-    t29 = (0.13)*cb
-    t30 = t29*t9
-    t31 = (0.2252)*cb
-    t32 = (0.2252)*sb
-    t33 = ca*t31 + t32*t9
-    t34 = sa*t31
-    t35 = t16*t32
-    t36 = (0.13)*sb
-    t37 = sa*t36 + t16*t29
-    t38 = 2.0*X
-    t39 = (0.2252)*t0
-    t40 = -0.25*sg
+    t11 = sa*t9 + t10*t7
+    t12 = Y + sa*t5 + t11 - t8 + (-0.125)
+    t13 = ca*t9
+    t14 = sa*sg
+    t15 = t10*t14
+    t16 = -Z + ca*t5 + t14*t6 + 0.188
+    t17 = -t13 + t15 - t16
+    t18 = (0.125)*sg - t1 + t3
+    t19 = (0.125)*cg
+    t20 = Y - ca*t19 + (0.065)*cb*sa - t11 - t8
+    t21 = -sa*t19 + t13 - t15 - t16
+    t22 = (0.13)*t0
+    t23 = (0.2252)*t2
+    t24 = (0.13)*cb
+    t25 = t14*t24
+    t26 = (0.2252)*cb
+    t27 = (0.2252)*sb
+    t28 = ca*t26 + t14*t27
+    t29 = sa*t26
+    t30 = t27*t7
+    t31 = (0.13)*sb
+    t32 = sa*t31 + t24*t7
+    t33 = (0.065)*t0
+    t34 = (0.1126)*t2
     return (
         np.stack([
-            _column(t20 + (t6*t6) + (-1.5625), rows),
-            _column((t21*t21) + t24 + t26 + (-1.5625), rows),
-            _column(t15*((0.13)*ca*sb - t30 - t33) + t19*(t34 - t35 - t37) + t6*(-t27 - t28), rows),
-            _column(t21*(-t27 + t28) + t23*(-t34 + t35 - t37) + t25*(ca*t36 - t30 + t33), rows),
-            _column((0.13)*cg*sb + 2.0*q3 - t38 - t39, rows),
-            _column(2.0*q3 + (0.13)*t2 - t38 + t39 + t40, rows),
-            _column(-t20 + t24 + t26 - (t5*t5) + (((0.125)*sg - t1 + t4)*((0.125)*sg - t1 + t4)), rows),
-            _column(-0.4504*t0 - t40, rows),
-            _column(t5, rows),
+            _column((t12*t12) + (t17*t17) + (t4*t4) + (-1.5625), rows),
+            _column((t18*t18) + (t20*t20) + (t21*t21) + (-1.5625), rows),
+            _column(t12*(t29 - t30 - t32) + t17*((0.13)*ca*sb - t25 - t28) + t4*(-t22 - t23), rows),
+            _column(t18*(-t22 + t23) + t20*(-t29 + t30 - t32) + t21*(ca*t31 - t25 + t28), rows),
+            _column(t4, rows),
+            _column(t18, rows),
+            _column(-t33 - t34, rows),
+            _column(-t33 + t34, rows),
         ], axis=-1),
     )
 

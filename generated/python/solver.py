@@ -132,13 +132,13 @@ def unit_interval_roots(p, degree=8):
             t[k] -= t[k + 1]
     scale = 1.0
     for k in range(degree + 1):
-        t[k] *= scale
+        t[k] *= scale / _BINOMIAL[degree][k]
         scale *= 2.0
     b0 = []
     for i in range(degree + 1):
         total = 0.0
         for j in range(i + 1):
-            total += _BINOMIAL[i][j] / _BINOMIAL[degree][j] * t[j]
+            total += _BINOMIAL[i][j] * t[j]
         b0.append(total)
     stack = [(-1.0, 1.0, b0)]
     roots = []
@@ -214,16 +214,23 @@ def _rotate(trig, delta):
     trig[8] = trig[8] * c + cb * s
 
 
-def _polish_arm3(trig, root):
-    """Newton on D and E in (beta, q3) from root (cos, sin of root.beta in trig[7:9])."""
+def _arm3_residuals(k, q3):
+    """Phi_D, Phi_E, d/dbeta, d/dq3 at q3 from the arm-3 kernel's values at q3 = 0."""
+    return (k[0] + q3 * (q3 - 2.0 * k[4]), k[1] + q3 * (q3 - 2.0 * k[5]),
+            k[2] - 2.0 * q3 * k[6], k[3] - 2.0 * q3 * k[7], 2.0 * (q3 - k[4]), 2.0 * (q3 - k[5]))
+
+
+def _polish_arm3(trig, k, root):
+    """Newton on D and E in (beta, q3) from root (cos, sin of root.beta in trig[7:9], k the
+    arm-3 kernel there)."""
     converged = False
     for _ in range(POLISH_MAX_ITERATIONS):
-        out = kernels.arm3_equations(trig, [root.q3])[0]
-        det = out[2] * out[5] - out[4] * out[3]
+        r = _arm3_residuals(k, root.q3)
+        det = r[2] * r[5] - r[4] * r[3]
         if abs(det) <= INVERSE_FLOOR:
             break
-        step_beta = (-out[0] * out[5] + out[1] * out[4]) / det
-        step_q3 = (-out[2] * out[1] + out[3] * out[0]) / det
+        step_beta = (-r[0] * r[5] + r[1] * r[4]) / det
+        step_q3 = (-r[2] * r[1] + r[3] * r[0]) / det
         if abs(step_beta) > 0.5:
             break
         root.beta += step_beta
@@ -232,27 +239,27 @@ def _polish_arm3(trig, root):
         if abs(step_beta) <= 1e-12 and abs(step_q3) <= 1e-12:
             converged = True
             break
+        k = kernels.arm3_equations(trig)[0]
     if not converged:
-        out = kernels.arm3_equations(trig, [root.q3])[0]
-    root.x_d = out[8]
+        r = _arm3_residuals(k, root.q3)
+    root.x_d = k[4]
     root.beta = wrap_angle(root.beta)
     root.cb, root.sb = trig[7], trig[8]
-    return (abs(out[0]) <= 2.0 * LINK_LENGTH_D * LENGTH_TOLERANCE
-            and abs(out[1]) <= 2.0 * LINK_LENGTH_E * LENGTH_TOLERANCE)
+    return (abs(r[0]) <= 2.0 * LINK_LENGTH_D * LENGTH_TOLERANCE
+            and abs(r[1]) <= 2.0 * LINK_LENGTH_E * LENGTH_TOLERANCE)
 
 
-def _q3_estimate(trig, side):
+def _q3_estimate(k, side):
     """q3 for a beta estimate (eq. 2.41, or eq. 2.49 on the given side): value or None."""
-    out = kernels.arm3_equations(trig, [0.0])[0]
-    if side == 0 and abs(out[7]) > 1e-9:
-        return out[6] / out[7]
-    radicand = out[8] * out[8] - out[0]
+    if side == 0 and abs(2.0 * (k[4] - k[5])) > 1e-9:
+        return (k[0] - k[1]) / (2.0 * (k[4] - k[5]))
+    radicand = k[4] * k[4] - k[0]
     if radicand < 0.0:
         return None
-    candidates = [out[8] - math.sqrt(radicand), out[8] + math.sqrt(radicand)]
+    candidates = [k[4] - math.sqrt(radicand), k[4] + math.sqrt(radicand)]
     if side != 0:
         return candidates[1 if side > 0 else 0]
-    residual = [abs(kernels.arm3_equations(trig, [c])[0][1]) for c in candidates]
+    residual = [abs(_arm3_residuals(k, c)[1]) for c in candidates]
     return candidates[0] if residual[0] <= residual[1] else candidates[1]
 
 
@@ -274,11 +281,12 @@ def arm3_roots(pose_trig):
             w2 = w * w
             trig = list(pose_trig[:7]) + [((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2), 2.0 * w / (1.0 + w2)]
             beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
-            q3 = _q3_estimate(trig, 0)
+            k = kernels.arm3_equations(trig)[0]
+            q3 = _q3_estimate(k, 0)
             if q3 is None:
                 continue
             root = _Root(beta, q3)
-            if not _polish_arm3(trig, root):
+            if not _polish_arm3(trig, k, root):
                 continue
             if any(abs(wrap_angle(root.beta - r.beta)) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
                 continue
@@ -376,10 +384,11 @@ def ik_track(pose5, mode, beta_previous):
     if not _finite(pose5) or not math.isfinite(beta_previous) or not 0 <= mode <= 7:
         return INVALID_INPUT, LINK_NONE, None
     trig = _trig_pose(pose5, beta_previous)
-    q3 = _q3_estimate(trig, 1 if mode & 1 else -1)
+    k = kernels.arm3_equations(trig)[0]
+    q3 = _q3_estimate(k, 1 if mode & 1 else -1)
     if q3 is not None:
         root = _Root(beta_previous, q3)
-        if (_polish_arm3(trig, root) and _arm3_side(root) == (mode & 1)
+        if (_polish_arm3(trig, k, root) and _arm3_side(root) == (mode & 1)
                 and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
             return _finish(trig, root, mode)
     return _select(trig, mode, wrap_angle(beta_previous))
