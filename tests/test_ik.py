@@ -288,3 +288,28 @@ def test_roots_near_pi_and_clustered(backend, reference, c_kinematics, py_kinema
         for beta, q3 in roots:
             errors = reference.length_errors((*pose[:4], beta, pose[4]), (0.0, 0.0, q3, 1.0, 1.0))
             assert abs(errors["D"]) <= 1e-12 and abs(errors["E"]) <= 1e-12, (dz, beta, errors)
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_jacobian_is_singular_where_link_a_is_perpendicular_to_its_track(backend, c_kinematics, py_kinematics):
+    """Lowering Z until link A (whose track is high) can no longer reach: at the edge q1's two
+    solutions meet, dq1/dpose grows without bound, and the Jacobian reports singular (never inf
+    or NaN)."""
+    kinematics = c_kinematics if backend == "c" else py_kinematics
+    low, high = 0.5, 0.4   # Z = 0.5 reachable, Z = 0.4 not (link A)
+    pose = lambda z: (0.8, 0.5, z, 0.0, 0.0)
+    assert kinematics.ik(pose(low)).status == "ok"
+    assert kinematics.ik(pose(high)).link == "A"
+    for _ in range(200):
+        mid = 0.5 * (low + high)
+        if mid in (low, high):
+            break
+        if kinematics.ik(pose(mid)).status == "ok":
+            low = mid
+        else:
+            high = mid
+    edge = kinematics.jacobian(pose(low))
+    assert edge.status == "singular"
+    assert all(v == 0.0 for row in edge.j5x5 for v in row)
+    inside = kinematics.jacobian(pose(low + 1e-3))
+    assert inside.status == "ok" and max(abs(v) for row in inside.j5x6 for v in row) > 3.0

@@ -28,7 +28,7 @@
 #define GT_TRACK_MAX_JUMP 0.25        /* rad: a tracking step that moves beta more falls back */
 #endif
 #ifndef GT_SINGULAR_PIVOT
-#define GT_SINGULAR_PIVOT 1e-9        /* m: |dPhi_k/dq_k| / 2 below this is a singular pose */
+#define GT_SINGULAR_PIVOT 1e-6        /* m: |dPhi_k/dq_k| / 2 below this (Jacobian entries ~1e6) is singular */
 #endif
 #ifndef GT_SINGULAR_DETERMINANT
 #define GT_SINGULAR_DETERMINANT 1e-12 /* arm-3 (beta, q3) determinant */
