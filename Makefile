@@ -52,6 +52,7 @@ clean:
 bench: build/lib/libgantrytau.a bench/bench_kinematics.c
 	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib bench/bench_kinematics.c build/lib/libgantrytau.a -lm -o build/bench_kinematics
 	./build/bench_kinematics
+	$(BIN)/python bench/op_counts.py
 	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \
 	  subprocess.run([sys.executable, '-m', 'gantrytau.cli', 'regenerate', '--output', tempfile.mkdtemp()], check=True, capture_output=True); \
 	  print(f'gantrytau regenerate: {time.perf_counter() - t:.2f} s')"
