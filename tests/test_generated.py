@@ -64,7 +64,7 @@ def test_op_counts_are_reported_and_small():
     counts = {name: int(n) for n, name in re.findall(pattern, text)}
     assert set(counts) == {"w_poly_coefficients", "arm3_equations", "actuators", "jacobians", "constraints",
                            "constraints_dq"}
-    # the monomial expansion of the seed's Appendix A costs about 1,900 after CSE
+    # expanded into monomials, as the seed's Appendix A did, the coefficients cost 2,283 (make bench)
     assert counts["w_poly_coefficients"] < 300
 
 
