@@ -35,11 +35,12 @@ check-generated: $(STAMP)
 ## static library + header for a real-time target, and the example program that uses it
 lib: build/lib/libgantrytau.a
 
-build/lib/libgantrytau.a: generated/c/gantrytau.c generated/c/gantrytau.h
+build/lib/libgantrytau.a: generated/c/gantrytau.c generated/c/gantrytau.h generated/c/gantrytau_path.c generated/c/gantrytau_path.h
 	mkdir -p build/lib
 	$(CC) $(CFLAGS_STRICT) -c generated/c/gantrytau.c -o build/lib/gantrytau.o
-	ar rcs $@ build/lib/gantrytau.o
-	cp generated/c/gantrytau.h build/lib/
+	$(CC) $(CFLAGS_STRICT) -c generated/c/gantrytau_path.c -o build/lib/gantrytau_path.o
+	ar rcs $@ build/lib/gantrytau.o build/lib/gantrytau_path.o
+	cp generated/c/gantrytau.h generated/c/gantrytau_path.h build/lib/
 
 example: build/lib/libgantrytau.a examples/ik_example.c
 	$(CC) $(CFLAGS_STRICT) -Ibuild/lib examples/ik_example.c build/lib/libgantrytau.a -lm -o build/ik_example

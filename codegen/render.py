@@ -13,6 +13,7 @@ import jinja2
 
 from gantrytau.derive.kernels import Kernel, all_kernels
 from gantrytau.geometry import Geometry
+from gantrytau.path_program import MAX_POINTS as PATH_MAX_POINTS
 
 from .expressions import StraightLine, straight_line
 from .printers import float_literal, print_c, print_python
@@ -25,6 +26,8 @@ GENERATED = ROOT / "generated"
 OUTPUTS = (
     ("c/gantrytau.h.jinja", "c/gantrytau.h"),
     ("c/gantrytau.c.jinja", "c/gantrytau.c"),
+    ("c/gantrytau_path.h.jinja", "c/gantrytau_path.h"),
+    ("c/gantrytau_path.c.jinja", "c/gantrytau_path.c"),
     ("python/__init__.py.jinja", "python/__init__.py"),
     ("python/kernels.py.jinja", "python/kernels.py"),
     ("python/solver.py.jinja", "python/solver.py"),
@@ -93,6 +96,7 @@ def render_all(geometry: Geometry) -> dict[str, str]:
         "home_pose5": [float_literal(v) for v in geometry.home_pose],
         "fk_max_iterations": FK_MAX_ITERATIONS,
         "fk_residual_tolerance": float_literal(FK_RESIDUAL_TOLERANCE),
+        "path_max_points": PATH_MAX_POINTS,
     }
     env = _environment()
     rendered = {}
@@ -108,6 +112,7 @@ def _write_atomically(path: Path, text: str) -> None:
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
             handle.write(text)
+        os.chmod(temporary, 0o644)  # mkstemp makes it private; generated code is for everyone
         os.replace(temporary, path)
     except BaseException:
         os.unlink(temporary)

@@ -16,7 +16,9 @@ from functools import lru_cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-C_SOURCES = (ROOT / "generated" / "c" / "gantrytau.c", ROOT / "generated" / "c" / "gantrytau.h")
+C_DIR = ROOT / "generated" / "c"
+C_SOURCES = (C_DIR / "gantrytau.c", C_DIR / "gantrytau_path.c")
+C_HEADERS = (C_DIR / "gantrytau.h", C_DIR / "gantrytau_path.h")
 BUILD = ROOT / "build" / "lib"
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror")
 
@@ -34,7 +36,7 @@ class _Solution(ctypes.Structure):
 
 def _source_hash() -> str:
     digest = hashlib.sha256()
-    for path in C_SOURCES:
+    for path in C_SOURCES + C_HEADERS:
         digest.update(path.read_bytes())
     digest.update(" ".join(CFLAGS).encode())
     return digest.hexdigest()[:16]
@@ -49,7 +51,7 @@ def build_library() -> Path:
     fd, temporary = tempfile.mkstemp(dir=BUILD, suffix=".so")
     os.close(fd)
     compiler = os.environ.get("CC", "gcc")
-    command = [compiler, *CFLAGS, str(C_SOURCES[0]), "-o", temporary, "-lm"]
+    command = [compiler, *CFLAGS, *map(str, C_SOURCES), "-o", temporary, "-lm"]
     try:
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
@@ -75,12 +77,67 @@ def _library() -> ctypes.CDLL:
         "gt_jacobians": [double_p, solution_p, double_p, double_p],
         "gt_fk": [double_p, double_p, double_p, int_p],
         "gt_constraints": [double_p, double_p, double_p, double_p, double_p],
+        "gt_path_plan": [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.POINTER(_PathOptions),
+                         ctypes.POINTER(_Path)],
+        "gt_path_evaluate": [ctypes.POINTER(_Path), ctypes.c_double, double_p, double_p, double_p, int_p],
     }
     for name, argtypes in signatures.items():
         function = getattr(library, name)
         function.argtypes = argtypes
         function.restype = ctypes.c_int
     return library
+
+
+PATH_MAX_POINTS = 256
+PATH_MAX_PIECES = 2 * PATH_MAX_POINTS + 1
+
+
+class _PathOptions(ctypes.Structure):
+    _fields_ = [("ori_speed", ctypes.c_double), ("ori_accel", ctypes.c_double), ("max_accel", ctypes.c_double),
+                ("seed_compatible", ctypes.c_int), ("seed_tstep", ctypes.c_double)]
+
+
+class _Path(ctypes.Structure):
+    """gt_path of gantrytau_path.h, field for field."""
+    _fields_ = [
+        ("n_pieces", ctypes.c_int), ("total_time", ctypes.c_double), ("clipped_zones", ctypes.c_int),
+        ("slowed_moves", ctypes.c_int), ("skipped_moves", ctypes.c_int),
+        ("start_time", ctypes.c_double * PATH_MAX_PIECES), ("duration", ctypes.c_double * PATH_MAX_PIECES),
+        ("start", (ctypes.c_double * 5) * PATH_MAX_PIECES), ("velocity", (ctypes.c_double * 5) * PATH_MAX_PIECES),
+        ("move", ctypes.c_int * PATH_MAX_PIECES), ("blend", ctypes.c_double * PATH_MAX_PIECES),
+        ("seed_compatible", ctypes.c_int), ("seed_tstep", ctypes.c_double), ("n_points", ctypes.c_int),
+        ("n_moves", ctypes.c_int), ("tpoint", ctypes.c_double * PATH_MAX_POINTS),
+        ("tzone", ctypes.c_double * PATH_MAX_POINTS), ("tcp", (ctypes.c_double * 5) * PATH_MAX_POINTS),
+    ]
+
+
+class CTrajectory:
+    """A path planned by the C planner; evaluate(t) as gantrytau.planner's trajectories."""
+
+    def __init__(self, program, seed_compatible=None, tstep=0.01):
+        library = _library()
+        moves = ((ctypes.c_double * 7) * len(program.moves))(*[(ctypes.c_double * 7)(*m) for m in program.moves])
+        options = _PathOptions(program.ori_speed, program.ori_accel, program.max_accel,
+                               int(program.seed_compatible if seed_compatible is None else seed_compatible), tstep)
+        self._path = _Path()
+        status = library.gt_path_plan(moves, len(program.moves), program.loops, ctypes.byref(options),
+                                      ctypes.byref(self._path))
+        if status != 0:
+            raise ValueError(f"{program.name}: the C planner refused the path (status {status})")
+        self.total_time = self._path.total_time
+        self.clipped_zones = self._path.clipped_zones
+        self.slowed_moves = self._path.slowed_moves
+        self._pose, self._velocity, self._acceleration = ((ctypes.c_double * 5)() for _ in range(3))
+        self._move = ctypes.c_int()
+
+    def evaluate(self, t):
+        _library().gt_path_evaluate(ctypes.byref(self._path), float(t), self._pose, self._velocity,
+                                    self._acceleration, ctypes.byref(self._move))
+        return tuple(self._pose), tuple(self._velocity), tuple(self._acceleration)
+
+    def move_at(self, t):
+        self.evaluate(t)
+        return self._move.value
 
 
 def _doubles(values, size):

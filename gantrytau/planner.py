@@ -25,7 +25,7 @@ import bisect
 import math
 from dataclasses import dataclass, field
 
-from .path_program import PathProgram
+from .path_program import PathProgram, PathProgramError
 
 Vector = tuple[float, float, float, float, float]
 ZERO: Vector = (0.0, 0.0, 0.0, 0.0, 0.0)
@@ -181,6 +181,10 @@ class SeedTrajectory:
         self.tzone = [0.0] * n
         for m in range(n - 1):
             length = _norm3(_sub(self.tcp[m + 1], self.tcp[m]))
+            if length == 0.0:
+                raise PathProgramError(f"{program.name}: moves[{(m + 1) % len(program.moves)}] does not move the "
+                                       "tool point, and seed_compatible times moves by their length alone "
+                                       "(Appendix C divides by zero); leave seed_compatible off")
             self.tpoint[m + 1] = self.tpoint[m] + length / (pts[m + 1][5] * 0.001)
             self.tzone[m + 1] = pts[m + 1][6] / pts[m + 1][5] if m + 1 < n - 1 else 0.0
         self.total_time = self.tpoint[-1]

@@ -11,6 +11,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 C_SOURCE = GENERATED / "c" / "gantrytau.c"
+C_SOURCES = [C_SOURCE, GENERATED / "c" / "gantrytau_path.c"]
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wpedantic", "-Wshadow", "-O2"]
 
 
@@ -68,12 +69,14 @@ def test_op_counts_are_reported_and_small():
     assert counts["w_poly_coefficients"] < 300
 
 
-def test_c_compiles_strictly(tmp_path):
-    subprocess.run(["gcc", *STRICT, "-c", str(C_SOURCE), "-o", str(tmp_path / "gantrytau.o")], check=True)
+@pytest.mark.parametrize("source", C_SOURCES, ids=lambda p: p.name)
+def test_c_compiles_strictly(tmp_path, source):
+    subprocess.run(["gcc", *STRICT, "-c", str(source), "-o", str(tmp_path / "out.o")], check=True)
 
 
-def test_no_malloc_io_or_mutable_globals():
-    text = C_SOURCE.read_text()
+@pytest.mark.parametrize("source", C_SOURCES, ids=lambda p: p.name)
+def test_no_malloc_io_or_mutable_globals(source):
+    text = source.read_text()
     for forbidden in ("malloc", "calloc", "realloc", "free(", "printf", "FILE", "stdio.h", "stdlib.h"):
         assert forbidden not in text, forbidden
     for line in text.splitlines():
@@ -86,7 +89,7 @@ def test_clean_under_asan_and_ubsan(tmp_path):
     binary = tmp_path / "sanitize_driver"
     subprocess.run(["gcc", "-std=c99", "-g", "-O1", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
                     "-fno-omit-frame-pointer", "-I", str(GENERATED / "c"), str(ROOT / "tests" / "c" / "sanitize_driver.c"),
-                    str(C_SOURCE), "-lm", "-o", str(binary)], check=True)
+                    *map(str, C_SOURCES), "-lm", "-o", str(binary)], check=True)
     result = subprocess.run([str(binary)], capture_output=True, text=True,
                             env=dict(os.environ, ASAN_OPTIONS="detect_leaks=1", UBSAN_OPTIONS="print_stacktrace=1"))
     assert result.returncode == 0, result.stdout + result.stderr

@@ -181,3 +181,32 @@ def test_loops_return_to_the_first_point():
     assert len(program.points()) == 7 and program.points()[-1] == program.moves[0]
     trajectory = plan(program)
     assert trajectory.evaluate(trajectory.total_time)[0] == tuple(moves[0][:5])
+
+
+@pytest.mark.parametrize("name,seed", [("short", False), ("short", True), ("long", False)])
+def test_c_planner_equals_python(name, seed):
+    from gantrytau.c_backend import CTrajectory
+
+    program = load_path_program(SHORT if name == "short" else LONG)
+    python = SeedTrajectory(program, 0.01) if seed else plan(program)
+    c = CTrajectory(program, seed, 0.01)
+    assert c.total_time == pytest.approx(python.total_time, abs=1e-12)
+    worst = 0.0
+    for t in np.concatenate([np.linspace(-1.0, python.total_time + 1.0, 20001),
+                             [] if seed else _knot_times(python)]):
+        for a, b in zip(python.evaluate(t), c.evaluate(t)):
+            worst = max(worst, max(abs(x - y) for x, y in zip(a, b)))
+        assert python.move_at(t) == c.move_at(t) or seed
+    assert worst <= 1e-12
+    if not seed:
+        assert c.clipped_zones == sum("clipped" in w for w in python.warnings)
+
+
+def test_c_planner_refuses_what_python_refuses():
+    from gantrytau.c_backend import CTrajectory
+
+    program = load_path_program(LONG)
+    with pytest.raises(PathProgramError, match="moves.10. does not move the tool point"):
+        SeedTrajectory(program)
+    with pytest.raises(ValueError, match="refused the path"):
+        CTrajectory(program, True)

@@ -1473,6 +1473,7 @@ const char *gt_status_name(gt_status status)
     case GT_SINGULAR: return "singular";
     case GT_INVALID_INPUT: return "invalid_input";
     case GT_NOT_CONVERGED: return "not_converged";
+    case GT_TOO_MANY_POINTS: return "too_many_points";
     }
     return "unknown";
 }

@@ -27,7 +27,8 @@ typedef enum {
     GT_NO_SOLUTION_FOR_MODE = 2,  /* solutions exist, none on the requested branch */
     GT_SINGULAR = 3,              /* Jacobian or constraint matrix singular at the pose */
     GT_INVALID_INPUT = 4,         /* NaN, inf, or an out-of-range argument */
-    GT_NOT_CONVERGED = 5          /* forward kinematics did not converge */
+    GT_NOT_CONVERGED = 5,         /* forward kinematics did not converge */
+    GT_TOO_MANY_POINTS = 6        /* a path longer than the planner's fixed capacity */
 } gt_status;
 
 /* Links, for GT_UNREACHABLE. GT_LINK_ARM3: D and E together admit no platform rotation. */

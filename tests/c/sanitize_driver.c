@@ -5,6 +5,7 @@
 #include <stdio.h>
 
 #include "gantrytau.h"
+#include "gantrytau_path.h"
 
 static int finite_all(const double *x, int n)
 {
@@ -56,6 +57,35 @@ int main(void)
         gt_fk(q, NULL, pose6, &it);
         bad |= !finite_all(pose6, 6);
         bad |= gt_ik_track(pose, 0, specials[i], &one, &link) == GT_OK && i < 3;
+    }
+    {
+        /* the planner: the seed's SHORT PATH in both modes, sampled past both ends */
+        static const double moves[10][7] = {
+            { 0.6542, 0.7964, 1.0886, 0, 0, 0, 0 }, { 1.6542, 0.7964, 1.0886, 0, 0, 50, 60 },
+            { 1.6542, 0.7964, 0.7386, 0.2, 0, 50, 60 }, { 1.2542, 0.7964, 0.7386, 0.2, 0.2, 50, 60 },
+            { 1.2542, 0.7964, 1.0886, 0, 0.2, 50, 60 }, { 1.6542, 0.7964, 1.0886, 0, 0, 50, 60 },
+            { 1.6542, 0.7964, 0.7386, 0.2, 0, 50, 60 }, { 1.2542, 0.7964, 0.7386, 0.2, 0.2, 50, 60 },
+            { 1.2542, 0.7964, 1.0886, 0, 0.2, 50, 60 }, { 0.6042, 0.7964, 1.0886, 0, 0, 50, 0 }
+        };
+        static gt_path path;
+        gt_path_options options = { 0.5, 1.0, 0.5, 0, 0.01 };
+        int mode_index, move;
+        for (mode_index = 0; mode_index < 2; ++mode_index) {
+            double t;
+            options.seed_compatible = mode_index;
+            bad |= gt_path_plan(moves, 10, 3, &options, &path) != GT_INVALID_INPUT; /* loops need move 0's vel */
+            bad |= gt_path_plan(moves, 10, 1, &options, &path) != GT_OK;
+            for (t = -1.0; t < path.total_time + 1.0; t += 0.0137) {
+                double p[5], v[5], a[5];
+                gt_path_evaluate(&path, t, p, v, a, &move);
+                bad |= !finite_all(p, 5) || !finite_all(v, 5) || !finite_all(a, 5);
+            }
+        }
+        options.max_accel = NAN;
+        bad |= gt_path_plan(moves, 10, 1, &options, &path) != GT_INVALID_INPUT;
+        options.max_accel = 0.5;
+        bad |= gt_path_plan(moves, 10, 100, &options, &path) != GT_TOO_MANY_POINTS;
+        bad |= gt_path_evaluate(&path, NAN, NULL, NULL, NULL, NULL) != GT_INVALID_INPUT;
     }
     printf(bad ? "non-finite output\n" : "all outputs finite\n");
     return bad ? 1 : 0;
