@@ -142,6 +142,61 @@ def cmd_regenerate(args) -> int:
     return 0
 
 
+def _write_csv(rows, columns, output: str) -> None:
+    """All or nothing: written to a temporary file, renamed when complete."""
+    import os
+    import tempfile
+
+    target = Path(output)
+    fd, temporary = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".", suffix=".csv")
+    try:
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(columns)
+            for row in rows:
+                writer.writerow([repr(float(v)) for v in row])
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, target)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def cmd_plan(args) -> int:
+    from gantrytau.drive_train import load_drive_train
+    from gantrytau.path_program import load_path_program
+    from gantrytau.planner import make_trajectory
+    from gantrytau.preflight import CSV_COLUMNS, preflight
+
+    if not (args.dt > 0.0 and math.isfinite(args.dt)):
+        raise UsageError(f"--dt must be a positive number of seconds, got {args.dt}")
+    program = load_path_program(args.pathfile)
+    trajectory = make_trajectory(program, True if args.seed_compatible else None, tstep=args.dt)
+    for warning in trajectory.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    report = preflight(trajectory, _kinematics(args.backend), load_drive_train(), args.dt,
+                       keep_rows=bool(args.csv or args.plot))
+    if not report.ok:
+        print(f"gantrytau plan: {program.name} fails its pre-flight check at {report.failure}; "
+              "nothing written", file=sys.stderr)
+        return 1
+    if args.csv:
+        _write_csv(report.rows, CSV_COLUMNS, args.csv)
+    if args.plot:
+        from gantrytau.plots import plot_path
+
+        mode = "seed-compatible" if (args.seed_compatible or program.seed_compatible) else "default planner"
+        plot_path(report.rows, CSV_COLUMNS, f"{program.name} ({mode}, dt = {args.dt} s)", args.plot)
+    if not args.csv:
+        clipped = sum("clipped" in w for w in trajectory.warnings)
+        print(f"{program.name}: total time {report.total_time:.3f} s, {report.samples} samples at dt = {args.dt} s, "
+              f"{clipped} clipped zone(s)")
+        print("peak actuator speeds (m/s; drive limit):")
+        for name, peak, limit in zip(("q1", "q2", "q3", "q4", "q5"), report.peak_speeds, report.speed_limits):
+            print(f"  {name}: {peak:.4f} ({100.0 * peak / limit:.1f} % of {limit:.3f})")
+    return 0
+
+
 def cmd_demo(args) -> int:
     kinematics = _kinematics(args.backend)
     for title, pose in SEED_POSES:
@@ -198,6 +253,15 @@ def build_parser() -> argparse.ArgumentParser:
     regen.add_argument("--output", metavar="DIR", help="write here instead of generated/")
     regen.set_defaults(run=cmd_regenerate)
 
+    plan_parser = sub.add_parser("plan", help="plan a path program, check it through the IK, write CSV / plot")
+    plan_parser.add_argument("pathfile", metavar="PATHFILE")
+    plan_parser.add_argument("--dt", type=float, default=0.01, help="sampling (control) period, s (default 0.01)")
+    plan_parser.add_argument("--csv", metavar="OUT.csv")
+    plan_parser.add_argument("--plot", metavar="OUT.png")
+    plan_parser.add_argument("--seed-compatible", action="store_true", help="evaluate exactly as the seed's Appendix C")
+    backend(plan_parser)
+    plan_parser.set_defaults(run=cmd_plan)
+
     demo = sub.add_parser("demo", help="IK, Jacobian and FK of the seed's test poses and home pose")
     backend(demo)
     demo.set_defaults(run=cmd_demo)
@@ -208,12 +272,13 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from gantrytau.api import mode_to_int
     from gantrytau.geometry import GeometryError
+    from gantrytau.path_program import PathProgramError
 
     try:
         if getattr(args, "mode", None) is not None:
             mode_to_int(args.mode)
         return args.run(args)
-    except (UsageError, GeometryError, ValueError) as error:
+    except (UsageError, GeometryError, PathProgramError, ValueError) as error:
         print(f"gantrytau {args.command}: {error}", file=sys.stderr)
         return 2
 
