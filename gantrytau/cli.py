@@ -208,12 +208,26 @@ def cmd_demo(args) -> int:
         jac = kinematics.jacobian(pose, "000")
         print(f"  J5x5 ({jac.status}), rows q1..q5, columns X Y Z alpha gamma:")
         for row in jac.j5x5:
-            print("    " + " ".join(f"{v:+.5f}" for v in row))
+            print("    " + " ".join(f"{round(v, 5) + 0.0:+.5f}" for v in row))
         fk = kinematics.fk(result.solutions[0].q)
         error = max(abs(a - b) for a, b in zip(fk.pose, (*pose[:4], result.solutions[0].beta, pose[4])))
         print(f"  FK from these q: {fk.status} in {fk.iterations} iterations, "
               f"max deviation from the pose {error:.2e}")
-    return 0
+    # the shipped paths, planned and checked through the IK, with their plots
+    from gantrytau.path_program import PATHS
+
+    output = Path(args.output)
+    output.mkdir(parents=True, exist_ok=True)
+    status = 0
+    for name in ("short_path", "long_path"):
+        print(f"== path {name}.toml")
+        plot_args = argparse.Namespace(pathfile=str(PATHS / f"{name}.toml"), dt=0.01, csv=str(output / f"{name}.csv"),
+                                       plot=str(output / f"{name}.png"), seed_compatible=False, backend=args.backend)
+        if cmd_plan(plot_args) != 0:
+            status = 1
+            continue
+        print(f"  planned and pre-flight checked; wrote {plot_args.csv} and {plot_args.plot}")
+    return status
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -262,7 +276,9 @@ def build_parser() -> argparse.ArgumentParser:
     backend(plan_parser)
     plan_parser.set_defaults(run=cmd_plan)
 
-    demo = sub.add_parser("demo", help="IK, Jacobian and FK of the seed's test poses and home pose")
+    demo = sub.add_parser("demo", help="IK, Jacobian and FK of the seed's test poses and home pose; the shipped "
+                                        "paths planned, checked and plotted")
+    demo.add_argument("--output", default="build/demo", help="folder for the paths' CSV and plots (default build/demo)")
     backend(demo)
     demo.set_defaults(run=cmd_demo)
     return parser

@@ -79,7 +79,10 @@ def test_usage_errors():
     assert result.returncode == 2 and "mode must be three flags" in result.stderr
 
 
-def test_demo_prints_the_seed_poses():
-    out = run("demo").stdout
+def test_demo_prints_the_seed_poses_and_plots_the_paths(tmp_path):
+    out = run("demo", "--output", tmp_path).stdout
     assert "home pose" in out and "Simulation 1" in out and "Simulation 2" in out
     assert out.count("FK from these q: ok") == 3
+    assert "-0.00000" not in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long_path.csv", "long_path.png", "short_path.csv",
+                                                         "short_path.png"]
