@@ -50,11 +50,11 @@ clean:
 	rm -rf build
 
 ## speed of the generated C (medians; a benchmark, not a test)
-bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c
-	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib bench/bench_kinematics.c build/lib/libgantrytau.a -lm -o build/bench_kinematics
+bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c bench/bench_timing.h
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -o build/bench_kinematics
 	./build/bench_kinematics
 	$(BIN)/python bench/emit_path_moves.py paths/long_path.toml build/long_path_moves.h
-	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibuild bench/bench_path.c build/lib/libgantrytau.a -lm -o build/bench_path
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibuild -Ibench bench/bench_path.c build/lib/libgantrytau.a -lm -o build/bench_path
 	./build/bench_path
 	$(BIN)/python bench/op_counts.py
 	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \

@@ -2,26 +2,12 @@
  * reachable poses (a benchmark, not a test: nothing here asserts a time). */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
-#include <stdlib.h>
-#include <time.h>
 
 #include "gantrytau.h"
+#include "bench_timing.h"
 
 #define N_POSES 1000
 #define REPEATS 21
-
-static double now_ns(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
-}
-
-static int compare(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 static double poses[N_POSES][5];
 static gt_solution solutions[N_POSES];

@@ -1,26 +1,12 @@
 /* make bench: the C path planner on the long path (a benchmark, not a test). */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
-#include <stdlib.h>
-#include <time.h>
 
 #include "gantrytau_path.h"
+#include "bench_timing.h"
 #include "long_path_moves.h"
 
 #define REPEATS 21
-
-static double now_ns(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
-}
-
-static int compare(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 static gt_path path;
 static volatile double sink;

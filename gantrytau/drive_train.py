@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+from .toml_files import read_toml
 
 DEFAULT_DRIVE_TRAIN_FILE = Path(__file__).resolve().parent.parent / "geometry" / "drive_train.toml"
 _KEYS = {"motor": ("max_speed_rpm", "velocity_loop_time_constant"), "carts": ("belt_ratio", "lead"),
@@ -34,10 +35,7 @@ class DriveTrain:
 
 def load_drive_train(path: str | Path = DEFAULT_DRIVE_TRAIN_FILE) -> DriveTrain:
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as error:
-        raise DriveTrainError(f"{path}: cannot read the drive train ({error})") from None
+    data = read_toml(path, DriveTrainError, "drive train")
     values = {}
     for table in sorted(set(data) | set(_KEYS)):
         if table not in _KEYS:

@@ -7,10 +7,11 @@ what the file says.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
+
+from .toml_files import read_toml
 
 # The machine's topology is fixed: which cart carries which link, and which links are the
 # telescopic actuators (q4 = length of C, q5 = length of F).
@@ -194,12 +195,4 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
 
 def load_geometry(path: str | Path = DEFAULT_GEOMETRY_FILE) -> Geometry:
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise GeometryError(f"{path}: cannot read geometry file ({error.strerror})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise GeometryError(f"{path}: not valid TOML ({error})") from None
-    return geometry_from_dict(data, source_file=path.name)
+    return geometry_from_dict(read_toml(path, GeometryError, "geometry file"), source_file=path.name)

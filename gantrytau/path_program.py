@@ -14,9 +14,10 @@ move and the field.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+
+from .toml_files import read_toml
 
 MAX_POINTS = 256  # after expanding the loops; the C planner's fixed capacity (no allocation)
 COLUMNS = ("X", "Y", "Z", "alpha", "gamma", "vel", "zone")
@@ -103,12 +104,4 @@ def path_program_from_dict(data, name: str = "<dict>") -> PathProgram:
 
 def load_path_program(path: str | Path) -> PathProgram:
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise PathProgramError(f"{path}: cannot read path program ({error.strerror})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise PathProgramError(f"{path}: not valid TOML ({error})") from None
-    return path_program_from_dict(data, name=path.name)
+    return path_program_from_dict(read_toml(path, PathProgramError, "path program"), name=path.name)

@@ -21,31 +21,18 @@ def plot_path(rows, columns, title: str, output: str | Path) -> None:
     ax.plot(data["X"], data["Z"])
     ax.set(xlabel="X (m)", ylabel="Z (m)", title="tool path, XZ plane (seed Fig. 3.2)")
     ax.set_aspect("equal", adjustable="datalim")
-    ax = axes[0][1]
-    for name in ("X", "Y", "Z"):
-        ax.plot(t, data[name], label=name)
-    ax.set(xlabel="t (s)", ylabel="m", title="tool position (Figs 3.3-3.5)")
-    ax.legend()
-    ax = axes[0][2]
-    for name in ("alpha", "gamma", "beta"):
-        ax.plot(t, data[name], label=name)
-    ax.set(xlabel="t (s)", ylabel="rad", title="orientation (Figs 3.6-3.7) and beta")
-    ax.legend()
-    ax = axes[1][0]
-    for name in ("q1", "q2", "q3"):
-        ax.plot(t, data[name], label=name)
-    ax.set(xlabel="t (s)", ylabel="m", title="carts")
-    ax.legend()
-    ax = axes[1][1]
-    for name in ("q4", "q5"):
-        ax.plot(t, data[name], label=name)
-    ax.set(xlabel="t (s)", ylabel="m", title="telescopic links")
-    ax.legend()
-    ax = axes[1][2]
-    for name in ("dq1", "dq2", "dq3", "dq4", "dq5"):
-        ax.plot(t, data[name], label=name)
-    ax.set(xlabel="t (s)", ylabel="m/s", title="actuator speeds (J5x5 times tool velocity)")
-    ax.legend()
+    panels = (
+        (axes[0][1], ("X", "Y", "Z"), "m", "tool position (Figs 3.3-3.5)"),
+        (axes[0][2], ("alpha", "gamma", "beta"), "rad", "orientation (Figs 3.6-3.7) and beta"),
+        (axes[1][0], ("q1", "q2", "q3"), "m", "carts"),
+        (axes[1][1], ("q4", "q5"), "m", "telescopic links"),
+        (axes[1][2], ("dq1", "dq2", "dq3", "dq4", "dq5"), "m/s", "actuator speeds (J5x5 times tool velocity)"),
+    )
+    for ax, names, unit, panel_title in panels:
+        for name in names:
+            ax.plot(t, data[name], label=name)
+        ax.set(xlabel="t (s)", ylabel=unit, title=panel_title)
+        ax.legend()
     for row in axes:
         for ax in row:
             ax.grid(True, alpha=0.3)

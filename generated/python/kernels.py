@@ -33,14 +33,8 @@ def _column(value, rows):
     return np.broadcast_to(np.asarray(value, dtype=float), (rows,))
 
 
-def w_poly_coefficients(pose):
+def _w_poly_coefficients_values(Y, Z, ca, sa, cg, sg, _safe_inverse, _safe_sqrt):
     """Coefficients c0..c8 (ascending) of the degree-8 polynomial in W = tan(beta/2), seed eq. 2.42. (198 operations)"""
-    Y = pose[1]
-    Z = pose[2]
-    ca = pose[3]
-    sa = pose[4]
-    cg = pose[5]
-    sg = pose[6]
     t0 = (0.1126)*sg
     t1 = ca*t0
     t2 = (0.065)*sa
@@ -116,104 +110,21 @@ def w_poly_coefficients(pose):
     )
 
 
+def w_poly_coefficients(pose):
+    """Coefficients c0..c8 (ascending) of the degree-8 polynomial in W = tan(beta/2), seed eq. 2.42."""
+    return _w_poly_coefficients_values(pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], _safe_inverse, _safe_sqrt)
+
+
 def w_poly_coefficients_batch(pose):
     """Batch w_poly_coefficients: each argument an array of shape (N, size); outputs of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     rows = pose.shape[0]
-    _safe_inverse = _batch_safe_inverse
-    _safe_sqrt = _batch_safe_sqrt
-    Y = pose[:, 1]
-    Z = pose[:, 2]
-    ca = pose[:, 3]
-    sa = pose[:, 4]
-    cg = pose[:, 5]
-    sg = pose[:, 6]
-    t0 = (0.1126)*sg
-    t1 = ca*t0
-    t2 = (0.065)*sa
-    t3 = Y + t2
-    t4 = t1 + t3 + (-0.125)
-    t5 = (t4*t4)
-    t6 = (0.065)*ca
-    t7 = sa*t0
-    t8 = Z + (-0.188)
-    t9 = t7 + t8
-    t10 = -t6 + t9
-    t11 = (t10*t10)
-    t12 = t11 + t5 + (-1.5625)
-    t13 = (0.2252)*cg
-    t14 = (0.125)*sg - t13
-    t15 = (t14*t14)
-    t16 = 4.0*t15
-    t17 = (0.125)*cg
-    t18 = -ca*t17
-    t19 = -t1 + t18 + t3
-    t20 = sa*t17
-    t21 = Z - t20 - t6 - t7 + (-0.188)
-    t22 = -t11 + t15 + (t19*t19) + (t21*t21) - t5
-    t23 = (0.2252)*ca
-    t24 = (0.13)*sg
-    t25 = sa*t24
-    t26 = -t23 - t25
-    t27 = 2.0*t10
-    t28 = (0.2252)*sa
-    t29 = ca*t24
-    t30 = t28 - t29
-    t31 = 2.0*t4
-    t32 = t26*t27 + t30*t31
-    t33 = -t28 - t29
-    t34 = t23 - t25
-    t35 = 2.0*t19*t33 + 2.0*t21*t34 - t32
-    t36 = 2.0*t22
-    t37 = (0.125)*sg + t13
-    t38 = t14*t37
-    t39 = 8.0*t38
-    t40 = (t26*t26)
-    t41 = (t30*t30)
-    t42 = Y - t1 - t2 + (-0.125)
-    t43 = t31*t42
-    t44 = t6 - t7 + t8
-    t45 = t27*t44
-    t46 = t40 + t41 + t43 + t45 + (-3.125)
-    t47 = Y + t1 + t18 - t2
-    t48 = -t20 + t6 + t9
-    t49 = 2.0*t19*t47 + 2.0*t21*t48 + (t33*t33) + (t34*t34) + 2.0*t38 - t40 - t41 - t43 - t45
-    t50 = 2.0*t26*t44 + 2.0*t30*t42
-    t51 = 2.0*t33*t47 + 2.0*t34*t48 - t50
-    t52 = 2.0*t35
-    t53 = (t42*t42)
-    t54 = (t44*t44)
-    t55 = t53 + t54 + (-1.5625)
-    t56 = (t37*t37)
-    t57 = 4.0*t56
-    t58 = (t47*t47) + (t48*t48) - t53 - t54 + t56
-    t59 = 2.0*t49
-    return (
-        np.stack([
-            _column(t12*t16 + (t22*t22), rows),
-            _column(t16*t32 + t35*t36, rows),
-            _column(t12*t39 + t16*t46 + (t35*t35) + t36*t49, rows),
-            _column(t16*t50 + t32*t39 + t36*t51 + t49*t52, rows),
-            _column(t12*t57 + t16*t55 + t36*t58 + t39*t46 + (t49*t49) + t51*t52, rows),
-            _column(t32*t57 + t39*t50 + t51*t59 + t52*t58, rows),
-            _column(t39*t55 + t46*t57 + (t51*t51) + t58*t59, rows),
-            _column(t50*t57 + 2.0*t51*t58, rows),
-            _column(t55*t57 + (t58*t58), rows),
-        ], axis=-1),
-    )
+    values = _w_poly_coefficients_values(pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], _batch_safe_inverse, _batch_safe_sqrt)
+    return tuple(np.stack([_column(v, rows) for v in out], axis=-1) for out in values)
 
 
-def arm3_equations(pose):
+def _arm3_equations_values(X, Y, Z, ca, sa, cg, sg, cb, sb, _safe_inverse, _safe_sqrt):
     """Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta. (123 operations)"""
-    X = pose[0]
-    Y = pose[1]
-    Z = pose[2]
-    ca = pose[3]
-    sa = pose[4]
-    cg = pose[5]
-    sg = pose[6]
-    cb = pose[7]
-    sb = pose[8]
     t0 = cb*cg
     t1 = (0.1126)*t0
     t2 = cg*sb
@@ -263,84 +174,21 @@ def arm3_equations(pose):
     )
 
 
+def arm3_equations(pose):
+    """Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    return _arm3_equations_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7], pose[8], _safe_inverse, _safe_sqrt)
+
+
 def arm3_equations_batch(pose):
     """Batch arm3_equations: each argument an array of shape (N, size); outputs of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     rows = pose.shape[0]
-    _safe_inverse = _batch_safe_inverse
-    _safe_sqrt = _batch_safe_sqrt
-    X = pose[:, 0]
-    Y = pose[:, 1]
-    Z = pose[:, 2]
-    ca = pose[:, 3]
-    sa = pose[:, 4]
-    cg = pose[:, 5]
-    sg = pose[:, 6]
-    cb = pose[:, 7]
-    sb = pose[:, 8]
-    t0 = cb*cg
-    t1 = (0.1126)*t0
-    t2 = cg*sb
-    t3 = X - 0.065*t2
-    t4 = t1 + t3
-    t5 = (0.065)*cb
-    t6 = (0.065)*sb
-    t7 = ca*sg
-    t8 = t6*t7
-    t9 = (0.1126)*sb
-    t10 = (0.1126)*cb
-    t11 = sa*t9 + t10*t7
-    t12 = Y + sa*t5 + t11 - t8 + (-0.125)
-    t13 = ca*t9
-    t14 = sa*sg
-    t15 = t10*t14
-    t16 = -Z + ca*t5 + t14*t6 + 0.188
-    t17 = -t13 + t15 - t16
-    t18 = (0.125)*sg - t1 + t3
-    t19 = (0.125)*cg
-    t20 = Y - ca*t19 + (0.065)*cb*sa - t11 - t8
-    t21 = -sa*t19 + t13 - t15 - t16
-    t22 = (0.13)*t0
-    t23 = (0.2252)*t2
-    t24 = (0.13)*cb
-    t25 = t14*t24
-    t26 = (0.2252)*cb
-    t27 = (0.2252)*sb
-    t28 = ca*t26 + t14*t27
-    t29 = sa*t26
-    t30 = t27*t7
-    t31 = (0.13)*sb
-    t32 = sa*t31 + t24*t7
-    t33 = (0.065)*t0
-    t34 = (0.1126)*t2
-    return (
-        np.stack([
-            _column((t12*t12) + (t17*t17) + (t4*t4) + (-1.5625), rows),
-            _column((t18*t18) + (t20*t20) + (t21*t21) + (-1.5625), rows),
-            _column(t12*(t29 - t30 - t32) + t17*((0.13)*ca*sb - t25 - t28) + t4*(-t22 - t23), rows),
-            _column(t18*(-t22 + t23) + t20*(-t29 + t30 - t32) + t21*(ca*t31 - t25 + t28), rows),
-            _column(t4, rows),
-            _column(t18, rows),
-            _column(-t33 - t34, rows),
-            _column(-t33 + t34, rows),
-        ], axis=-1),
-    )
+    values = _arm3_equations_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], _batch_safe_inverse, _batch_safe_sqrt)
+    return tuple(np.stack([_column(v, rows) for v in out], axis=-1) for out in values)
 
 
-def actuators(pose, signs, cart3):
+def _actuators_values(X, Y, Z, ca, sa, cg, sg, cb, sb, sign1, sign2, q3, _safe_inverse, _safe_sqrt):
     """q1, q2, q4, q5 for given beta, q3 and cart signs; the radicands of q1 and q2. (104 operations)"""
-    X = pose[0]
-    Y = pose[1]
-    Z = pose[2]
-    ca = pose[3]
-    sa = pose[4]
-    cg = pose[5]
-    sg = pose[6]
-    cb = pose[7]
-    sb = pose[8]
-    sign1 = signs[0]
-    sign2 = signs[1]
-    q3 = cart3[0]
     t0 = (0.065)*cb
     t1 = sa*t0
     t2 = (0.065)*sb
@@ -377,78 +225,23 @@ def actuators(pose, signs, cart3):
     )
 
 
+def actuators(pose, signs, cart3):
+    """q1, q2, q4, q5 for given beta, q3 and cart signs; the radicands of q1 and q2."""
+    return _actuators_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7], pose[8], signs[0], signs[1], cart3[0], _safe_inverse, _safe_sqrt)
+
+
 def actuators_batch(pose, signs, cart3):
     """Batch actuators: each argument an array of shape (N, size); outputs of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     signs = np.asarray(signs, dtype=float)
     cart3 = np.asarray(cart3, dtype=float)
     rows = pose.shape[0]
-    _safe_inverse = _batch_safe_inverse
-    _safe_sqrt = _batch_safe_sqrt
-    X = pose[:, 0]
-    Y = pose[:, 1]
-    Z = pose[:, 2]
-    ca = pose[:, 3]
-    sa = pose[:, 4]
-    cg = pose[:, 5]
-    sg = pose[:, 6]
-    cb = pose[:, 7]
-    sb = pose[:, 8]
-    sign1 = signs[:, 0]
-    sign2 = signs[:, 1]
-    q3 = cart3[:, 0]
-    t0 = (0.065)*cb
-    t1 = sa*t0
-    t2 = (0.065)*sb
-    t3 = sg*t2
-    t4 = ca*t3
-    t5 = ca*t0 + sa*t3
-    t6 = Z + t5
-    t7 = -((t6 + (-1.6))*(t6 + (-1.6))) - ((Y - t1 + t4)*(Y - t1 + t4)) + 1.5625
-    t8 = cg*t2
-    t9 = X + t8
-    t10 = (0.0625)*cg
-    t11 = ca*t10
-    t12 = (0.1126)*sb
-    t13 = (0.1126)*cb
-    t14 = sg*t13
-    t15 = ca*t14 + sa*t12 + t1 - t4
-    t16 = -Y + t15
-    t17 = sa*t10
-    t18 = ca*t12 - sa*t14
-    t19 = t18 + t6 + (-1.4)
-    t20 = -((t17 + t19)*(t17 + t19)) - ((t11 - t16 + (-0.3625))*(t11 - t16 + (-0.3625))) + 1.1881
-    t21 = sign2*_safe_sqrt(t20)
-    t22 = -cg*t13
-    t23 = (0.125)*sg
-    return (
-        np.stack([
-            _column(sign1*_safe_sqrt(t7) + t9, rows),
-            _column(-0.0625*sg + t21 + t22 + t9, rows),
-            _column(_safe_sqrt(((-t17 + t19)*(-t17 + t19)) + ((-t21 + t23)*(-t21 + t23)) + ((-t11 - t16 + (-0.2375))*(-t11 - t16 + (-0.2375)))), rows),
-            _column(_safe_sqrt(((Y + (0.125)*ca*cg + t15 + (-0.25))*(Y + (0.125)*ca*cg + t15 + (-0.25))) + ((X - q3 - t22 - t23 - t8)*(X - q3 - t22 - t23 - t8)) + ((Z + (0.125)*cg*sa - t18 - t5 + (-0.188))*(Z + (0.125)*cg*sa - t18 - t5 + (-0.188)))), rows),
-            _column(t7, rows),
-            _column(t20, rows),
-        ], axis=-1),
-    )
+    values = _actuators_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], signs[:, 0], signs[:, 1], cart3[:, 0], _batch_safe_inverse, _batch_safe_sqrt)
+    return tuple(np.stack([_column(v, rows) for v in out], axis=-1) for out in values)
 
 
-def jacobians(pose, q):
+def _jacobians_values(X, Y, Z, ca, sa, cg, sg, cb, sb, q1, q2, q3, q4, q5, _safe_inverse, _safe_sqrt):
     """J5x6 = dq/d(X,Y,Z,alpha,beta,gamma) (eq. 2.55) and J5x5 = dq/d(X,Y,Z,alpha,gamma), row-major; pivots dPhiA/dq1, dPhiB/dq2, dPhiC/dq4, dPhiD/dq3, dPhiF/dq5 and the arm-3 determinant. (581 operations)"""
-    X = pose[0]
-    Y = pose[1]
-    Z = pose[2]
-    ca = pose[3]
-    sa = pose[4]
-    cg = pose[5]
-    sg = pose[6]
-    cb = pose[7]
-    sb = pose[8]
-    q1 = q[0]
-    q2 = q[1]
-    q3 = q[2]
-    q4 = q[3]
-    q5 = q[4]
     t0 = 2.0*X
     t1 = (0.13)*sb
     t2 = cg*t1
@@ -715,309 +508,22 @@ def jacobians(pose, q):
     )
 
 
+def jacobians(pose, q):
+    """J5x6 = dq/d(X,Y,Z,alpha,beta,gamma) (eq. 2.55) and J5x5 = dq/d(X,Y,Z,alpha,gamma), row-major; pivots dPhiA/dq1, dPhiB/dq2, dPhiC/dq4, dPhiD/dq3, dPhiF/dq5 and the arm-3 determinant."""
+    return _jacobians_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7], pose[8], q[0], q[1], q[2], q[3], q[4], _safe_inverse, _safe_sqrt)
+
+
 def jacobians_batch(pose, q):
     """Batch jacobians: each argument an array of shape (N, size); outputs of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     q = np.asarray(q, dtype=float)
     rows = pose.shape[0]
-    _safe_inverse = _batch_safe_inverse
-    _safe_sqrt = _batch_safe_sqrt
-    X = pose[:, 0]
-    Y = pose[:, 1]
-    Z = pose[:, 2]
-    ca = pose[:, 3]
-    sa = pose[:, 4]
-    cg = pose[:, 5]
-    sg = pose[:, 6]
-    cb = pose[:, 7]
-    sb = pose[:, 8]
-    q1 = q[:, 0]
-    q2 = q[:, 1]
-    q3 = q[:, 2]
-    q4 = q[:, 3]
-    q5 = q[:, 4]
-    t0 = 2.0*X
-    t1 = (0.13)*sb
-    t2 = cg*t1
-    t3 = t0 + t2
-    t4 = 2.0*q1 - t3
-    t5 = _safe_inverse(t4)
-    t6 = t4*t5
-    t7 = 2.0*Y
-    t8 = (0.13)*cb
-    t9 = sa*t8
-    t10 = ca*t1
-    t11 = sg*t10
-    t12 = t11 - t9
-    t13 = t5*(-t12 - t7)
-    t14 = 2.0*Z
-    t15 = ca*t8
-    t16 = sa*t1
-    t17 = sg*t16
-    t18 = t15 + t17
-    t19 = t14 + t18
-    t20 = t5*(3.2 - t19)
-    t21 = (0.065)*cb
-    t22 = sa*t21
-    t23 = ca*sg
-    t24 = (0.065)*sb
-    t25 = t23*t24
-    t26 = -t22 + t25
-    t27 = Y + t26
-    t28 = sa*sg
-    t29 = ca*t21 + t24*t28
-    t30 = Z + t29
-    t31 = t30 + (-1.6)
-    t32 = t5*(-t12*t31 + t18*t27)
-    t33 = cg*sb
-    t34 = (0.065)*t33
-    t35 = X + t34
-    t36 = -q1 + t35
-    t37 = cg*t8
-    t38 = sg*t15 + t16
-    t39 = sg*t9
-    t40 = t10 - t39
-    t41 = t5*(-t27*t38 + t31*t40 - t36*t37)
-    t42 = ca*t2
-    t43 = sa*t2
-    t44 = t5*((0.13)*sb*sg*t36 - t27*t42 - t31*t43)
-    t45 = -t0
-    t46 = (0.125)*sg
-    t47 = cb*cg
-    t48 = (0.2252)*t47
-    t49 = -t2 + t48
-    t50 = 2.0*q2 + t45 + t46 + t49
-    t51 = _safe_inverse(t50)
-    t52 = t50*t51
-    t53 = -t7
-    t54 = (0.125)*cg
-    t55 = ca*t54
-    t56 = (0.2252)*sb
-    t57 = sa*t56
-    t58 = (0.2252)*cb
-    t59 = ca*t58
-    t60 = sg*t59 + t57
-    t61 = -t11 + t60 + t9
-    t62 = -t55 + t61
-    t63 = t51*(t53 + t62 + 0.725)
-    t64 = sa*t54
-    t65 = ca*t56
-    t66 = sa*t58
-    t67 = sg*t66
-    t68 = t65 - t67
-    t69 = t19 + t68 + (-2.8)
-    t70 = t51*(-t64 - t69)
-    t71 = t18 + t68
-    t72 = (0.0625)*cg
-    t73 = ca*t72
-    t74 = -Y
-    t75 = (0.1126)*sb
-    t76 = (0.1126)*cb
-    t77 = sa*t75 + t23*t76
-    t78 = t22 - t25 + t77
-    t79 = t74 + t78
-    t80 = t73 - t79 + (-0.3625)
-    t81 = sa*t72
-    t82 = ca*t75
-    t83 = t28*t76
-    t84 = t82 - t83
-    t85 = t30 + t84 + (-1.4)
-    t86 = t81 + t85
-    t87 = t51*(t62*t86 - t80*(-t64 - t71))
-    t88 = (0.2252)*t33
-    t89 = t37 + t88
-    t90 = -X
-    t91 = (0.0625)*sg
-    t92 = (0.1126)*t47
-    t93 = -t34 + t92
-    t94 = -q2 - t90 - t91 - t93
-    t95 = sg*t57 + t59
-    t96 = -t10 + t39 + t95
-    t97 = sg*t65
-    t98 = t38 - t66 + t97
-    t99 = t51*(-t80*t98 - t86*t96 - t89*t94)
-    t100 = sg*t58
-    t101 = sg*t1
-    t102 = ca*t46
-    t103 = ca*t48
-    t104 = t103 - t42
-    t105 = sa*t46
-    t106 = sa*t48
-    t107 = t106 - t43
-    t108 = t51*(-t80*(-t102 - t104) - t86*(-t105 - t107) - t94*(t100 - t101 - t54))
-    t109 = 2.0*q3
-    t110 = t0 - t109 + t49
-    t111 = -t110
-    t112 = _safe_inverse(t111)
-    t113 = t111*t112
-    t114 = t61 + t7 + (-0.25)
-    t115 = -t112*t114
-    t116 = 0.376 - t14
-    t117 = t116 + t71
-    t118 = t112*t117
-    t119 = Y + t78
-    t120 = t119 + (-0.125)
-    t121 = -Z + t29 + 0.188
-    t122 = t121 + t84
-    t123 = -t122
-    t124 = t120*t71 + t123*t61
-    t125 = -t112*t124
-    t126 = -t89
-    t127 = X - q3 + t93
-    t128 = -t96
-    t129 = -t98
-    t130 = t120*t129 + t123*t128 + t126*t127
-    t131 = -t112*t130
-    t132 = t100 - t101
-    t133 = t104*t120 + t107*t123 - t127*t132
-    t134 = -t112*t133
-    t135 = -2.0*q4
-    t136 = _safe_inverse(t135)
-    t137 = -t48
-    t138 = -2.0*q2 + t137 + t3 + t46
-    t139 = -t138
-    t140 = t136*(-t138 - t139*t52)
-    t141 = t55 + t61
-    t142 = t136*(-t139*t63 + t141 + t53 + 0.475)
-    t143 = -t64
-    t144 = t136*(-t139*t70 - t143 - t69)
-    t145 = -t73 - t79 + (-0.2375)
-    t146 = -t81 + t85
-    t147 = t136*(-t139*t87 + t141*t146 - t145*(-t143 - t71))
-    t148 = -t92
-    t149 = -q2 + t148 + t35 + t91
-    t150 = t136*(-t139*t99 - t145*t98 - t146*t96 - t149*t89)
-    t151 = -t103 + t42
-    t152 = -t106 + t43
-    t153 = t136*(-t108*t139 - t145*(t102 + t151) - t146*(t105 + t152) - t149*(t132 + t54))
-    t154 = -2.0*q5
-    t155 = _safe_inverse(t154)
-    t156 = -0.25*sg
-    t157 = (0.25)*sg
-    t158 = t109 + t2 + t45
-    t159 = t137 + t157 + t158
-    t160 = t155*(-t110 - t113*t159 - t156)
-    t161 = (0.25)*cg
-    t162 = ca*t161
-    t163 = t162 + t61
-    t164 = t155*(-t115*t159 - t163 - t7 + 0.5)
-    t165 = sa*t161
-    t166 = t165 - t65 + t67
-    t167 = t155*(-t118*t159 - t14 + t15 - t166 + t17 + 0.376)
-    t168 = t119 + t55 + (-0.25)
-    t169 = -t122 - t143
-    t170 = t155*(-t125*t159 - t163*t169 - t168*(-t165 + t71))
-    t171 = q3 + t34 + t90
-    t172 = -t148 - t171 - t46
-    t173 = t155*(-t126*t172 - t128*t169 - t129*t168 - t131*t159)
-    t174 = ca*t157
-    t175 = sa*t157
-    t176 = t155*(-t134*t159 - t168*(-t151 - t174) - t169*(-t152 - t175) - t172*(-t132 - t161))
-    t177 = t156 + t158 + t48
-    t178 = -t110*t177 - t111*t177
-    t179 = -t171 + t46 - t92
-    t180 = -t26 - t55 - t74 - t77
-    t181 = -t121 - t64 + t82 - t83
-    t182 = -t111*(t179*(-t37 + t88) + t180*(-t38 - t66 + t97) + t181*(t40 + t95)) + t130*t177
-    t183 = _safe_inverse(t182)
-    t184 = t183*t41
-    t185 = t12 + t162 + t60
-    t186 = t111*(-t185 - t53) - t114*t177
-    t187 = t166 + t18
-    t188 = t111*(-t116 - t187) + t117*t177
-    t189 = t111*(t180*t187 - t181*t185) - t124*t177
-    t190 = t111*(t179*(t100 + t101 + t161) + t180*(-t103 + t174 - t42) + t181*(-t106 + t175 - t43)) - t133*t177
-    t191 = t183*t99
-    t192 = t131*t183
-    t193 = t150*t183
-    t194 = t173*t183
-    return (
-        np.stack([
-            _column(t6, rows),
-            _column(t13, rows),
-            _column(t20, rows),
-            _column(t32, rows),
-            _column(t41, rows),
-            _column(t44, rows),
-            _column(t52, rows),
-            _column(t63, rows),
-            _column(t70, rows),
-            _column(t87, rows),
-            _column(t99, rows),
-            _column(t108, rows),
-            _column(t113, rows),
-            _column(t115, rows),
-            _column(t118, rows),
-            _column(t125, rows),
-            _column(t131, rows),
-            _column(t134, rows),
-            _column(t140, rows),
-            _column(t142, rows),
-            _column(t144, rows),
-            _column(t147, rows),
-            _column(t150, rows),
-            _column(t153, rows),
-            _column(t160, rows),
-            _column(t164, rows),
-            _column(t167, rows),
-            _column(t170, rows),
-            _column(t173, rows),
-            _column(t176, rows),
-        ], axis=-1),
-        np.stack([
-            _column(t178*t184 + t6, rows),
-            _column(t13 + t184*t186, rows),
-            _column(t184*t188 + t20, rows),
-            _column(t184*t189 + t32, rows),
-            _column(t184*t190 + t44, rows),
-            _column(t178*t191 + t52, rows),
-            _column(t186*t191 + t63, rows),
-            _column(t188*t191 + t70, rows),
-            _column(t189*t191 + t87, rows),
-            _column(t108 + t190*t191, rows),
-            _column(t113 + t178*t192, rows),
-            _column(t115 + t186*t192, rows),
-            _column(t118 + t188*t192, rows),
-            _column(t125 + t189*t192, rows),
-            _column(t134 + t190*t192, rows),
-            _column(t140 + t178*t193, rows),
-            _column(t142 + t186*t193, rows),
-            _column(t144 + t188*t193, rows),
-            _column(t147 + t189*t193, rows),
-            _column(t153 + t190*t193, rows),
-            _column(t160 + t178*t194, rows),
-            _column(t164 + t186*t194, rows),
-            _column(t167 + t188*t194, rows),
-            _column(t170 + t189*t194, rows),
-            _column(t176 + t190*t194, rows),
-        ], axis=-1),
-        np.stack([
-            _column(t4, rows),
-            _column(t50, rows),
-            _column(t135, rows),
-            _column(t111, rows),
-            _column(t154, rows),
-            _column(t182, rows),
-        ], axis=-1),
-    )
+    values = _jacobians_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], q[:, 3], q[:, 4], _batch_safe_inverse, _batch_safe_sqrt)
+    return tuple(np.stack([_column(v, rows) for v in out], axis=-1) for out in values)
 
 
-def constraints(pose, q):
+def _constraints_values(X, Y, Z, ca, sa, cg, sg, cb, sb, q1, q2, q3, q4, q5, _safe_inverse, _safe_sqrt):
     """Phi (A..F) and dPhi/d(X,Y,Z,alpha,beta,gamma) (6x6, row-major) for forward kinematics. (435 operations)"""
-    X = pose[0]
-    Y = pose[1]
-    Z = pose[2]
-    ca = pose[3]
-    sa = pose[4]
-    cg = pose[5]
-    sg = pose[6]
-    cb = pose[7]
-    sb = pose[8]
-    q1 = q[0]
-    q2 = q[1]
-    q3 = q[2]
-    q4 = q[3]
-    q5 = q[4]
     t0 = cg*sb
     t1 = (0.065)*t0
     t2 = X + t1
@@ -1199,220 +705,22 @@ def constraints(pose, q):
     )
 
 
+def constraints(pose, q):
+    """Phi (A..F) and dPhi/d(X,Y,Z,alpha,beta,gamma) (6x6, row-major) for forward kinematics."""
+    return _constraints_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7], pose[8], q[0], q[1], q[2], q[3], q[4], _safe_inverse, _safe_sqrt)
+
+
 def constraints_batch(pose, q):
     """Batch constraints: each argument an array of shape (N, size); outputs of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     q = np.asarray(q, dtype=float)
     rows = pose.shape[0]
-    _safe_inverse = _batch_safe_inverse
-    _safe_sqrt = _batch_safe_sqrt
-    X = pose[:, 0]
-    Y = pose[:, 1]
-    Z = pose[:, 2]
-    ca = pose[:, 3]
-    sa = pose[:, 4]
-    cg = pose[:, 5]
-    sg = pose[:, 6]
-    cb = pose[:, 7]
-    sb = pose[:, 8]
-    q1 = q[:, 0]
-    q2 = q[:, 1]
-    q3 = q[:, 2]
-    q4 = q[:, 3]
-    q5 = q[:, 4]
-    t0 = cg*sb
-    t1 = (0.065)*t0
-    t2 = X + t1
-    t3 = -q1 + t2
-    t4 = (0.065)*cb
-    t5 = sa*t4
-    t6 = ca*sg
-    t7 = (0.065)*sb
-    t8 = t6*t7
-    t9 = -t5 + t8
-    t10 = Y + t9
-    t11 = sa*sg
-    t12 = ca*t4 + t11*t7
-    t13 = Z + t12
-    t14 = t13 + (-1.6)
-    t15 = -X
-    t16 = (0.0625)*sg
-    t17 = cb*cg
-    t18 = (0.1126)*t17
-    t19 = -t1 + t18
-    t20 = -q2 - t15 - t16 - t19
-    t21 = (0.0625)*cg
-    t22 = ca*t21
-    t23 = -Y
-    t24 = (0.1126)*sb
-    t25 = (0.1126)*cb
-    t26 = sa*t24 + t25*t6
-    t27 = t26 + t5 - t8
-    t28 = t23 + t27
-    t29 = t22 - t28 + (-0.3625)
-    t30 = sa*t21
-    t31 = ca*t24
-    t32 = t11*t25
-    t33 = t31 - t32
-    t34 = t13 + t33 + (-1.4)
-    t35 = t30 + t34
-    t36 = -t18
-    t37 = -q2 + t16 + t2 + t36
-    t38 = -t22 - t28 + (-0.2375)
-    t39 = -t30 + t34
-    t40 = X - q3 + t19
-    t41 = Y + t27
-    t42 = t41 + (-0.125)
-    t43 = -Z + t12 + 0.188
-    t44 = t33 + t43
-    t45 = -t44
-    t46 = (0.125)*sg
-    t47 = q3 + t1 + t15
-    t48 = -t18 + t46 - t47
-    t49 = (0.125)*cg
-    t50 = ca*t49
-    t51 = -t23 - t26 - t50 - t9
-    t52 = sa*t49
-    t53 = t31 - t32 - t43 - t52
-    t54 = -t36 - t46 - t47
-    t55 = t41 + t50 + (-0.25)
-    t56 = -t52
-    t57 = -t44 - t56
-    t58 = 2.0*X
-    t59 = (0.13)*t0
-    t60 = t58 + t59
-    t61 = 2.0*Y
-    t62 = (0.13)*cb
-    t63 = sa*t62
-    t64 = (0.13)*sb
-    t65 = ca*t64
-    t66 = sg*t65
-    t67 = -t63 + t66
-    t68 = ca*t62
-    t69 = sa*t64
-    t70 = sg*t69 + t68
-    t71 = 2.0*Z + t70
-    t72 = (0.13)*t17
-    t73 = sg*t68 + t69
-    t74 = sg*t63
-    t75 = t65 - t74
-    t76 = sg*t64
-    t77 = ca*t59
-    t78 = sa*t59
-    t79 = -2.0*X
-    t80 = 2.0*q2
-    t81 = (0.2252)*t17
-    t82 = -t59 + t81
-    t83 = -2.0*Y
-    t84 = (0.2252)*sb
-    t85 = sa*t84
-    t86 = (0.2252)*cb
-    t87 = ca*t86
-    t88 = sg*t87 + t85
-    t89 = t63 - t66 + t88
-    t90 = -t50 + t89
-    t91 = ca*t84
-    t92 = sa*t86
-    t93 = sg*t92
-    t94 = t91 - t93
-    t95 = t71 + t94 + (-2.8)
-    t96 = t70 + t94
-    t97 = (0.2252)*t0
-    t98 = t72 + t97
-    t99 = sg*t85 + t87
-    t100 = -t65 + t74 + t99
-    t101 = sg*t91
-    t102 = t101 + t73 - t92
-    t103 = sg*t86
-    t104 = ca*t46
-    t105 = ca*t81
-    t106 = t105 - t77
-    t107 = sa*t46
-    t108 = sa*t81
-    t109 = t108 - t78
-    t110 = -t81
-    t111 = t50 + t89
-    t112 = t103 - t76
-    t113 = -t105 + t77
-    t114 = -t108 + t78
-    t115 = 2.0*q3
-    t116 = 0.376 - 2.0*Z
-    t117 = -t98
-    t118 = -t100
-    t119 = -t102
-    t120 = (0.25)*sg
-    t121 = t115 + t59 + t79
-    t122 = (0.25)*cg
-    t123 = ca*t122
-    t124 = t123 + t67 + t88
-    t125 = sa*t122
-    t126 = t125 + t70 - t91 + t93
-    t127 = ca*t120
-    t128 = sa*t120
-    t129 = t123 + t89
-    t130 = -t125 + t96
-    return (
-        np.stack([
-            _column((t10*t10) + (t14*t14) + (t3*t3) + (-1.5625), rows),
-            _column((t20*t20) + (t29*t29) + (t35*t35) + (-1.1881), rows),
-            _column(-(q4*q4) + (t37*t37) + (t38*t38) + (t39*t39), rows),
-            _column((t40*t40) + (t42*t42) + (t45*t45) + (-1.5625), rows),
-            _column((t48*t48) + (t51*t51) + (t53*t53) + (-1.5625), rows),
-            _column(-(q5*q5) + (t54*t54) + (t55*t55) + (t57*t57), rows),
-        ], axis=-1),
-        np.stack([
-            _column(-2.0*q1 + t60, rows),
-            _column(t61 + t67, rows),
-            _column(t71 + (-3.2), rows),
-            _column(-t10*t70 + t14*t67, rows),
-            _column(t10*t73 - t14*t75 + t3*t72, rows),
-            _column(t10*t77 + t14*t78 - t3*t76, rows),
-            _column(-t46 - t79 - t80 - t82, rows),
-            _column(-t83 - t90 + (-0.725), rows),
-            _column(t52 + t95, rows),
-            _column(t29*(-t52 - t96) - t35*t90, rows),
-            _column(t100*t35 + t102*t29 + t20*t98, rows),
-            _column(t20*(t103 - t49 - t76) + t29*(-t104 - t106) + t35*(-t107 - t109), rows),
-            _column(t110 + t46 + t60 - t80, rows),
-            _column(-t111 - t83 + (-0.475), rows),
-            _column(t56 + t95, rows),
-            _column(-t111*t39 + t38*(-t56 - t96), rows),
-            _column(t100*t39 + t102*t38 + t37*t98, rows),
-            _column(t37*(t112 + t49) + t38*(t104 + t113) + t39*(t107 + t114), rows),
-            _column(-t115 + t58 + t82, rows),
-            _column(t61 + t89 + (-0.25), rows),
-            _column(-t116 - t96, rows),
-            _column(t42*t96 + t45*t89, rows),
-            _column(t117*t40 + t118*t45 + t119*t42, rows),
-            _column(t106*t42 + t109*t45 - t112*t40, rows),
-            _column(t120 - t121 - t81, rows),
-            _column(-t124 - t83, rows),
-            _column(-t116 - t126, rows),
-            _column(-t124*t53 + t126*t51, rows),
-            _column(t48*(-t72 + t97) + t51*(t101 - t73 - t92) + t53*(t75 + t99), rows),
-            _column(t48*(t103 + t122 + t76) + t51*(-t105 + t127 - t77) + t53*(-t108 + t128 - t78), rows),
-            _column(-t110 - t120 - t121, rows),
-            _column(t129 + t61 + (-0.5), rows),
-            _column(-t116 - t130, rows),
-            _column(t129*t57 + t130*t55, rows),
-            _column(t117*t54 + t118*t57 + t119*t55, rows),
-            _column(t54*(-t112 - t122) + t55*(-t113 - t127) + t57*(-t114 - t128), rows),
-        ], axis=-1),
-    )
+    values = _constraints_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], q[:, 3], q[:, 4], _batch_safe_inverse, _batch_safe_sqrt)
+    return tuple(np.stack([_column(v, rows) for v in out], axis=-1) for out in values)
 
 
-def constraints_dq(pose, q):
+def _constraints_dq_values(X, cg, sg, cb, sb, q1, q2, q3, q4, q5, _safe_inverse, _safe_sqrt):
     """dPhi/dq (6x5, row-major): with dPhi/dpose it maps actuator rates to platform rates. (41 operations)"""
-    X = pose[0]
-    cg = pose[5]
-    sg = pose[6]
-    cb = pose[7]
-    sb = pose[8]
-    q1 = q[0]
-    q2 = q[1]
-    q3 = q[2]
-    q4 = q[3]
-    q5 = q[4]
     t0 = 2.0*X
     t1 = (0.13)*cg*sb
     t2 = t0 + t1
@@ -1459,64 +767,15 @@ def constraints_dq(pose, q):
     )
 
 
+def constraints_dq(pose, q):
+    """dPhi/dq (6x5, row-major): with dPhi/dpose it maps actuator rates to platform rates."""
+    return _constraints_dq_values(pose[0], pose[5], pose[6], pose[7], pose[8], q[0], q[1], q[2], q[3], q[4], _safe_inverse, _safe_sqrt)
+
+
 def constraints_dq_batch(pose, q):
     """Batch constraints_dq: each argument an array of shape (N, size); outputs of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     q = np.asarray(q, dtype=float)
     rows = pose.shape[0]
-    _safe_inverse = _batch_safe_inverse
-    _safe_sqrt = _batch_safe_sqrt
-    X = pose[:, 0]
-    cg = pose[:, 5]
-    sg = pose[:, 6]
-    cb = pose[:, 7]
-    sb = pose[:, 8]
-    q1 = q[:, 0]
-    q2 = q[:, 1]
-    q3 = q[:, 2]
-    q4 = q[:, 3]
-    q5 = q[:, 4]
-    t0 = 2.0*X
-    t1 = (0.13)*cg*sb
-    t2 = t0 + t1
-    t3 = -t0
-    t4 = (0.125)*sg
-    t5 = (0.2252)*cb*cg
-    t6 = -t1 + t5
-    t7 = -t5
-    t8 = (0.25)*sg
-    t9 = 2.0*q3 + t1 + t3
-    return (
-        np.stack([
-            _column(2.0*q1 - t2, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(2.0*q2 + t3 + t4 + t6, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(2.0*q2 - t2 - t4 - t7, rows),
-            _column(0.0, rows),
-            _column(-2.0*q4, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(2.0*q3 - t0 - t6, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(t5 - t8 + t9, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(0.0, rows),
-            _column(t7 + t8 + t9, rows),
-            _column(0.0, rows),
-            _column(-2.0*q5, rows),
-        ], axis=-1),
-    )
+    values = _constraints_dq_values(pose[:, 0], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], q[:, 3], q[:, 4], _batch_safe_inverse, _batch_safe_sqrt)
+    return tuple(np.stack([_column(v, rows) for v in out], axis=-1) for out in values)
