@@ -1,0 +1,1 @@
+"""The controller and plant FMUs: variable tables, build, and the co-simulation master."""

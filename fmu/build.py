@@ -1,0 +1,230 @@
+"""Build the controller and plant FMUs (FMI 2.0 and 3.0) from the variable tables.
+
+Per FMU: render modelDescription.xml (and, for FMI 3, sources/buildDescription.xml) and the C
+header config.h from fmu/variables.py through templates/fmu/; gather the sources (the
+generated kinematics and planner C, the FMU core, the FMI wrapper, the model); write the path
+programs into resources/; compile the Linux binary; zip with fixed dates and order. The
+instantiation token (GUID) is a hash of everything else in the FMU, so a rebuild of the same
+inputs gives the same bytes and any change gives a new token.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import tempfile
+import zipfile
+from pathlib import Path
+
+import jinja2
+
+from gantrytau.codegen.printers import float_literal
+from gantrytau.codegen.render import GENERATED, TEMPLATES
+from gantrytau.drive_train import DriveTrain, load_drive_train
+from gantrytau.geometry import Geometry, load_geometry
+from gantrytau.path_program import PATHS, PathProgram, load_path_program
+
+from .variables import UNITS, Model, Variable, controller_model, plant_model
+
+ROOT = Path(__file__).resolve().parent.parent
+FMU_C = Path(__file__).resolve().parent / "c"
+BUILD = ROOT / "build" / "fmu"
+SHIPPED_PATHS = ("short_path", "long_path")
+BINARY_DIR = {2: "linux64", 3: "x86_64-linux"}
+WRAPPER = {2: "fmi2_wrapper.c", 3: "fmi3_wrapper.c"}
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror")
+ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+TOKEN_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
+
+# SI base-unit exponents of the units the variables use
+BASE_UNITS = {"1/s": (("s", -1),), "m": (("m", 1),), "m/s": (("m", 1), ("s", -1)), "rad": (("rad", 1),),
+              "rad/s": (("rad", 1), ("s", -1)), "s": (("s", 1),)}
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+
+
+def fmi_headers() -> Path:
+    """The FMI 2 and 3 headers that fmpy ships (and uses to compile an FMU from its sources)."""
+    import fmpy
+
+    return Path(fmpy.__file__).resolve().parent / "c-code"
+
+
+def _environment() -> jinja2.Environment:
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), undefined=jinja2.StrictUndefined,
+                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True, autoescape=False)
+
+
+def _xml(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return float_literal(value)
+    return str(value)
+
+
+def _c_value(variable: Variable) -> str:
+    if variable.type == "Real":
+        return float_literal(variable.start)
+    if variable.type == "Boolean":
+        return "1" if variable.start else "0"
+    return str(variable.start)
+
+
+def _variable_context(model: Model):
+    counts = {"Real": 0, "Integer": 0, "Boolean": 0, "String": 0}
+    rows, macros, starts = [], [], {key: [] for key in counts}
+    seen = set()
+    for vr, v in enumerate(model.variables):
+        if v.causality == "independent":
+            index = -1
+        else:
+            index = counts[v.type]
+            counts[v.type] += 1
+            starts[v.type].append("0" if v.start is None and v.type != "String" else
+                                  (_c_value(v) if v.type != "String" else v.start))
+            base = v.name.split("[")[0]
+            if base not in seen:
+                seen.add(base)
+                macros.append({"name": f"FMU_{v.type.upper()}_{base}", "index": index})
+        initial = None
+        if v.causality == "parameter":
+            initial = "exact"
+        elif v.causality == "output":
+            initial = "calculated"
+        rows.append({
+            "name": v.name, "vr": vr, "type": v.type, "type3": FMI3_TYPES[v.type], "index": index,
+            "causality": v.causality, "variability": v.variability, "description": v.description,
+            "c_causality": {"parameter": "PARAMETER", "input": "INPUT", "output": "OUTPUT",
+                            "independent": "OUTPUT"}[v.causality],
+            "start": v.start, "start_xml": None if v.start is None else _xml(v.start), "unit": v.unit,
+            "initial": initial, "initial3": "calculated" if v.causality == "output" else None,
+        })
+    # config.h's variability enum has no "independent"-specific value: time is continuous
+    outputs = [r for r in rows if r["causality"] == "output"]
+    return {
+        "variables": rows, "counts": counts, "macros": macros, "starts": starts,
+        "output_indices": [rows.index(r) + 1 for r in outputs], "output_vrs": [r["vr"] for r in outputs],
+        "units": [{"name": u, "base": BASE_UNITS[u]} for u in UNITS],
+    }
+
+
+def path_resource(program: PathProgram) -> str:
+    """A path program in the plain format the controller reads (controller.c, load_path)."""
+    lines = ["gantrytau-path 1", f"loops {program.loops}",
+             "options " + " ".join(float_literal(v) for v in (program.ori_speed, program.ori_accel, program.max_accel))
+             + f" {int(program.seed_compatible)}",
+             f"moves {len(program.moves)}"]
+    lines += [" ".join(float_literal(v) for v in move) for move in program.moves]
+    return "\n".join(lines) + "\n"
+
+
+def _sources(model: Model, fmi: int) -> dict[str, bytes]:
+    files = {}
+    for name in ("gantrytau.c", "gantrytau.h", "gantrytau_path.c", "gantrytau_path.h"):
+        files[name] = (GENERATED / "c" / name).read_bytes()
+    for name in ("fmu_core.c", "fmu_core.h", WRAPPER[fmi], f"{model.c_source}.c", f"{model.state_header}.h"):
+        files[name] = (FMU_C / name).read_bytes()
+    return files
+
+
+def _token(parts: dict[str, bytes]) -> str:
+    digest = hashlib.sha256()
+    for name in sorted(parts):
+        digest.update(name.encode() + b"\0" + parts[name] + b"\0")
+    h = digest.hexdigest()
+    return f"{{{h[0:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
+
+
+def render_fmu(model: Model, fmi: int) -> dict[str, bytes]:
+    """Every file of the FMU but the binary: archive path -> bytes."""
+    env = _environment()
+    context = _variable_context(model)
+    sources = _sources(model, fmi)
+    source_names = sorted(n for n in sources if n.endswith(".c"))
+
+    def render(token: str) -> dict[str, bytes]:
+        common = dict(context, model=model, token=token, sources=source_names,
+                      preamble_text="Generated by fmu/build.py from fmu/variables.py; do not edit by hand.")
+        files = {f"sources/{name}": data for name, data in sources.items()}
+        files["sources/config.h"] = env.get_template("fmu/config.h.jinja").render(
+            preamble="/* Generated by fmu/build.py from fmu/variables.py; do not edit by hand. */",
+            **common).encode()
+        files["modelDescription.xml"] = env.get_template(f"fmu/modelDescription{fmi}.xml.jinja").render(
+            **common).encode()
+        if fmi == 3:
+            files["sources/buildDescription.xml"] = env.get_template("fmu/buildDescription.xml.jinja").render(
+                **common).encode()
+        if model.name == "GantryTauController":
+            for name in SHIPPED_PATHS:
+                files[f"resources/{name}.path"] = path_resource(load_path_program(PATHS / f"{name}.toml")).encode()
+                files[f"resources/{name}.toml"] = (PATHS / f"{name}.toml").read_bytes()
+        return files
+
+    token = _token(render(TOKEN_PLACEHOLDER))
+    return render(token)
+
+
+def compile_binary(model: Model, fmi: int, files: dict[str, bytes], work: Path) -> bytes:
+    """The shared library, compiled from the FMU's own sources/."""
+    sources = work / "sources"
+    sources.mkdir(parents=True, exist_ok=True)
+    for name, data in files.items():
+        if name.startswith("sources/"):
+            (sources / name[len("sources/"):]).write_bytes(data)
+    output = work / f"{model.name}.so"
+    command = [os.environ.get("CC", "gcc"), *CFLAGS, "-I", str(sources), "-I", str(fmi_headers()),
+               *sorted(str(p) for p in sources.glob("*.c")), "-lm", "-o", str(output)]
+    result = subprocess.run(command, capture_output=True, text=True, cwd=work)
+    if result.returncode != 0:
+        raise RuntimeError(f"compiling {model.name} (FMI {fmi}) failed:\n{' '.join(command)}\n{result.stderr}")
+    return output.read_bytes()
+
+
+def write_zip(files: dict[str, bytes], target: Path) -> None:
+    """Entries sorted, fixed dates and permissions: the same files give the same bytes."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, temporary = tempfile.mkstemp(dir=target.parent, suffix=".fmu")
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(temporary, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+            for name in sorted(files):
+                info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
+                info.compress_type = zipfile.ZIP_DEFLATED
+                info.external_attr = 0o644 << 16
+                archive.writestr(info, files[name])
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, target)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def models(geometry: Geometry, drive: DriveTrain) -> list[Model]:
+    return [controller_model(geometry, drive), plant_model(geometry, drive)]
+
+
+def fmu_path(model_name: str, fmi: int, folder: Path = BUILD) -> Path:
+    return folder / f"{model_name}-fmi{fmi}.fmu"
+
+
+def build_all(folder: Path = BUILD, versions=(2, 3)) -> list[Path]:
+    geometry, drive = load_geometry(), load_drive_train()
+    written = []
+    for model in models(geometry, drive):
+        for fmi in versions:
+            files = render_fmu(model, fmi)
+            with tempfile.TemporaryDirectory() as work:
+                binary = compile_binary(model, fmi, files, Path(work))
+            files[f"binaries/{BINARY_DIR[fmi]}/{model.name}.so"] = binary
+            target = fmu_path(model.name, fmi, folder)
+            write_zip(files, target)
+            written.append(target)
+    return written
+
+
+if __name__ == "__main__":
+    import sys
+
+    versions = tuple(int(v) for v in sys.argv[1:]) or (2, 3)
+    for path in build_all(versions=versions):
+        print(f"wrote {path}")

@@ -1,0 +1,251 @@
+/* The FMI-version-independent core of the Gantry-Tau FMUs (see fmu_core.h). */
+#include "fmu_core.h"
+#define FMU_CORE_DEFINITIONS
+#include "config.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *fmu_phase_name(fmu_phase phase)
+{
+    switch (phase) {
+    case FMU_INSTANTIATED: return "instantiated";
+    case FMU_INITIALIZATION: return "initialization mode";
+    case FMU_STEP_MODE: return "step mode";
+    case FMU_TERMINATED: return "terminated";
+    case FMU_FAILED: return "failed";
+    }
+    return "unknown";
+}
+
+void fmu_log(const fmu_instance *instance, fmu_status status, const char *format, ...)
+{
+    char message[1024];
+    va_list args;
+    if (instance == NULL || instance->log == NULL) return;
+    /* errors are always logged; the rest only with debug logging on */
+    if (!instance->logging_on && status < FMU_WARNING) return;
+    va_start(args, format);
+    vsnprintf(message, sizeof message, format, args);
+    va_end(args);
+    instance->log(instance->log_environment, instance->name, status, status >= FMU_ERROR ? "logStatusError" : "logAll",
+                  message);
+}
+
+static void fmu_copy(char *target, size_t capacity, const char *source)
+{
+    size_t n = source ? strlen(source) : 0;
+    if (n >= capacity) n = capacity - 1;
+    if (n > 0) memcpy(target, source, n);
+    target[n] = '\0';
+}
+
+static void fmu_start_values(fmu_instance *instance)
+{
+    int i;
+    for (i = 0; i < FMU_N_REALS; ++i) instance->reals[i] = fmu_real_start[i];
+    for (i = 0; i < FMU_N_INTEGERS; ++i) instance->integers[i] = fmu_integer_start[i];
+    for (i = 0; i < FMU_N_BOOLEANS; ++i) instance->booleans[i] = fmu_boolean_start[i];
+    for (i = 0; i < FMU_N_STRINGS; ++i) fmu_copy(instance->strings[i], FMU_STRING_CAPACITY, fmu_string_start[i]);
+    instance->time = 0.0;
+    instance->stop_time = 0.0;
+    instance->stop_time_defined = 0;
+    model_reset(instance);
+}
+
+fmu_instance *fmu_instantiate(const char *name, const char *token, const char *resource_directory, fmu_logger log,
+                              void *log_environment, int logging_on)
+{
+    fmu_instance *instance;
+    if (token == NULL || strcmp(token, FMU_INSTANTIATION_TOKEN) != 0) {
+        if (log != NULL) {
+            char message[512];
+            snprintf(message, sizeof message, "wrong instantiation token / GUID %s: this is %s %s",
+                     token ? token : "(null)", FMU_MODEL_NAME, FMU_INSTANTIATION_TOKEN);
+            log(log_environment, name ? name : "", FMU_ERROR, "logStatusError", message);
+        }
+        return NULL;
+    }
+    instance = (fmu_instance *)calloc(1, sizeof *instance);
+    if (instance == NULL) return NULL;
+    fmu_copy(instance->name, sizeof instance->name, name ? name : FMU_MODEL_NAME);
+    fmu_copy(instance->resource_directory, sizeof instance->resource_directory, resource_directory);
+    instance->log = log;
+    instance->log_environment = log_environment;
+    instance->logging_on = logging_on;
+    fmu_start_values(instance);
+    instance->phase = FMU_INSTANTIATED;
+    return instance;
+}
+
+void fmu_free(fmu_instance *instance)
+{
+    free(instance);
+}
+
+int fmu_allowed(fmu_instance *instance, const char *function, int phases)
+{
+    if (instance == NULL) return 0;
+    if (!(instance->phase & phases)) {
+        fmu_log(instance, FMU_ERROR, "%s must not be called in %s", function, fmu_phase_name(instance->phase));
+        return 0;
+    }
+    return 1;
+}
+
+fmu_status fmu_reset(fmu_instance *instance)
+{
+    fmu_start_values(instance);
+    instance->phase = FMU_INSTANTIATED;
+    return FMU_OK;
+}
+
+fmu_status fmu_setup(fmu_instance *instance, double start_time, int stop_time_defined, double stop_time)
+{
+    if (!isfinite(start_time) || (stop_time_defined && (!isfinite(stop_time) || stop_time < start_time))) {
+        fmu_log(instance, FMU_ERROR, "invalid experiment: start time %g, stop time %g", start_time, stop_time);
+        return FMU_ERROR;
+    }
+    instance->time = start_time;
+    instance->stop_time_defined = stop_time_defined;
+    instance->stop_time = stop_time;
+    return FMU_OK;
+}
+
+fmu_status fmu_enter_initialization(fmu_instance *instance)
+{
+    instance->phase = FMU_INITIALIZATION;
+    return FMU_OK;
+}
+
+fmu_status fmu_exit_initialization(fmu_instance *instance)
+{
+    const fmu_status status = model_exit_initialization(instance);
+    instance->phase = status >= FMU_ERROR ? FMU_FAILED : FMU_STEP_MODE;
+    return status;
+}
+
+fmu_status fmu_do_step(fmu_instance *instance, double time, double step)
+{
+    fmu_status status;
+    if (!isfinite(time) || !isfinite(step) || !(step > 0.0)) {
+        fmu_log(instance, FMU_ERROR, "doStep at t = %g with step %g: the step must be positive and finite", time, step);
+        return FMU_ERROR;
+    }
+    if (fabs(time - instance->time) > 1e-9 * fmax(1.0, fabs(time))) {
+        fmu_log(instance, FMU_ERROR, "doStep from t = %.17g, but the FMU is at t = %.17g", time, instance->time);
+        return FMU_ERROR;
+    }
+    if (instance->stop_time_defined && time + step > instance->stop_time * (1.0 + 1e-12) + 1e-12) {
+        fmu_log(instance, FMU_ERROR, "doStep to t = %.17g passes the stop time %.17g", time + step,
+                instance->stop_time);
+        return FMU_ERROR;
+    }
+    status = model_do_step(instance, time, step);
+    if (status >= FMU_ERROR) {
+        instance->phase = FMU_FAILED;
+        return status;
+    }
+    instance->time = time + step;
+    return status;
+}
+
+fmu_status fmu_terminate(fmu_instance *instance)
+{
+    instance->phase = FMU_TERMINATED;
+    return FMU_OK;
+}
+
+static const fmu_variable *fmu_find(unsigned int vr)
+{
+    int lo = 0, hi = FMU_N_VARIABLES - 1;
+    while (lo <= hi) {
+        const int mid = (lo + hi) / 2;
+        if (fmu_variables[mid].value_reference == vr) return &fmu_variables[mid];
+        if (fmu_variables[mid].value_reference < vr) lo = mid + 1;
+        else hi = mid - 1;
+    }
+    return NULL;
+}
+
+static const char *fmu_type_name(fmu_type type)
+{
+    static const char *names[] = { "Real", "Integer", "Boolean", "String" };
+    return names[type];
+}
+
+fmu_status fmu_get(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, void *values)
+{
+    size_t i;
+    if (n > 0 && (vr == NULL || values == NULL)) {
+        fmu_log(instance, FMU_ERROR, "get%s: null array", fmu_type_name(type));
+        return FMU_ERROR;
+    }
+    for (i = 0; i < n; ++i) {
+        const fmu_variable *v = fmu_find(vr[i]);
+        if (v == NULL || v->type != type) {
+            fmu_log(instance, FMU_ERROR, "get%s: no %s variable has value reference %u", fmu_type_name(type),
+                    fmu_type_name(type), vr[i]);
+            return FMU_ERROR;
+        }
+        switch (type) {
+        case FMU_REAL: ((double *)values)[i] = v->index < 0 ? instance->time : instance->reals[v->index]; break;
+        case FMU_INTEGER: ((int *)values)[i] = instance->integers[v->index]; break;
+        case FMU_BOOLEAN: ((int *)values)[i] = instance->booleans[v->index]; break;
+        case FMU_STRING: ((const char **)values)[i] = instance->strings[v->index]; break;
+        }
+    }
+    return FMU_OK;
+}
+
+fmu_status fmu_set(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, const void *values)
+{
+    size_t i;
+    if (n > 0 && (vr == NULL || values == NULL)) {
+        fmu_log(instance, FMU_ERROR, "set%s: null array", fmu_type_name(type));
+        return FMU_ERROR;
+    }
+    for (i = 0; i < n; ++i) {
+        const fmu_variable *v = fmu_find(vr[i]);
+        if (v == NULL || v->type != type) {
+            fmu_log(instance, FMU_ERROR, "set%s: no %s variable has value reference %u", fmu_type_name(type),
+                    fmu_type_name(type), vr[i]);
+            return FMU_ERROR;
+        }
+        if (v->causality == FMU_OUTPUT || v->index < 0) {
+            fmu_log(instance, FMU_ERROR, "%s is an output and cannot be set", v->name);
+            return FMU_ERROR;
+        }
+        if (v->variability == FMU_FIXED && !(instance->phase & (FMU_INSTANTIATED | FMU_INITIALIZATION))) {
+            fmu_log(instance, FMU_ERROR, "%s is a fixed parameter and cannot be set after initialization", v->name);
+            return FMU_ERROR;
+        }
+        switch (type) {
+        case FMU_REAL: {
+            const double value = ((const double *)values)[i];
+            if (!isfinite(value)) {
+                fmu_log(instance, FMU_ERROR, "%s: %g is not a finite number", v->name, value);
+                return FMU_ERROR;
+            }
+            instance->reals[v->index] = value;
+            break;
+        }
+        case FMU_INTEGER: instance->integers[v->index] = ((const int *)values)[i]; break;
+        case FMU_BOOLEAN: instance->booleans[v->index] = ((const int *)values)[i] != 0; break;
+        case FMU_STRING: {
+            const char *value = ((const char *const *)values)[i];
+            if (value == NULL || strlen(value) >= FMU_STRING_CAPACITY) {
+                fmu_log(instance, FMU_ERROR, "%s: missing or longer than %d characters", v->name,
+                        FMU_STRING_CAPACITY - 1);
+                return FMU_ERROR;
+            }
+            fmu_copy(instance->strings[v->index], FMU_STRING_CAPACITY, value);
+            break;
+        }
+        }
+    }
+    return FMU_OK;
+}

@@ -1,0 +1,79 @@
+/*
+ * The FMI-version-independent core of the Gantry-Tau FMUs: one instance struct holding every
+ * variable's value and the model's state, the state machine both wrappers check on every
+ * call, generic get/set by value reference (with causality, variability and NaN checks) and
+ * logging. config.h (generated from the Python variable table) says which model this is.
+ */
+#ifndef FMU_CORE_H
+#define FMU_CORE_H
+
+#include <stddef.h>
+
+#include "config.h"
+
+typedef enum { FMU_OK = 0, FMU_WARNING = 1, FMU_DISCARD = 2, FMU_ERROR = 3, FMU_FATAL = 4 } fmu_status;
+
+typedef enum {
+    FMU_INSTANTIATED = 1,
+    FMU_INITIALIZATION = 2,
+    FMU_STEP_MODE = 4,
+    FMU_TERMINATED = 8,
+    FMU_FAILED = 16
+} fmu_phase;
+
+typedef enum { FMU_REAL = 0, FMU_INTEGER = 1, FMU_BOOLEAN = 2, FMU_STRING = 3 } fmu_type;
+typedef enum { FMU_PARAMETER = 0, FMU_INPUT = 1, FMU_OUTPUT = 2 } fmu_causality;
+typedef enum { FMU_FIXED = 0, FMU_TUNABLE = 1, FMU_DISCRETE = 2, FMU_CONTINUOUS = 3 } fmu_variability;
+
+typedef struct {
+    unsigned int value_reference;
+    const char *name;
+    fmu_type type;
+    int index; /* into the instance's array of that type; -1: time */
+    fmu_causality causality;
+    fmu_variability variability;
+} fmu_variable;
+
+#define FMU_STRING_CAPACITY 256
+
+typedef void (*fmu_logger)(void *environment, const char *instance_name, fmu_status status, const char *category,
+                           const char *message);
+
+typedef struct fmu_instance {
+    fmu_phase phase;
+    char name[128];
+    char resource_directory[1024];
+    fmu_logger log;
+    void *log_environment;
+    int logging_on;
+    double time;
+    double stop_time;
+    int stop_time_defined;
+    double reals[FMU_N_REALS + 1];
+    int integers[FMU_N_INTEGERS + 1];
+    int booleans[FMU_N_BOOLEANS + 1];
+    char strings[FMU_N_STRINGS + 1][FMU_STRING_CAPACITY];
+    model_state model;
+} fmu_instance;
+
+/* the model: fmu/c/controller.c or fmu/c/plant.c */
+void model_reset(fmu_instance *instance);
+fmu_status model_exit_initialization(fmu_instance *instance);
+fmu_status model_do_step(fmu_instance *instance, double time, double step);
+
+/* the core */
+fmu_instance *fmu_instantiate(const char *name, const char *token, const char *resource_location, fmu_logger log,
+                              void *log_environment, int logging_on);
+void fmu_free(fmu_instance *instance);
+void fmu_log(const fmu_instance *instance, fmu_status status, const char *format, ...);
+int fmu_allowed(fmu_instance *instance, const char *function, int phases);
+fmu_status fmu_reset(fmu_instance *instance);
+fmu_status fmu_setup(fmu_instance *instance, double start_time, int stop_time_defined, double stop_time);
+fmu_status fmu_enter_initialization(fmu_instance *instance);
+fmu_status fmu_exit_initialization(fmu_instance *instance);
+fmu_status fmu_do_step(fmu_instance *instance, double time, double step);
+fmu_status fmu_terminate(fmu_instance *instance);
+fmu_status fmu_get(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, void *values);
+fmu_status fmu_set(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, const void *values);
+
+#endif

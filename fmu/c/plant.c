@@ -1,0 +1,75 @@
+/*
+ * GantryTauPlant: five servo axes, each a first-order velocity loop (time constant T_v) on a
+ * speed-limited motor driving a belt and a ball screw, integrated exactly over each step with
+ * the command held; forward kinematics of the actuator positions gives the tool pose (the
+ * seed's laser tracker).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "fmu_core.h"
+
+#define PI 3.14159265358979323846
+
+void model_reset(fmu_instance *m)
+{
+    memset(&m->model, 0, sizeof m->model);
+}
+
+static fmu_status measure(fmu_instance *m, int warm_start)
+{
+    double q[5], guess[6], pose[6];
+    int i, iterations;
+    gt_status status;
+    for (i = 0; i < 5; ++i) q[i] = m->reals[FMU_REAL_q + i];
+    for (i = 0; i < 6; ++i) guess[i] = m->reals[FMU_REAL_tcp + i];
+    status = gt_fk(q, warm_start ? guess : NULL, pose, &iterations);
+    m->integers[FMU_INTEGER_status] = (int)status;
+    if (status != GT_OK) {
+        fmu_log(m, FMU_WARNING, "t = %g: forward kinematics %s after %d iterations; the tool pose is held", m->time,
+                gt_status_name(status), iterations);
+        return FMU_WARNING;
+    }
+    for (i = 0; i < 6; ++i) m->reals[FMU_REAL_tcp + i] = pose[i];
+    return FMU_OK;
+}
+
+fmu_status model_exit_initialization(fmu_instance *m)
+{
+    int i;
+    if (!(m->reals[FMU_REAL_T_v] > 0.0) || !(m->reals[FMU_REAL_w_max] > 0.0)) {
+        fmu_log(m, FMU_ERROR, "T_v and w_max must be positive, got %g and %g", m->reals[FMU_REAL_T_v],
+                m->reals[FMU_REAL_w_max]);
+        return FMU_ERROR;
+    }
+    for (i = 0; i < 5; ++i) {
+        if (!(m->reals[FMU_REAL_belt_ratio + i] > 0.0) || !(m->reals[FMU_REAL_lead + i] > 0.0)) {
+            fmu_log(m, FMU_ERROR, "belt_ratio[%d] and lead[%d] must be positive", i + 1, i + 1);
+            return FMU_ERROR;
+        }
+        m->reals[FMU_REAL_q + i] = m->reals[FMU_REAL_q_start + i];
+        m->model.omega[i] = 0.0;
+    }
+    if (measure(m, 0) != FMU_OK) {
+        fmu_log(m, FMU_ERROR, "q_start has no forward kinematics solution near the home pose");
+        return FMU_ERROR;
+    }
+    return FMU_OK;
+}
+
+fmu_status model_do_step(fmu_instance *m, double time, double step)
+{
+    const double tau = m->reals[FMU_REAL_T_v], w_max = m->reals[FMU_REAL_w_max];
+    const double decay = exp(-step / tau);
+    int i;
+    (void)time;
+    for (i = 0; i < 5; ++i) {
+        const double gain = 2.0 * PI * m->reals[FMU_REAL_belt_ratio + i] / m->reals[FMU_REAL_lead + i];
+        const double command = fmax(-w_max, fmin(w_max, m->reals[FMU_REAL_w_cmd + i]));
+        const double omega = m->model.omega[i];
+        /* exact solution of tau w' = command - w with the command held over the step */
+        m->reals[FMU_REAL_q + i] += (command * step + (omega - command) * tau * (1.0 - decay)) / gain;
+        m->model.omega[i] = command + (omega - command) * decay;
+    }
+    return measure(m, 1);
+}

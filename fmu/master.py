@@ -1,0 +1,170 @@
+"""Co-simulation master for the controller and plant FMUs, on fmpy's low-level API.
+
+Fixed communication step, Jacobi scheme: at each communication point both FMUs' outputs are
+exchanged (controller w_cmd -> plant, plant q -> controller q_meas), then both step from the
+same time. The controller is written for this scheme (see fmu/c/controller.c). A path program
+other than the two shipped in the controller FMU is written into the extracted FMU's
+resources; the FMU file itself is not changed.
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+import shutil
+import tempfile
+import time as clock
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+
+from gantrytau.path_program import PATHS, PathProgram, load_path_program
+from gantrytau.planner import make_trajectory
+
+from .build import BUILD, fmu_path, path_resource
+
+COLUMNS = (["t"] + [f"tcp_ref_{c}" for c in ("X", "Y", "Z", "alpha", "gamma")] + ["beta_ref"]
+           + [f"tcp_{c}" for c in ("X", "Y", "Z", "alpha", "beta", "gamma")]
+           + [f"q_ref{i}" for i in range(1, 6)] + [f"q{i}" for i in range(1, 6)]
+           + [f"w_cmd{i}" for i in range(1, 6)] + ["tcp_error"])
+
+
+@dataclass
+class CosimResult:
+    columns: list[str]
+    data: np.ndarray  # one row per communication point
+    sim_time: float
+    wall_time: float
+    path_name: str
+    fmi: int
+    feedforward: int
+    step: float
+    final_status: tuple[int, int]  # controller, plant (0 = ok)
+
+    def column(self, name: str) -> np.ndarray:
+        return self.data[:, self.columns.index(name)]
+
+    def summary(self) -> dict:
+        error = self.column("tcp_error")
+        return {
+            "max_tcp_error_m": float(np.max(error)),
+            "rms_tcp_error_m": float(math.sqrt(np.mean(error * error))),
+            "sim_time_s": self.sim_time,
+            "wall_time_s": self.wall_time,
+            "realtime_factor": self.sim_time / self.wall_time if self.wall_time > 0 else math.inf,
+        }
+
+
+class _Model:
+    """One FMU instance with preallocated value-reference arrays for the hot loop."""
+
+    def __init__(self, filename: Path, fmi: int, instance: str, workdir: Path):
+        self.description = read_model_description(str(filename))
+        self.unzipdir = extract(str(filename), unzipdir=str(workdir / instance))
+        self.vr = {v.name: v.valueReference for v in self.description.modelVariables}
+        cls = FMU2Slave if fmi == 2 else FMU3Slave
+        self.slave = cls(guid=self.description.guid if fmi == 2 else self.description.instantiationToken,
+                         unzipDirectory=self.unzipdir, modelIdentifier=self.description.coSimulation.modelIdentifier,
+                         instanceName=instance)
+        self.fmi = fmi
+
+    def references(self, names):
+        array = (ctypes.c_uint * len(names))(*[self.vr[n] for n in names])
+        return array, (ctypes.c_double * len(names))()
+
+    def get(self, refs):
+        vr, values = refs
+        if self.fmi == 2:
+            self.slave.fmi2GetReal(self.slave.component, vr, len(vr), values)
+        else:
+            self.slave.fmi3GetFloat64(self.slave.instance, vr, len(vr), values, len(vr))
+        return values
+
+    def set(self, refs, values):
+        vr, _ = refs
+        if self.fmi == 2:
+            self.slave.fmi2SetReal(self.slave.component, vr, len(vr), values)
+        else:
+            self.slave.fmi3SetFloat64(self.slave.instance, vr, len(vr), values, len(vr))
+
+
+def _names(base, count):
+    return [f"{base}[{i}]" for i in range(1, count + 1)]
+
+
+def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
+               kv: float = 50.0, folder: Path = BUILD) -> CosimResult:
+    if not (step > 0.0 and math.isfinite(step)):
+        raise ValueError(f"the communication step must be a positive number of seconds, got {step}")
+    if fmi not in (2, 3):
+        raise ValueError(f"fmi must be 2 or 3, got {fmi}")
+    if feedforward not in (0, 1, 2):
+        raise ValueError(f"feedforward must be 0, 1 or 2, got {feedforward}")
+    program: PathProgram = load_path_program(path or PATHS / "short_path.toml")
+    total = make_trajectory(program).total_time
+    n_steps = int(math.ceil(total / step - 1e-9))
+    stop_time = n_steps * step
+    workdir = Path(tempfile.mkdtemp(prefix="gantrytau-cosim-"))
+    try:
+        controller = _Model(fmu_path("GantryTauController", fmi, folder), fmi, "controller", workdir)
+        plant = _Model(fmu_path("GantryTauPlant", fmi, folder), fmi, "plant", workdir)
+        resource = "cosim_path"
+        Path(controller.unzipdir, "resources", f"{resource}.path").write_text(path_resource(program))
+        for model in (controller, plant):
+            model.slave.instantiate()
+            if fmi == 2:
+                model.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
+                model.slave.enterInitializationMode()
+            else:
+                model.slave.enterInitializationMode(startTime=0.0, stopTime=stop_time)
+        c = controller.slave
+        if fmi == 2:
+            c.setString([controller.vr["path"]], [resource])
+            c.setInteger([controller.vr["feedforward"]], [feedforward])
+            c.setReal([controller.vr["Kv"]], [kv])
+        else:
+            c.setString([controller.vr["path"]], [resource])
+            c.setInt32([controller.vr["feedforward"]], [feedforward])
+            c.setFloat64([controller.vr["Kv"]], [kv])
+        for model in (controller, plant):
+            model.slave.exitInitializationMode()
+
+        c_out = controller.references(_names("tcp_ref", 5) + ["beta_ref"] + _names("q_ref", 5) + _names("w_cmd", 5))
+        p_out = plant.references(_names("tcp", 6) + _names("q", 5))
+        c_in = controller.references(_names("q_meas", 5))
+        p_in = plant.references(_names("w_cmd", 5))
+        status_refs = ([controller.vr["status"]], [plant.vr["status"]])
+        data = np.empty((n_steps + 1, len(COLUMNS)))
+        command, measured = (ctypes.c_double * 5)(), (ctypes.c_double * 5)()
+        start = clock.perf_counter()
+        for k in range(n_steps + 1):
+            t = k * step
+            cv, pv = controller.get(c_out), plant.get(p_out)
+            row = data[k]
+            row[0] = t
+            row[1:7] = cv[0:6]      # tcp_ref, beta_ref
+            row[7:13] = pv[0:6]     # tcp
+            row[13:18] = cv[6:11]   # q_ref
+            row[18:23] = pv[6:11]   # q
+            row[23:28] = cv[11:16]  # w_cmd
+            row[28] = math.dist(pv[0:3], cv[0:3])
+            command[:] = cv[11:16]
+            measured[:] = pv[6:11]
+            if k == n_steps:
+                break
+            plant.set(p_in, command)
+            controller.set(c_in, measured)
+            controller.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+            plant.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        wall = clock.perf_counter() - start
+        get_integer = "getInteger" if fmi == 2 else "getInt32"
+        statuses = (getattr(c, get_integer)(status_refs[0])[0], getattr(plant.slave, get_integer)(status_refs[1])[0])
+        for model in (controller, plant):
+            model.slave.terminate()
+            model.slave.freeInstance()
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+    return CosimResult(list(COLUMNS), data, stop_time, wall, program.name, fmi, feedforward, step, statuses)
