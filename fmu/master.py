@@ -80,7 +80,7 @@ class _Model:
         if self.fmi == 2:
             self.slave.fmi2GetReal(self.slave.component, vr, len(vr), values)
         else:
-            self.slave.fmi3GetFloat64(self.slave.instance, vr, len(vr), values, len(vr))
+            self.slave.fmi3GetFloat64(self.slave.component, vr, len(vr), values, len(vr))
         return values
 
     def set(self, refs, values):
@@ -88,7 +88,7 @@ class _Model:
         if self.fmi == 2:
             self.slave.fmi2SetReal(self.slave.component, vr, len(vr), values)
         else:
-            self.slave.fmi3SetFloat64(self.slave.instance, vr, len(vr), values, len(vr))
+            self.slave.fmi3SetFloat64(self.slave.component, vr, len(vr), values, len(vr))
 
 
 def _names(base, count):

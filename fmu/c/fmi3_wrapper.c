@@ -1,0 +1,511 @@
+/* FMI 3.0 co-simulation interface over the FMU core (fmu_core.h). All 75 functions are
+ * exported; those of Model Exchange, Scheduled Execution, clocks and FMU states return
+ * fmi3Error with a logged message. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi3Functions.h"
+#include "fmu_core.h"
+
+#define PHASES_ANY (FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_STEP_MODE | FMU_TERMINATED | FMU_FAILED)
+#define PHASES_SET (FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_STEP_MODE)
+#define PHASES_GET (FMU_INITIALIZATION | FMU_STEP_MODE | FMU_TERMINATED | FMU_FAILED)
+
+typedef struct {
+    fmu_instance *core;
+    fmi3InstanceEnvironment environment;
+    fmi3LogMessageCallback log;
+} fmi3_component;
+
+static void fmi3_logger_bridge(void *environment, const char *instance_name, fmu_status status, const char *category,
+                               const char *message)
+{
+    const fmi3_component *component = (const fmi3_component *)environment;
+    (void)instance_name;
+    if (component != NULL && component->log != NULL) {
+        component->log(component->environment, (fmi3Status)status, category, message);
+    }
+}
+
+static fmu_instance *core_of(fmi3Instance instance)
+{
+    return instance == NULL ? NULL : ((fmi3_component *)instance)->core;
+}
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[])
+{
+    fmu_instance *m = core_of(instance);
+    (void)nCategories;
+    (void)categories;
+    if (!fmu_allowed(m, "fmi3SetDebugLogging", PHASES_ANY)) return fmi3Error;
+    m->logging_on = loggingOn;
+    return fmi3OK;
+}
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                         fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+                                         const fmi3ValueReference requiredIntermediateVariables[],
+                                         size_t nRequiredIntermediateVariables,
+                                         fmi3InstanceEnvironment instanceEnvironment,
+                                         fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback intermediateUpdate)
+{
+    fmi3_component *component = (fmi3_component *)calloc(1, sizeof *component);
+    (void)visible;
+    (void)earlyReturnAllowed;
+    (void)requiredIntermediateVariables;
+    (void)nRequiredIntermediateVariables;
+    (void)intermediateUpdate;
+    if (component == NULL) return NULL;
+    component->environment = instanceEnvironment;
+    component->log = logMessage;
+    if (eventModeUsed) {
+        fmi3_logger_bridge(component, instanceName, FMU_ERROR, "logStatusError",
+                           FMU_MODEL_NAME " has no event mode (hasEventMode = false)");
+        free(component);
+        return NULL;
+    }
+    component->core = fmu_instantiate(instanceName, instantiationToken, resourcePath, fmi3_logger_bridge, component,
+                                      loggingOn);
+    if (component->core == NULL) {
+        free(component);
+        return NULL;
+    }
+    return component;
+}
+
+void fmi3FreeInstance(fmi3Instance instance)
+{
+    if (instance == NULL) return;
+    fmu_free(core_of(instance));
+    free(instance);
+}
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
+{
+    fmu_instance *m = core_of(instance);
+    fmu_status status;
+    (void)toleranceDefined;
+    (void)tolerance;
+    if (!fmu_allowed(m, "fmi3EnterInitializationMode", FMU_INSTANTIATED)) return fmi3Error;
+    status = fmu_setup(m, startTime, stopTimeDefined, stopTime);
+    if (status >= FMU_ERROR) return (fmi3Status)status;
+    return (fmi3Status)fmu_enter_initialization(m);
+}
+
+fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
+{
+    fmu_instance *m = core_of(instance);
+    if (!fmu_allowed(m, "fmi3ExitInitializationMode", FMU_INITIALIZATION)) return fmi3Error;
+    return (fmi3Status)fmu_exit_initialization(m);
+}
+
+fmi3Status fmi3Terminate(fmi3Instance instance)
+{
+    fmu_instance *m = core_of(instance);
+    if (!fmu_allowed(m, "fmi3Terminate", FMU_INITIALIZATION | FMU_STEP_MODE | FMU_FAILED)) return fmi3Error;
+    return (fmi3Status)fmu_terminate(m);
+}
+
+fmi3Status fmi3Reset(fmi3Instance instance)
+{
+    fmu_instance *m = core_of(instance);
+    if (!fmu_allowed(m, "fmi3Reset", PHASES_ANY)) return fmi3Error;
+    return (fmi3Status)fmu_reset(m);
+}
+
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
+                      fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
+                      fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
+{
+    fmu_instance *m = core_of(instance);
+    fmu_status status;
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!fmu_allowed(m, "fmi3DoStep", FMU_STEP_MODE)) return fmi3Error;
+    status = fmu_do_step(m, currentCommunicationPoint, communicationStepSize);
+    if (eventHandlingNeeded != NULL) *eventHandlingNeeded = fmi3False;
+    if (terminateSimulation != NULL) *terminateSimulation = fmi3False;
+    if (earlyReturn != NULL) *earlyReturn = fmi3False;
+    if (lastSuccessfulTime != NULL) *lastSuccessfulTime = m->time;
+    return (fmi3Status)status;
+}
+
+/* Float64 and String go straight to the core; Int32 and Boolean convert element by element. */
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          fmi3Float64 values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    if (!fmu_allowed(m, "fmi3GetFloat64", PHASES_GET)) return fmi3Error;
+    if (nValues != nValueReferences) {
+        fmu_log(m, FMU_ERROR, "fmi3GetFloat64: %u values for %u value references (all variables are scalars)",
+                (unsigned)nValues, (unsigned)nValueReferences);
+        return fmi3Error;
+    }
+    return (fmi3Status)fmu_get(m, FMU_REAL, valueReferences, nValueReferences, values);
+}
+
+fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          const fmi3Float64 values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    if (!fmu_allowed(m, "fmi3SetFloat64", PHASES_SET)) return fmi3Error;
+    if (nValues != nValueReferences) {
+        fmu_log(m, FMU_ERROR, "fmi3SetFloat64: %u values for %u value references", (unsigned)nValues,
+                (unsigned)nValueReferences);
+        return fmi3Error;
+    }
+    return (fmi3Status)fmu_set(m, FMU_REAL, valueReferences, nValueReferences, values);
+}
+
+fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                         fmi3String values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    if (!fmu_allowed(m, "fmi3GetString", PHASES_GET) || nValues != nValueReferences) return fmi3Error;
+    return (fmi3Status)fmu_get(m, FMU_STRING, valueReferences, nValueReferences, values);
+}
+
+fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                         const fmi3String values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    if (!fmu_allowed(m, "fmi3SetString", PHASES_SET) || nValues != nValueReferences) return fmi3Error;
+    return (fmi3Status)fmu_set(m, FMU_STRING, valueReferences, nValueReferences, values);
+}
+
+fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        fmi3Int32 values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    size_t i;
+    if (!fmu_allowed(m, "fmi3GetInt32", PHASES_GET) || nValues != nValueReferences) return fmi3Error;
+    for (i = 0; i < nValueReferences; ++i) {
+        int value = 0;
+        if (fmu_get(m, FMU_INTEGER, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
+        values[i] = (fmi3Int32)value;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        const fmi3Int32 values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    size_t i;
+    if (!fmu_allowed(m, "fmi3SetInt32", PHASES_SET) || nValues != nValueReferences) return fmi3Error;
+    for (i = 0; i < nValueReferences; ++i) {
+        const int value = (int)values[i];
+        if (fmu_set(m, FMU_INTEGER, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          fmi3Boolean values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    size_t i;
+    if (!fmu_allowed(m, "fmi3GetBoolean", PHASES_GET) || nValues != nValueReferences) return fmi3Error;
+    for (i = 0; i < nValueReferences; ++i) {
+        int value = 0;
+        if (fmu_get(m, FMU_BOOLEAN, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
+        values[i] = value ? fmi3True : fmi3False;
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                          const fmi3Boolean values[], size_t nValues)
+{
+    fmu_instance *m = core_of(instance);
+    size_t i;
+    if (!fmu_allowed(m, "fmi3SetBoolean", PHASES_SET) || nValues != nValueReferences) return fmi3Error;
+    for (i = 0; i < nValueReferences; ++i) {
+        const int value = values[i] ? 1 : 0;
+        if (fmu_set(m, FMU_BOOLEAN, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
+    }
+    return fmi3OK;
+}
+
+/* ---------------------------------------------------------------- not supported */
+
+static fmi3Status unsupported(fmi3Instance instance, const char *function)
+{
+    fmu_log(core_of(instance), FMU_ERROR, "%s is not supported by " FMU_MODEL_NAME, function);
+    return fmi3Error;
+}
+
+/* Their parameters are the standard's and go unused. */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage)
+{
+    if (logMessage != NULL) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                                       FMU_MODEL_NAME " supports co-simulation only");
+    return NULL;
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+                                               fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                               fmi3InstanceEnvironment instanceEnvironment,
+                                               fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
+                                               fmi3LockPreemptionCallback lockPreemption,
+                                               fmi3UnlockPreemptionCallback unlockPreemption)
+{
+    if (logMessage != NULL) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                                       FMU_MODEL_NAME " supports co-simulation only");
+    return NULL;
+}
+
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) { return unsupported(instance, "fmi3EnterEventMode"); }
+fmi3Status fmi3EnterStepMode(fmi3Instance instance) { return unsupported(instance, "fmi3EnterStepMode"); }
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
+{
+    return unsupported(instance, "fmi3EnterConfigurationMode");
+}
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
+{
+    return unsupported(instance, "fmi3ExitConfigurationMode");
+}
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
+{
+    return unsupported(instance, "fmi3EvaluateDiscreteStates");
+}
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
+{
+    return unsupported(instance, "fmi3EnterContinuousTimeMode");
+}
+
+#define UNSUPPORTED_VALUES(name, type)                                                                            \
+    fmi3Status name(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,    \
+                    type values[], size_t nValues)                                                                \
+    {                                                                                                             \
+        return unsupported(instance, #name " (no variable of this type)");                                       \
+    }
+
+UNSUPPORTED_VALUES(fmi3GetFloat32, fmi3Float32)
+UNSUPPORTED_VALUES(fmi3GetInt8, fmi3Int8)
+UNSUPPORTED_VALUES(fmi3GetUInt8, fmi3UInt8)
+UNSUPPORTED_VALUES(fmi3GetInt16, fmi3Int16)
+UNSUPPORTED_VALUES(fmi3GetUInt16, fmi3UInt16)
+UNSUPPORTED_VALUES(fmi3GetUInt32, fmi3UInt32)
+UNSUPPORTED_VALUES(fmi3GetInt64, fmi3Int64)
+UNSUPPORTED_VALUES(fmi3GetUInt64, fmi3UInt64)
+UNSUPPORTED_VALUES(fmi3SetFloat32, const fmi3Float32)
+UNSUPPORTED_VALUES(fmi3SetInt8, const fmi3Int8)
+UNSUPPORTED_VALUES(fmi3SetUInt8, const fmi3UInt8)
+UNSUPPORTED_VALUES(fmi3SetInt16, const fmi3Int16)
+UNSUPPORTED_VALUES(fmi3SetUInt16, const fmi3UInt16)
+UNSUPPORTED_VALUES(fmi3SetUInt32, const fmi3UInt32)
+UNSUPPORTED_VALUES(fmi3SetInt64, const fmi3Int64)
+UNSUPPORTED_VALUES(fmi3SetUInt64, const fmi3UInt64)
+
+fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                         size_t valueSizes[], fmi3Binary values[], size_t nValues)
+{
+    return unsupported(instance, "fmi3GetBinary");
+}
+
+fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                         const size_t valueSizes[], const fmi3Binary values[], size_t nValues)
+{
+    return unsupported(instance, "fmi3SetBinary");
+}
+
+fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        fmi3Clock values[])
+{
+    return unsupported(instance, "fmi3GetClock");
+}
+
+fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        const fmi3Clock values[])
+{
+    return unsupported(instance, "fmi3SetClock");
+}
+
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference,
+                                               size_t *nDependencies)
+{
+    return unsupported(instance, "fmi3GetNumberOfVariableDependencies");
+}
+
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
+                                       size_t elementIndicesOfDependent[], fmi3ValueReference independents[],
+                                       size_t elementIndicesOfIndependents[], fmi3DependencyKind dependencyKinds[],
+                                       size_t nDependencies)
+{
+    return unsupported(instance, "fmi3GetVariableDependencies");
+}
+
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
+{
+    return unsupported(instance, "fmi3GetFMUState");
+}
+
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
+{
+    return unsupported(instance, "fmi3SetFMUState");
+}
+
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
+{
+    return unsupported(instance, "fmi3FreeFMUState");
+}
+
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
+{
+    return unsupported(instance, "fmi3SerializedFMUStateSize");
+}
+
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size)
+{
+    return unsupported(instance, "fmi3SerializeFMUState");
+}
+
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
+                                   fmi3FMUState *FMUState)
+{
+    return unsupported(instance, "fmi3DeserializeFMUState");
+}
+
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                        const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
+                                        size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
+{
+    return unsupported(instance, "fmi3GetDirectionalDerivative");
+}
+
+fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
+                                    size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity)
+{
+    return unsupported(instance, "fmi3GetAdjointDerivative");
+}
+
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                  size_t nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[])
+{
+    return unsupported(instance, "fmi3GetIntervalDecimal");
+}
+
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[],
+                                   fmi3IntervalQualifier qualifiers[])
+{
+    return unsupported(instance, "fmi3GetIntervalFraction");
+}
+
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                               size_t nValueReferences, fmi3Float64 shifts[])
+{
+    return unsupported(instance, "fmi3GetShiftDecimal");
+}
+
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                size_t nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[])
+{
+    return unsupported(instance, "fmi3GetShiftFraction");
+}
+
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                  size_t nValueReferences, const fmi3Float64 intervals[])
+{
+    return unsupported(instance, "fmi3SetIntervalDecimal");
+}
+
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                   size_t nValueReferences, const fmi3UInt64 counters[],
+                                   const fmi3UInt64 resolutions[])
+{
+    return unsupported(instance, "fmi3SetIntervalFraction");
+}
+
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                               size_t nValueReferences, const fmi3Float64 shifts[])
+{
+    return unsupported(instance, "fmi3SetShiftDecimal");
+}
+
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                size_t nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[])
+{
+    return unsupported(instance, "fmi3SetShiftFraction");
+}
+
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *discreteStatesNeedUpdate,
+                                    fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                    fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
+                                    fmi3Float64 *nextEventTime)
+{
+    return unsupported(instance, "fmi3UpdateDiscreteStates");
+}
+
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
+{
+    return unsupported(instance, "fmi3CompletedIntegratorStep");
+}
+
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) { return unsupported(instance, "fmi3SetTime"); }
+
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+                                   size_t nContinuousStates)
+{
+    return unsupported(instance, "fmi3SetContinuousStates");
+}
+
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+                                             size_t nContinuousStates)
+{
+    return unsupported(instance, "fmi3GetContinuousStateDerivatives");
+}
+
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
+{
+    return unsupported(instance, "fmi3GetEventIndicators");
+}
+
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
+{
+    return unsupported(instance, "fmi3GetContinuousStates");
+}
+
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t nContinuousStates)
+{
+    return unsupported(instance, "fmi3GetNominalsOfContinuousStates");
+}
+
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators)
+{
+    return unsupported(instance, "fmi3GetNumberOfEventIndicators");
+}
+
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates)
+{
+    return unsupported(instance, "fmi3GetNumberOfContinuousStates");
+}
+
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                    size_t nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[],
+                                    size_t nValues)
+{
+    return unsupported(instance, "fmi3GetOutputDerivatives");
+}
+
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
+                                      fmi3Float64 activationTime)
+{
+    return unsupported(instance, "fmi3ActivateModelPartition");
+}
+
+#pragma GCC diagnostic pop
