@@ -125,7 +125,7 @@ static void stop(fmu_instance *m, gt_status status)
     m->integers[FMU_INTEGER_status] = (int)status;
 }
 
-fmu_status model_exit_initialization(fmu_instance *m)
+fmu_status model_initialize(fmu_instance *m)
 {
     char file[1400];
     const char *dir = m->resource_directory;
@@ -160,6 +160,8 @@ fmu_status model_exit_initialization(fmu_instance *m)
     snprintf(file, sizeof file, "%s%s%s.path", dir, (length > 0 && dir[length - 1] == '/') ? "" : "/",
              m->strings[FMU_STRING_path]);
     if (load_path(m, file) != FMU_OK) return FMU_ERROR;
+    m->model.beta = NAN;
+    m->model.ahead_valid = 0;
     status = reference_at(m, m->time, &now);
     if (status != GT_OK) {
         fmu_log(m, FMU_ERROR, "the path's start has no IK solution: %s", gt_status_name(status));

@@ -118,12 +118,14 @@ fmu_status fmu_setup(fmu_instance *instance, double start_time, int stop_time_de
 fmu_status fmu_enter_initialization(fmu_instance *instance)
 {
     instance->phase = FMU_INITIALIZATION;
+    instance->initial_outputs_stale = 1;
     return FMU_OK;
 }
 
 fmu_status fmu_exit_initialization(fmu_instance *instance)
 {
-    const fmu_status status = model_exit_initialization(instance);
+    const fmu_status status = model_initialize(instance);
+    instance->initial_outputs_stale = 0;
     instance->phase = status >= FMU_ERROR ? FMU_FAILED : FMU_STEP_MODE;
     return status;
 }
@@ -183,6 +185,11 @@ fmu_status fmu_get(fmu_instance *instance, fmu_type type, const unsigned int *vr
     if (n > 0 && (vr == NULL || values == NULL)) {
         fmu_log(instance, FMU_ERROR, "get%s: null array", fmu_type_name(type));
         return FMU_ERROR;
+    }
+    if (instance->phase == FMU_INITIALIZATION && instance->initial_outputs_stale) {
+        const fmu_status status = model_initialize(instance);
+        if (status >= FMU_ERROR) return status;
+        instance->initial_outputs_stale = 0;
     }
     for (i = 0; i < n; ++i) {
         const fmu_variable *v = fmu_find(vr[i]);
@@ -246,6 +253,7 @@ fmu_status fmu_set(fmu_instance *instance, fmu_type type, const unsigned int *vr
             break;
         }
         }
+        if (instance->phase == FMU_INITIALIZATION) instance->initial_outputs_stale = 1;
     }
     return FMU_OK;
 }

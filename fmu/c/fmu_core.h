@@ -49,6 +49,7 @@ typedef struct fmu_instance {
     double time;
     double stop_time;
     int stop_time_defined;
+    int initial_outputs_stale; /* in initialization mode: inputs or parameters changed since computed */
     double reals[FMU_N_REALS + 1];
     int integers[FMU_N_INTEGERS + 1];
     int booleans[FMU_N_BOOLEANS + 1];
@@ -56,9 +57,11 @@ typedef struct fmu_instance {
     model_state model;
 } fmu_instance;
 
-/* the model: fmu/c/controller.c or fmu/c/plant.c */
+/* the model: fmu/c/controller.c or fmu/c/plant.c. model_initialize computes the outputs from
+ * the parameters and inputs; in initialization mode it runs whenever an output is read after
+ * a change (the FMI standard lets a master read calculated outputs there), and at its end. */
 void model_reset(fmu_instance *instance);
-fmu_status model_exit_initialization(fmu_instance *instance);
+fmu_status model_initialize(fmu_instance *instance);
 fmu_status model_do_step(fmu_instance *instance, double time, double step);
 
 /* the core */

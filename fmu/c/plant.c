@@ -34,7 +34,7 @@ static fmu_status measure(fmu_instance *m, int warm_start)
     return FMU_OK;
 }
 
-fmu_status model_exit_initialization(fmu_instance *m)
+fmu_status model_initialize(fmu_instance *m)
 {
     int i;
     if (!(m->reals[FMU_REAL_T_v] > 0.0) || !(m->reals[FMU_REAL_w_max] > 0.0)) {
