@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 CC     ?= gcc
 CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2
 
-.PHONY: venv demo test regenerate check-generated lib example bench clean
+.PHONY: venv demo test regenerate check-generated lib example bench fmu clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,9 +15,14 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-## the main job: IK, Jacobian and FK of the seed's test poses and home pose
+## the main job: build the FMUs and co-simulate the long path (plots in build/demo/), after the
+## IK, Jacobian and FK of the seed's poses and the shipped paths planned and plotted
 demo: $(STAMP)
 	$(BIN)/gantrytau demo
+
+## the controller and plant FMUs, FMI 2.0 and 3.0: build/fmu/GantryTau{Controller,Plant}-fmi{2,3}.fmu
+fmu: $(STAMP)
+	$(BIN)/python -m gantrytau.fmu.build
 
 ## the tests (pytest), including the golden check of generated/
 test: $(STAMP)

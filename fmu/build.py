@@ -207,12 +207,26 @@ def fmu_path(model_name: str, fmi: int, folder: Path = BUILD) -> Path:
     return folder / f"{model_name}-fmi{fmi}.fmu"
 
 
-def build_all(folder: Path = BUILD, versions=(2, 3)) -> list[Path]:
+def _current(target: Path, files: dict[str, bytes]) -> bool:
+    """The FMU at target was built from exactly these files (its model description matches)."""
+    try:
+        with zipfile.ZipFile(target) as archive:
+            return archive.read("modelDescription.xml") == files["modelDescription.xml"]
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return False
+
+
+def build_all(folder: Path = BUILD, versions=(2, 3), only_if_stale: bool = False) -> list[Path]:
+    """Build every FMU; with only_if_stale, keep those whose inputs have not changed (the
+    token in the model description is a hash of all of them)."""
     geometry, drive = load_geometry(), load_drive_train()
     written = []
     for model in models(geometry, drive):
         for fmi in versions:
             files = render_fmu(model, fmi)
+            if only_if_stale and _current(fmu_path(model.name, fmi, folder), files):
+                written.append(fmu_path(model.name, fmi, folder))
+                continue
             with tempfile.TemporaryDirectory() as work:
                 binary = compile_binary(model, fmi, files, Path(work))
             files[f"binaries/{BINARY_DIR[fmi]}/{model.name}.so"] = binary

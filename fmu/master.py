@@ -138,28 +138,29 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         p_in = plant.references(_names("w_cmd", 5))
         status_refs = ([controller.vr["status"]], [plant.vr["status"]])
         data = np.empty((n_steps + 1, len(COLUMNS)))
-        command, measured = (ctypes.c_double * 5)(), (ctypes.c_double * 5)()
+        cv_array, pv_array = np.ctypeslib.as_array(c_out[1]), np.ctypeslib.as_array(p_out[1])
+        command = (ctypes.c_double * 5).from_buffer(c_out[1], 11 * 8)   # w_cmd, a view into c_out
+        measured = (ctypes.c_double * 5).from_buffer(p_out[1], 6 * 8)   # q, a view into p_out
         start = clock.perf_counter()
         for k in range(n_steps + 1):
-            t = k * step
-            cv, pv = controller.get(c_out), plant.get(p_out)
+            controller.get(c_out)
+            plant.get(p_out)
             row = data[k]
-            row[0] = t
-            row[1:7] = cv[0:6]      # tcp_ref, beta_ref
-            row[7:13] = pv[0:6]     # tcp
-            row[13:18] = cv[6:11]   # q_ref
-            row[18:23] = pv[6:11]   # q
-            row[23:28] = cv[11:16]  # w_cmd
-            row[28] = math.dist(pv[0:3], cv[0:3])
-            command[:] = cv[11:16]
-            measured[:] = pv[6:11]
+            row[1:7] = cv_array[0:6]      # tcp_ref, beta_ref
+            row[7:13] = pv_array[0:6]     # tcp
+            row[13:18] = cv_array[6:11]   # q_ref
+            row[18:23] = pv_array[6:11]   # q
+            row[23:28] = cv_array[11:16]  # w_cmd
             if k == n_steps:
                 break
+            t = k * step
             plant.set(p_in, command)
             controller.set(c_in, measured)
             controller.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
             plant.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
         wall = clock.perf_counter() - start
+        data[:, 0] = np.arange(n_steps + 1) * step
+        data[:, 28] = np.linalg.norm(data[:, 7:10] - data[:, 1:4], axis=1)
         get_integer = "getInteger" if fmi == 2 else "getInt32"
         statuses = (getattr(c, get_integer)(status_refs[0])[0], getattr(plant.slave, get_integer)(status_refs[1])[0])
         for model in (controller, plant):

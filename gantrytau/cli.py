@@ -197,6 +197,32 @@ def cmd_plan(args) -> int:
     return 0
 
 
+def cmd_cosim(args) -> int:
+    from gantrytau.fmu.build import BUILD, build_all
+    from gantrytau.fmu.master import cosimulate
+
+    build_all(BUILD, versions=(args.fmi,), only_if_stale=True)
+    result = cosimulate(args.pathfile, step=args.step, fmi=args.fmi, feedforward=args.feedforward)
+    if args.csv:
+        _write_csv(result.data, result.columns, args.csv)
+    if args.plot:
+        from gantrytau.plots import plot_cosim
+
+        plot_cosim(result, args.plot)
+    summary = result.summary()
+    if args.json:
+        print(_dump(summary))
+    else:
+        print(f"{result.path_name}: FMI {args.fmi}, feed-forward {args.feedforward}, step {args.step} s: "
+              f"max TCP error {1e6 * summary['max_tcp_error_m']:.3f} um, RMS {1e6 * summary['rms_tcp_error_m']:.3f} um; "
+              f"{summary['sim_time_s']:.1f} s simulated in {summary['wall_time_s']:.2f} s "
+              f"({summary['realtime_factor']:.0f}x real time)")
+    if result.final_status != (0, 0):
+        print(f"gantrytau cosim: the FMUs ended with status {result.final_status} (controller, plant)", file=sys.stderr)
+        return 1
+    return 0
+
+
 def cmd_demo(args) -> int:
     kinematics = _kinematics(args.backend)
     for title, pose in SEED_POSES:
@@ -227,6 +253,14 @@ def cmd_demo(args) -> int:
             status = 1
             continue
         print(f"  planned and pre-flight checked; wrote {plot_args.csv} and {plot_args.plot}")
+    # the main job: both FMUs built and co-simulated on the long path
+    print("== co-simulation of the long path (controller and plant FMUs, FMI 2, fmpy)")
+    cosim_args = argparse.Namespace(pathfile=str(PATHS / "long_path.toml"), step=0.001, fmi=2, feedforward=1,
+                                    csv=str(output / "cosim_long_path.csv"), plot=str(output / "cosim_long_path.png"),
+                                    json=False)
+    if cmd_cosim(cosim_args) != 0:
+        status = 1
+    print(f"  wrote {cosim_args.csv} and {cosim_args.plot}")
     return status
 
 
@@ -275,6 +309,17 @@ def build_parser() -> argparse.ArgumentParser:
     plan_parser.add_argument("--seed-compatible", action="store_true", help="evaluate exactly as the seed's Appendix C")
     backend(plan_parser)
     plan_parser.set_defaults(run=cmd_plan)
+
+    cosim = sub.add_parser("cosim", help="co-simulate the controller and plant FMUs on a path (fmpy)")
+    cosim.add_argument("pathfile", nargs="?", default=None, metavar="PATHFILE",
+                       help="path program (default: the seed's SHORT PATH)")
+    cosim.add_argument("--step", type=float, default=0.001, help="communication step, s (default 0.001)")
+    cosim.add_argument("--fmi", type=int, choices=(2, 3), default=2)
+    cosim.add_argument("--feedforward", type=int, choices=(0, 1, 2), default=1)
+    cosim.add_argument("--csv", metavar="OUT")
+    cosim.add_argument("--plot", metavar="OUT.png")
+    cosim.add_argument("--json", action="store_true")
+    cosim.set_defaults(run=cmd_cosim)
 
     demo = sub.add_parser("demo", help="IK, Jacobian and FK of the seed's test poses and home pose; the shipped "
                                         "paths planned, checked and plotted")

@@ -37,6 +37,50 @@ def plot_path(rows, columns, title: str, output: str | Path) -> None:
         for ax in row:
             ax.grid(True, alpha=0.3)
     figure.tight_layout()
+    _save(figure, output)
+
+
+def plot_cosim(result, output: str | Path) -> None:
+    """Reference against measured tool path (seed Fig. 4.3), TCP error, actuator following errors."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = result.column("t")
+    figure, axes = plt.subplots(2, 2, figsize=(13, 9))
+    summary = result.summary()
+    figure.suptitle(f"{result.path_name}: FMI {result.fmi}, feed-forward {result.feedforward}, step {result.step} s; "
+                    f"max TCP error {1e6 * summary['max_tcp_error_m']:.2f} um")
+    ax = axes[0][0]
+    ax.plot(result.column("tcp_ref_X"), result.column("tcp_ref_Z"), label="reference")
+    ax.plot(result.column("tcp_X"), result.column("tcp_Z"), "--", label="measured (plant FK)")
+    ax.set(xlabel="X (m)", ylabel="Z (m)", title="tool path, XZ plane (seed Fig. 4.3)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend()
+    ax = axes[0][1]
+    for c in ("X", "Y", "Z"):
+        ax.plot(t, 1e6 * (result.column(f"tcp_{c}") - result.column(f"tcp_ref_{c}")), label=c)
+    ax.set(xlabel="t (s)", ylabel="um", title="tool position error, measured - reference")
+    ax.legend()
+    ax = axes[1][0]
+    ax.plot(t, 1e6 * result.column("tcp_error"))
+    ax.set(xlabel="t (s)", ylabel="um", title="TCP position error |measured - reference|")
+    ax = axes[1][1]
+    for i in range(1, 6):
+        ax.plot(t, 1e6 * (result.column(f"q_ref{i}") - result.column(f"q{i}")), label=f"q{i}")
+    ax.set(xlabel="t (s)", ylabel="um", title="actuator following errors q_ref - q")
+    ax.legend()
+    for row in axes:
+        for ax in row:
+            ax.grid(True, alpha=0.3)
+    figure.tight_layout()
+    _save(figure, output)
+
+
+def _save(figure, output) -> None:
+    import matplotlib.pyplot as plt
+
     output = Path(output)
     fd, temporary = tempfile.mkstemp(dir=output.parent or ".", suffix=".png")
     os.close(fd)
