@@ -96,7 +96,8 @@ def _names(base, count):
 
 
 def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
-               kv: float = 50.0, folder: Path = BUILD) -> CosimResult:
+               kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None) -> CosimResult:
+    """Co-simulate `path` (default the SHORT PATH) to its end, or to stop_time."""
     if not (step > 0.0 and math.isfinite(step)):
         raise ValueError(f"the communication step must be a positive number of seconds, got {step}")
     if fmi not in (2, 3):
@@ -104,7 +105,7 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
     if feedforward not in (0, 1, 2):
         raise ValueError(f"feedforward must be 0, 1 or 2, got {feedforward}")
     program: PathProgram = load_path_program(path or PATHS / "short_path.toml")
-    total = make_trajectory(program).total_time
+    total = make_trajectory(program).total_time if stop_time is None else stop_time
     n_steps = int(math.ceil(total / step - 1e-9))
     stop_time = n_steps * step
     workdir = Path(tempfile.mkdtemp(prefix="gantrytau-cosim-"))

@@ -18,10 +18,17 @@ typedef struct {
 static void fmi2_logger_bridge(void *environment, const char *instance_name, fmu_status status, const char *category,
                                const char *message)
 {
+    /* the FMI 2 logger formats like printf: the message goes as the format, its '%' doubled */
     const fmi2CallbackFunctions *callbacks = (const fmi2CallbackFunctions *)environment;
-    if (callbacks != NULL && callbacks->logger != NULL) {
-        callbacks->logger(callbacks->componentEnvironment, instance_name, (fmi2Status)status, category, "%s", message);
+    char escaped[2048];
+    size_t n = 0;
+    if (callbacks == NULL || callbacks->logger == NULL) return;
+    for (; *message != '\0' && n + 2 < sizeof escaped; ++message) {
+        if (*message == '%') escaped[n++] = '%';
+        escaped[n++] = *message;
     }
+    escaped[n] = '\0';
+    callbacks->logger(callbacks->componentEnvironment, instance_name, (fmi2Status)status, category, escaped);
 }
 
 static fmu_instance *core_of(fmi2Component c)
