@@ -29,7 +29,7 @@ from .build import BUILD, fmu_path, path_resource
 COLUMNS = (["t"] + [f"tcp_ref_{c}" for c in ("X", "Y", "Z", "alpha", "gamma")] + ["beta_ref"]
            + [f"tcp_{c}" for c in ("X", "Y", "Z", "alpha", "beta", "gamma")]
            + [f"q_ref{i}" for i in range(1, 6)] + [f"q{i}" for i in range(1, 6)]
-           + [f"w_cmd{i}" for i in range(1, 6)] + ["tcp_error"])
+           + [f"w_cmd{i}" for i in range(1, 6)] + ["tcp_error"] + [f"q_error{i}" for i in range(1, 6)])
 
 
 @dataclass
@@ -162,6 +162,7 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         wall = clock.perf_counter() - start
         data[:, 0] = np.arange(n_steps + 1) * step
         data[:, 28] = np.linalg.norm(data[:, 7:10] - data[:, 1:4], axis=1)
+        data[:, 29:34] = data[:, 13:18] - data[:, 18:23]  # actuator following errors q_ref - q
         get_integer = "getInteger" if fmi == 2 else "getInt32"
         statuses = (getattr(c, get_integer)(status_refs[0])[0], getattr(plant.slave, get_integer)(status_refs[1])[0])
         for model in (controller, plant):

@@ -68,7 +68,7 @@ def plot_cosim(result, output: str | Path) -> None:
     ax.set(xlabel="t (s)", ylabel="um", title="TCP position error |measured - reference|")
     ax = axes[1][1]
     for i in range(1, 6):
-        ax.plot(t, 1e6 * (result.column(f"q_ref{i}") - result.column(f"q{i}")), label=f"q{i}")
+        ax.plot(t, 1e6 * result.column(f"q_error{i}"), label=f"q{i}")
     ax.set(xlabel="t (s)", ylabel="um", title="actuator following errors q_ref - q")
     ax.legend()
     for row in axes:

@@ -88,3 +88,13 @@ def test_demo_prints_the_seed_poses_and_plots_the_paths(tmp_path):
                                                          "long_path.csv", "long_path.png", "short_path.csv",
                                                          "short_path.png"]
     assert "long_path.toml: FMI 2, feed-forward 1, step 0.001 s: max TCP error" in out
+
+
+def test_cosim_json_and_csv(tmp_path):
+    out = tmp_path / "cosim.csv"
+    result = run("cosim", "--step", "0.01", "--json", "--csv", out)
+    summary = json.loads(result.stdout)
+    assert set(summary) == {"max_tcp_error_m", "rms_tcp_error_m", "sim_time_s", "wall_time_s", "realtime_factor"}
+    assert summary["sim_time_s"] == pytest.approx(85.1) and summary["max_tcp_error_m"] < 1e-4
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[0] == "t" and "tcp_error" in header and "q_error5" in header and "tcp_ref_X" in header
