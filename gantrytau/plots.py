@@ -33,11 +33,7 @@ def plot_path(rows, columns, title: str, output: str | Path) -> None:
             ax.plot(t, data[name], label=name)
         ax.set(xlabel="t (s)", ylabel=unit, title=panel_title)
         ax.legend()
-    for row in axes:
-        for ax in row:
-            ax.grid(True, alpha=0.3)
-    figure.tight_layout()
-    _save(figure, output)
+    _save(figure, axes, output)
 
 
 def plot_cosim(result, output: str | Path) -> None:
@@ -71,16 +67,17 @@ def plot_cosim(result, output: str | Path) -> None:
         ax.plot(t, 1e6 * result.column(f"q_error{i}"), label=f"q{i}")
     ax.set(xlabel="t (s)", ylabel="um", title="actuator following errors q_ref - q")
     ax.legend()
+    _save(figure, axes, output)
+
+
+def _save(figure, axes, output) -> None:
+    """Grid on every panel, then written all or nothing (a temporary file renamed)."""
+    import matplotlib.pyplot as plt
+
     for row in axes:
         for ax in row:
             ax.grid(True, alpha=0.3)
     figure.tight_layout()
-    _save(figure, output)
-
-
-def _save(figure, output) -> None:
-    import matplotlib.pyplot as plt
-
     output = Path(output)
     fd, temporary = tempfile.mkstemp(dir=output.parent or ".", suffix=".png")
     os.close(fd)
