@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from importlib import import_module
 
+from .errors import UserError
+
 STATUS_NAMES = ("ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input", "not_converged",
                 "too_many_points")
 LINK_NAMES = {-1: None, 0: "A", 1: "B", 2: "C", 3: "D", 4: "E", 5: "F", 6: "D/E"}
@@ -16,7 +18,7 @@ BACKENDS = {"c": "gantrytau.c_backend", "python": "gantrytau.generated.solver"}
 
 def mode_to_int(mode: str) -> int:
     if not (isinstance(mode, str) and len(mode) == 3 and set(mode) <= {"0", "1"}):
-        raise ValueError(f"mode must be three flags 'ba1 ba2 ba3' of 0 or 1, like '000', got {mode!r}")
+        raise UserError(f"mode must be three flags 'ba1 ba2 ba3' of 0 or 1, like '000', got {mode!r}")
     return int(mode, 2)
 
 
@@ -76,7 +78,7 @@ class Kinematics:
 
     def __init__(self, backend: str = "c"):
         if backend not in BACKENDS:
-            raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
+            raise UserError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
         self.backend = backend
         self._impl = import_module(BACKENDS[backend])
 
@@ -87,7 +89,7 @@ class Kinematics:
     def ik(self, pose, mode: str = "000", near_beta: float | None = None, all_solutions: bool = False) -> IKResult:
         pose = tuple(float(v) for v in pose)
         if len(pose) != 5:
-            raise ValueError(f"a pose is (X, Y, Z, alpha, gamma), got {len(pose)} values")
+            raise UserError(f"a pose is (X, Y, Z, alpha, gamma), got {len(pose)} values")
         if all_solutions:
             status, link, raw = self._impl.ik_all(pose)
             solutions = [self._solution(r) for r in raw]
@@ -124,10 +126,10 @@ class Kinematics:
     def fk(self, q, guess=None) -> FKResult:
         q = tuple(float(v) for v in q)
         if len(q) != 5:
-            raise ValueError(f"forward kinematics takes q1..q5, got {len(q)} values")
+            raise UserError(f"forward kinematics takes q1..q5, got {len(q)} values")
         if guess is not None:
             guess = tuple(float(v) for v in guess)
             if len(guess) != 6:
-                raise ValueError(f"a guess is (X, Y, Z, alpha, beta, gamma), got {len(guess)} values")
+                raise UserError(f"a guess is (X, Y, Z, alpha, beta, gamma), got {len(guess)} values")
         status, pose, iterations = self._impl.fk(q, guess)
         return FKResult(STATUS_NAMES[status], tuple(pose), iterations)

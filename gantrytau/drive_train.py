@@ -5,6 +5,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from .errors import UserError
 from .toml_files import read_toml
 
 DEFAULT_DRIVE_TRAIN_FILE = Path(__file__).resolve().parent.parent / "geometry" / "drive_train.toml"
@@ -12,7 +13,7 @@ _KEYS = {"motor": ("max_speed_rpm", "velocity_loop_time_constant"), "carts": ("b
          "telescopic": ("belt_ratio", "lead")}
 
 
-class DriveTrainError(ValueError):
+class DriveTrainError(UserError):
     pass
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
+from .errors import UserError
 from .toml_files import read_toml
 
 # The machine's topology is fixed: which cart carries which link, and which links are the
@@ -25,7 +26,7 @@ DEFAULT_GEOMETRY_FILE = Path(__file__).resolve().parent.parent / "geometry" / "g
 Vector3 = tuple[Fraction, Fraction, Fraction]
 
 
-class GeometryError(ValueError):
+class GeometryError(UserError):
     """A geometry file that cannot describe this machine; the message names the field."""
 
 

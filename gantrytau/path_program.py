@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from .errors import UserError
 from .toml_files import read_toml
 
 MAX_POINTS = 256  # after expanding the loops; the C planner's fixed capacity (no allocation)
@@ -25,7 +26,7 @@ OPTIONS = {"ori_speed": 0.5, "ori_accel": 1.0, "max_accel": 0.5}
 PATHS = Path(__file__).resolve().parent.parent / "paths"
 
 
-class PathProgramError(ValueError):
+class PathProgramError(UserError):
     """A path program that cannot be run; the message names the move and the field."""
 
 

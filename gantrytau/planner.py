@@ -116,7 +116,7 @@ def plan(program: PathProgram) -> Trajectory:
         zone.append(p[6] * 0.001)  # mm -> m
         move_of.append(move)
     if len(points) < 2:
-        raise ValueError(f"{program.name}: the path does not move")
+        raise PathProgramError(f"{program.name}: the path does not move")
     n = len(points)
     stop = [k == 0 or k == n - 1 or zone[k] == 0.0 for k in range(n)]
     if zone[-1] > 0.0:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 from .api import Kinematics
 from .drive_train import DriveTrain
+from .errors import UserError
 
 ACTUATORS = ("q1", "q2", "q3", "q4", "q5")
 
@@ -42,7 +43,7 @@ class PreflightReport:
 def preflight(trajectory, kinematics: Kinematics, drive: DriveTrain, dt: float, mode: str = "000",
               keep_rows: bool = False) -> PreflightReport:
     if not (dt > 0.0 and math.isfinite(dt)):
-        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+        raise UserError(f"dt must be a positive number of seconds, got {dt!r}")
     limits = drive.actuator_speed_limits()
     peaks = [0.0] * 5
     rows = []
