@@ -40,10 +40,14 @@ check-generated: $(STAMP)
 ## static library + header for a real-time target, and the example program that uses it
 lib: build/lib/libgantrytau.a
 
-build/lib/libgantrytau.a: generated/c/gantrytau.c generated/c/gantrytau.h generated/c/gantrytau_path.c generated/c/gantrytau_path.h
+## the hand-written solvers (runtime/c) over the generated headers (generated/c)
+C_RUNTIME := runtime/c/gantrytau.c runtime/c/gantrytau_path.c
+C_HEADERS := generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_kernels.h
+
+build/lib/libgantrytau.a: $(C_RUNTIME) $(C_HEADERS)
 	mkdir -p build/lib
-	$(CC) $(CFLAGS_STRICT) -c generated/c/gantrytau.c -o build/lib/gantrytau.o
-	$(CC) $(CFLAGS_STRICT) -c generated/c/gantrytau_path.c -o build/lib/gantrytau_path.o
+	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau.c -o build/lib/gantrytau.o
+	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau_path.c -o build/lib/gantrytau_path.o
 	ar rcs $@ build/lib/gantrytau.o build/lib/gantrytau_path.o
 	cp generated/c/gantrytau.h generated/c/gantrytau_path.h build/lib/
 

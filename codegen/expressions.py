@@ -10,14 +10,14 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from gantrytau.derive.kernels import Kernel, safe_inverse, safe_sqrt
+from gantrytau.derive.kernels import Kernel, Output, safe_inverse, safe_sqrt
 
 
 @dataclass(frozen=True)
 class StraightLine:
     kernel: Kernel
     temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
-    outputs: tuple[tuple[str, tuple[sp.Expr, ...]], ...]
+    outputs: tuple[Output, ...]   # the kernel's outputs, their values in terms of the temporaries
     op_count: int
 
 
@@ -43,8 +43,8 @@ def straight_line(kernel: Kernel) -> StraightLine:
     flat = [e for _, values in kernel.outputs for e in values]
     temporaries, reduced = sp.cse(flat, symbols=sp.numbered_symbols("t"), order="canonical")
     outputs, start = [], 0
-    for name, values in kernel.outputs:
-        outputs.append((name, tuple(reduced[start:start + len(values)])))
-        start += len(values)
+    for output in kernel.outputs:
+        outputs.append(type(output)(output.name, tuple(reduced[start:start + len(output.values)])))
+        start += len(output.values)
     ops = sum(count_ops(e) for _, e in temporaries) + sum(count_ops(e) for e in reduced)
     return StraightLine(kernel, tuple(temporaries), tuple(outputs), ops)

@@ -1,19 +1,20 @@
-"""Render the kernels and solvers through the jinja templates into generated/.
+"""Render what is derived into generated/: the kernels (C and Python) and the C headers of the
+interface table (gantrytau/abi.py).
 
 Everything is rendered in memory first; files are written only when all of them rendered, each
 through a temporary file and a rename, so a failure leaves the previous tree intact.
 """
 from __future__ import annotations
 
-import os
-import tempfile
+import textwrap
 from pathlib import Path
 
 import jinja2
 
-from gantrytau.derive.kernels import Kernel, all_kernels
+from gantrytau import abi
+from gantrytau.derive.kernels import TRIG_POSE_BETA, Kernel, all_kernels, geometry_constants
+from gantrytau.files import write_atomically
 from gantrytau.geometry import Geometry
-from gantrytau.path_program import MAX_POINTS as PATH_MAX_POINTS
 
 from .expressions import StraightLine, straight_line
 from .printers import float_literal, print_c, print_python
@@ -22,22 +23,18 @@ ROOT = Path(__file__).resolve().parent.parent
 TEMPLATES = ROOT / "templates"
 GENERATED = ROOT / "generated"
 
-# template (relative to templates/) -> output (relative to generated/)
+# output (relative to generated/) -> template (relative to templates/) and its own context
 OUTPUTS = (
-    ("c/gantrytau.h.jinja", "c/gantrytau.h"),
-    ("c/gantrytau.c.jinja", "c/gantrytau.c"),
-    ("c/gantrytau_path.h.jinja", "c/gantrytau_path.h"),
-    ("c/gantrytau_path.c.jinja", "c/gantrytau_path.c"),
-    ("python/__init__.py.jinja", "python/__init__.py"),
-    ("python/kernels.py.jinja", "python/kernels.py"),
-    ("python/solver.py.jinja", "python/solver.py"),
+    ("c/gantrytau.h", "c/interface.h.jinja", {"header": "gantrytau.h"}),
+    ("c/gantrytau_path.h", "c/interface.h.jinja", {"header": "gantrytau_path.h"}),
+    ("c/gantrytau_kernels.h", "c/kernels.h.jinja", {}),
+    ("python/__init__.py", "python/__init__.py.jinja", {}),
+    ("python/kernels.py", "python/kernels.py.jinja", {}),
 )
 
-FK_MAX_ITERATIONS = 30
-FK_RESIDUAL_TOLERANCE = 1e-13  # m^2 on |Kp - Kb|^2 - L^2: about 4e-14 m of link length
 
-
-def _environment() -> jinja2.Environment:
+def environment() -> jinja2.Environment:
+    """The one jinja setup of the project (FMU files use it too): a missing variable is an error."""
     return jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES)),
         undefined=jinja2.StrictUndefined,
@@ -48,13 +45,17 @@ def _environment() -> jinja2.Environment:
     )
 
 
+def _camel(name: str) -> str:
+    return "".join(part.capitalize() for part in name.split("_"))
+
+
 def _kernel_context(line: StraightLine) -> dict:
     kernel: Kernel = line.kernel
     used = set()
     for _, e in line.temporaries:
         used |= e.free_symbols
-    for _, values in line.outputs:
-        for e in values:
+    for output in line.outputs:
+        for e in output.values:
             used |= e.free_symbols
     args = []
     for name, symbols in kernel.inputs:
@@ -63,22 +64,78 @@ def _kernel_context(line: StraightLine) -> dict:
             "size": len(symbols),
             "used": [{"symbol": str(s), "index": i} for i, s in enumerate(symbols) if s in used],
         })
+    outs, offset = [], 0
+    for output in line.outputs:
+        macro = f"GT_{kernel.name.upper()}_{output.name.upper()}"
+        outs.append({"name": output.name, "macro": macro, "offset": offset, "size": len(output.values),
+                     "scalar": output.is_scalar,
+                     "entries": [{"c": print_c(v), "py": print_python(v),
+                                  "slot": macro if output.is_scalar else f"{macro} + {i}"}
+                                 for i, v in enumerate(output.values)]})
+        offset += len(output.values)
     return {
         "name": kernel.name,
+        "class_name": _camel(kernel.name),
+        "size_macro": f"GT_{kernel.name.upper()}_SIZE",
+        "size": offset,
         "doc": kernel.doc,
         "op_count": line.op_count,
         "args": args,
         "temporaries": [{"symbol": str(t), "c": print_c(e), "py": print_python(e)} for t, e in line.temporaries],
-        "outs": [{"name": name, "size": len(values),
-                  "entries": [{"c": print_c(v), "py": print_python(v)} for v in values]}
-                 for name, values in line.outputs],
+        "outs": outs,
     }
+
+
+def _c_dims(shape) -> str:
+    return "".join(f"[{'' if d == '' else (d if isinstance(d, int) else 'GT_' + d)}]" for d in shape)
+
+
+def c_declaration(item) -> str:
+    """`const double pose5[5]`, `int *count`, `double start[GT_PATH_MAX_PIECES][5]`."""
+    const = "const " if getattr(item, "const", False) else ""
+    star = "*" if getattr(item, "pointer", False) else ""
+    return f"{const}{item.type} {star}{item.name}{_c_dims(item.shape)}"
+
+
+def _comment(text: str, indent: str = "") -> str:
+    lines = textwrap.wrap(text, 96 - len(indent), break_on_hyphens=False) if "\n" not in text else text.splitlines()
+    if len(lines) == 1 and not indent:
+        return f"/* {lines[0]} */"
+    return "\n".join([f"{indent}/*"] + [f"{indent} * {line}".rstrip() for line in lines] + [f"{indent} */"])
+
+
+def _interface_context() -> dict:
+    headers = {}
+    for header, doc in abi.HEADERS.items():
+        headers[header] = {
+            "doc": _comment(doc),
+            "guard": header.upper().replace(".", "_"),
+            "includes": abi.INCLUDES[header],
+            "constants": [{"name": "GT_" + c.name, "value": c.value, "doc": c.doc} for c in abi.CAPACITIES[header]],
+            "enums": [{"type": type_, "members": [
+                {"name": f"GT_{prefix}{m.name.upper()}", "value": m.value, "doc": m.doc} for m in members]}
+                for type_, prefix, members in abi.ENUMS.get(header, ())],
+            "structs": [{"name": s.name, "doc": s.doc,
+                         "fields": [{"declaration": c_declaration(f), "doc": f.doc} for f in s.fields]}
+                        for s in abi.STRUCTS[header]],
+            "functions": [{"doc": _comment(f.doc), "prototype":
+                           f"{f.returns}{'' if f.returns.endswith('*') else ' '}{f.name}("
+                           + ", ".join(c_declaration(p) for p in f.params) + ");"}
+                          for f in abi.FUNCTIONS[header]],
+        }
+    return {"headers": headers}
+
+
+def _settings_context() -> list[dict]:
+    return [{"name": "GT_" + s.name, "python_name": s.name, "doc": s.doc,
+             "c": s.c_value or (str(s.value) if isinstance(s.value, int) else float_literal(s.value)),
+             "py": str(s.value) if isinstance(s.value, int) else float_literal(s.value)} for s in abi.SETTINGS]
 
 
 def _preamble(template: str, comment: str) -> str:
     lines = [
         f"Generated by `gantrytau regenerate` from templates/{template}.",
-        "Do not edit by hand: change the geometry, derive/ or templates/ and regenerate.",
+        "Do not edit by hand: change the geometry, derive/, gantrytau/abi.py or templates/ and regenerate.",
     ]
     if comment == "c":
         return "/*\n" + "".join(f" * {line}\n" for line in lines) + " */"
@@ -87,43 +144,25 @@ def _preamble(template: str, comment: str) -> str:
 
 def render_all(geometry: Geometry) -> dict[str, str]:
     """Relative output path -> file text."""
-    lines = [straight_line(k) for k in all_kernels(geometry)]
     context = {
         "geometry_file": geometry.source_file,
-        "kernels": [_kernel_context(line) for line in lines],
-        "length_d": float_literal(geometry.link("D").length),
-        "length_e": float_literal(geometry.link("E").length),
-        "home_pose5": [float_literal(v) for v in geometry.home_pose],
-        "fk_max_iterations": FK_MAX_ITERATIONS,
-        "fk_residual_tolerance": float_literal(FK_RESIDUAL_TOLERANCE),
-        "path_max_points": PATH_MAX_POINTS,
+        "kernels": [_kernel_context(straight_line(k)) for k in all_kernels(geometry)],
+        "geometry_constants": [{"name": g.name, "doc": g.doc, "values": [float_literal(v) for v in g.values]}
+                               for g in geometry_constants(geometry)],
+        "pose_layout": [{"name": str(s), "index": i} for i, s in enumerate(TRIG_POSE_BETA)],
+        "settings": _settings_context(),
+        "status_names": abi.STATUS_NAMES,
+        "link_labels": [abi.LINK_LABELS[code] or "" for code in sorted(abi.LINK_LABELS) if code >= 0],
+        **_interface_context(),
     }
-    env = _environment()
+    env = environment()
     rendered = {}
-    for template, output in OUTPUTS:
+    for output, template, own in OUTPUTS:
         kind = "c" if output.startswith("c/") else "python"
-        rendered[output] = env.get_template(template).render(preamble=_preamble(template, kind), **context)
+        rendered[output] = env.get_template(template).render(preamble=_preamble(template, kind), **context, **own)
     return rendered
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
-            handle.write(text)
-        os.chmod(temporary, 0o644)  # mkstemp makes it private; generated code is for everyone
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
 
 
 def regenerate(geometry: Geometry, destination: Path = GENERATED) -> list[Path]:
     rendered = render_all(geometry)
-    written = []
-    for relative, text in sorted(rendered.items()):
-        target = destination / relative
-        _write_atomically(target, text)
-        written.append(target)
-    return written
+    return [write_atomically(destination / relative, text) for relative, text in sorted(rendered.items())]

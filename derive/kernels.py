@@ -1,6 +1,7 @@
 """The expression kernels the generated code is made of: name, inputs, outputs.
 
-Each kernel is straight-line code (one CSE over all its outputs). The solvers in templates/
+Each kernel is straight-line code (one CSE over all its outputs), and every output has a name
+(an index macro in C, a field in Python). The solvers (runtime/c/gantrytau.c, gantrytau/solver.py)
 call them: the W polynomial (seed eq. 2.42), the arm-3 equations that polish each root
 (eq. 2.38-2.41), the actuators (eq. 2.47-2.51), the Jacobians (eq. 2.55 and its 5x5
 correction, NOTES erratum 8) and the constraints forward kinematics solves.
@@ -12,6 +13,7 @@ guarded (radicand, pivot, determinant), so the caller decides the status. Hence 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import sympy as sp
 
@@ -37,12 +39,46 @@ TRIG_POSE = (X, Y, Z, ca, sa, cg, sg)
 TRIG_POSE_BETA = TRIG_POSE + (cb, sb)
 
 
+class Output(NamedTuple):
+    """A named vector output: its values flattened (row-major for a matrix)."""
+    name: str
+    values: tuple[sp.Expr, ...]
+
+    @property
+    def is_scalar(self) -> bool:
+        return False
+
+
+class Scalar(Output):
+    """A named output of one value."""
+
+    @property
+    def is_scalar(self) -> bool:
+        return True
+
+
+def scalar(name: str, value) -> Scalar:
+    return Scalar(name, (value,))
+
+
+def vector(name: str, values) -> Output:
+    return Output(name, tuple(values))
+
+
 @dataclass(frozen=True)
 class Kernel:
     name: str
     doc: str
     inputs: tuple[tuple[str, tuple[sp.Symbol, ...]], ...]   # argument name -> symbols, in order
-    outputs: tuple[tuple[str, tuple[sp.Expr, ...]], ...]    # output name -> flattened values
+    outputs: tuple[Output, ...]                             # every output named; callers read them by name
+
+
+@dataclass(frozen=True)
+class GeometryConstant:
+    """A value of the geometry the solvers need besides the kernels."""
+    name: str
+    values: tuple[float, ...]
+    doc: str
 
 
 def _d(expr, variable):
@@ -59,7 +95,7 @@ def w_poly_kernel(geometry: Geometry) -> Kernel:
         name="w_poly_coefficients",
         doc="Coefficients c0..c8 (ascending) of the degree-8 polynomial in W = tan(beta/2), seed eq. 2.42.",
         inputs=(("pose", TRIG_POSE),),
-        outputs=(("c", tuple(w_polynomial.w_poly_coefficients(geometry))),),
+        outputs=(vector("coefficients", w_polynomial.w_poly_coefficients(geometry)),),
     )
 
 
@@ -74,21 +110,22 @@ def arm3_kernel(geometry: Geometry) -> Kernel:
     phi_e = model.constraint(geometry, "E").subs(q3, 0)
     xd = model.link_vector(geometry, "D")[0].subs(q3, 0)
     xe = model.link_vector(geometry, "E")[0].subs(q3, 0)
-    values = (phi_d, phi_e, _d(phi_d, beta), _d(phi_e, beta), xd, xe, _d(xd, beta), _d(xe, beta))
+    values = {"phi_d": phi_d, "phi_e": phi_e, "dphi_d_dbeta": _d(phi_d, beta), "dphi_e_dbeta": _d(phi_e, beta),
+              "x_d": xd, "x_e": xe, "dx_d_dbeta": _d(xd, beta), "dx_e_dbeta": _d(xe, beta)}
     return Kernel(
         name="arm3_equations",
         doc="Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), "
             "their d/dbeta.",
         inputs=(("pose", TRIG_POSE_BETA),),
-        outputs=(("out", _trig(values)),),
+        outputs=tuple(scalar(name, model.to_trig_symbols(value)) for name, value in values.items()),
     )
 
 
 def _cart_terms(geometry: Geometry, name: str):
     """x of Kp - b (without the cart position) and the radicand of eq. 2.47-2.49."""
-    vector = model.link_vector(geometry, name)
-    x = vector[0].subs(model.CART_POSITION[geometry.link(name).cart], 0)
-    radicand = model.link_length(geometry, name) ** 2 - vector[1] ** 2 - vector[2] ** 2
+    link = model.link_vector(geometry, name)
+    x = link[0].subs(model.CART_POSITION[geometry.link(name).cart], 0)
+    radicand = model.link_length(geometry, name) ** 2 - link[1] ** 2 - link[2] ** 2
     return x, radicand
 
 
@@ -100,12 +137,13 @@ def actuators_kernel(geometry: Geometry) -> Kernel:
     # eq. 2.50-2.51 (Appendix B's radicand uses the base offsets: NOTES erratum 1).
     vc = model.link_vector(geometry, "C").subs(q2, cart2)
     vf = model.link_vector(geometry, "F")
-    values = (cart1, cart2, safe_sqrt(vc.dot(vc)), safe_sqrt(vf.dot(vf)), rad_a, rad_b)
+    values = {"q1": cart1, "q2": cart2, "q4": safe_sqrt(vc.dot(vc)), "q5": safe_sqrt(vf.dot(vf)),
+              "radicand_a": rad_a, "radicand_b": rad_b}
     return Kernel(
         name="actuators",
         doc="q1, q2, q4, q5 for given beta, q3 and cart signs; the radicands of q1 and q2.",
         inputs=(("pose", TRIG_POSE_BETA), ("signs", (sign1, sign2)), ("cart3", (q3,))),
-        outputs=(("out", _trig(values)),),
+        outputs=tuple(scalar(name, model.to_trig_symbols(value)) for name, value in values.items()),
     )
 
 
@@ -141,15 +179,16 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
         pose6_col = POSE6.index(var)
         for row in range(5):
             j5x5[row][col] = j5x6[row][pose6_col] + j5x6[row][beta_col] * dbeta
-    pivot_values = tuple(model.to_trig_symbols(pivots[n]) for n in "ABCDF") + (det,)
     return Kernel(
         name="jacobians",
         doc="J5x6 = dq/d(X,Y,Z,alpha,beta,gamma) (eq. 2.55) and J5x5 = dq/d(X,Y,Z,alpha,gamma), row-major; "
-            "pivots dPhiA/dq1, dPhiB/dq2, dPhiC/dq4, dPhiD/dq3, dPhiF/dq5 and the arm-3 determinant.",
+            "the pivot of each actuator's constraint (pivot_a = dPhiA/dq1, pivot_b = dPhiB/dq2, pivot_c = dPhiC/dq4, "
+            "pivot_d = dPhiD/dq3, pivot_f = dPhiF/dq5) and the arm-3 (beta, q3) determinant.",
         inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
-        outputs=(("j5x6", tuple(e for row in j5x6 for e in row)),
-                 ("j5x5", tuple(e for row in j5x5 for e in row)),
-                 ("pivots", pivot_values)),
+        outputs=(vector("j5x6", (e for row in j5x6 for e in row)),
+                 vector("j5x5", (e for row in j5x5 for e in row)),
+                 *(scalar(f"pivot_{n.lower()}", model.to_trig_symbols(pivots[n])) for n in "ABCDF"),
+                 scalar("arm3_determinant", det)),
     )
 
 
@@ -160,7 +199,7 @@ def constraints_kernel(geometry: Geometry) -> Kernel:
         name="constraints",
         doc="Phi (A..F) and dPhi/d(X,Y,Z,alpha,beta,gamma) (6x6, row-major) for forward kinematics.",
         inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
-        outputs=(("phi", _trig(phi)), ("dphi_dpose", _trig(dphi_dpose))),
+        outputs=(vector("phi", _trig(phi)), vector("dphi_dpose", _trig(dphi_dpose))),
     )
 
 
@@ -171,10 +210,20 @@ def constraints_dq_kernel(geometry: Geometry) -> Kernel:
         name="constraints_dq",
         doc="dPhi/dq (6x5, row-major): with dPhi/dpose it maps actuator rates to platform rates.",
         inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
-        outputs=(("dphi_dq", _trig(dphi_dq)),),
+        outputs=(vector("dphi_dq", _trig(dphi_dq)),),
     )
 
 
 def all_kernels(geometry: Geometry) -> list[Kernel]:
     return [w_poly_kernel(geometry), arm3_kernel(geometry), actuators_kernel(geometry),
             jacobians_kernel(geometry), constraints_kernel(geometry), constraints_dq_kernel(geometry)]
+
+
+def geometry_constants(geometry: Geometry) -> list[GeometryConstant]:
+    """What the solvers take from the geometry directly (the rest is in the kernels)."""
+    return [
+        GeometryConstant("link_length_d", (float(geometry.link("D").length),), "m, link D (scales the polish tolerance)"),
+        GeometryConstant("link_length_e", (float(geometry.link("E").length),), "m, link E"),
+        GeometryConstant("home_pose5", tuple(float(v) for v in geometry.home_pose),
+                         "X, Y, Z, alpha, gamma: forward kinematics starts here by default"),
+    ]

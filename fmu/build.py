@@ -16,10 +16,9 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-import jinja2
-
+from gantrytau.c_backend import RUNTIME_C
 from gantrytau.codegen.printers import float_literal
-from gantrytau.codegen.render import GENERATED, TEMPLATES
+from gantrytau.codegen.render import GENERATED, environment
 from gantrytau.drive_train import DriveTrain, load_drive_train
 from gantrytau.geometry import Geometry, load_geometry
 from gantrytau.path_program import PATHS, PathProgram, load_path_program
@@ -47,11 +46,6 @@ def fmi_headers() -> Path:
     import fmpy
 
     return Path(fmpy.__file__).resolve().parent / "c-code"
-
-
-def _environment() -> jinja2.Environment:
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), undefined=jinja2.StrictUndefined,
-                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True, autoescape=False)
 
 
 def _xml(value) -> str:
@@ -120,8 +114,10 @@ def path_resource(program: PathProgram) -> str:
 
 def _sources(model: Model, fmi: int) -> dict[str, bytes]:
     files = {}
-    for name in ("gantrytau.c", "gantrytau.h", "gantrytau_path.c", "gantrytau_path.h"):
-        files[name] = (GENERATED / "c" / name).read_bytes()
+    for folder, names in ((RUNTIME_C, ("gantrytau.c", "gantrytau_path.c")),
+                          (GENERATED / "c", ("gantrytau.h", "gantrytau_path.h", "gantrytau_kernels.h"))):
+        for name in names:
+            files[name] = (folder / name).read_bytes()
     for name in ("fmu_core.c", "fmu_core.h", WRAPPER[fmi], f"{model.c_source}.c", f"{model.state_header}.h"):
         files[name] = (FMU_C / name).read_bytes()
     return files
@@ -137,7 +133,7 @@ def _token(parts: dict[str, bytes]) -> str:
 
 def render_fmu(model: Model, fmi: int) -> dict[str, bytes]:
     """Every file of the FMU but the binary: archive path -> bytes."""
-    env = _environment()
+    env = environment()
     context = _variable_context(model)
     sources = _sources(model, fmi)
     source_names = sorted(n for n in sources if n.endswith(".c"))

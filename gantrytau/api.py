@@ -8,12 +8,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from importlib import import_module
 
+from . import abi
 from .errors import UserError
 
-STATUS_NAMES = ("ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input", "not_converged",
-                "too_many_points")
-LINK_NAMES = {-1: None, 0: "A", 1: "B", 2: "C", 3: "D", 4: "E", 5: "F", 6: "D/E"}
-BACKENDS = {"c": "gantrytau.c_backend", "python": "gantrytau.generated.solver"}
+STATUS_NAMES = abi.STATUS_NAMES   # status code -> name
+LINK_NAMES = abi.LINK_LABELS      # link code -> "A".."F", "D/E", or None
+BACKENDS = {"c": "gantrytau.c_backend", "python": "gantrytau.solver"}
 
 
 def mode_to_int(mode: str) -> int:

@@ -1,9 +1,12 @@
-"""The generated C, built as a shared library and called through ctypes.
+"""The C library (runtime/c with the generated headers), built as a shared library and called
+through ctypes.
 
 It offers the same functions, with the same return values, as the pure-Python backend
-(gantrytau.generated.solver), so either can stand behind gantrytau.api. The library's file
-name carries a hash of its sources: a regenerated C source can never be served by a stale
-library.
+(gantrytau.solver), so either can stand behind gantrytau.api. The ctypes structures and
+signatures are built from the interface table (gantrytau/abi.py) that the C headers are
+generated from, so the binding cannot drift from the C; tests/test_abi.py compares the layouts
+with the compiler's. The library's file name carries a hash of its sources: a regenerated
+source can never be served by a stale library.
 """
 from __future__ import annotations
 
@@ -15,23 +18,55 @@ import tempfile
 from functools import lru_cache
 from pathlib import Path
 
+from . import abi
+from .path_program import PathProgram, PathProgramError
+
 ROOT = Path(__file__).resolve().parent.parent
-C_DIR = ROOT / "generated" / "c"
-C_SOURCES = (C_DIR / "gantrytau.c", C_DIR / "gantrytau_path.c")
-C_HEADERS = (C_DIR / "gantrytau.h", C_DIR / "gantrytau_path.h")
+RUNTIME_C = ROOT / "runtime" / "c"
+GENERATED_C = ROOT / "generated" / "c"
+C_SOURCES = (RUNTIME_C / "gantrytau.c", RUNTIME_C / "gantrytau_path.c")
+C_HEADERS = tuple(GENERATED_C / name for name in ("gantrytau.h", "gantrytau_path.h", "gantrytau_kernels.h"))
 BUILD = ROOT / "build" / "lib"
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror")
-
-MAX_BETA_ROOTS = 8
-MAX_SOLUTIONS = 32
 
 
 class CBackendError(RuntimeError):
     pass
 
 
-class _Solution(ctypes.Structure):
-    _fields_ = [("beta", ctypes.c_double), ("q", ctypes.c_double * 5), ("mode", ctypes.c_int)]
+# ---------------------------------------------------------------- the table as ctypes
+
+_SCALARS = {"double": ctypes.c_double, "int": ctypes.c_int, "gt_status": ctypes.c_int}
+
+
+def _size(dimension) -> int:
+    return dimension if isinstance(dimension, int) else getattr(abi, dimension)
+
+
+def _array(base, shape):
+    for dimension in reversed(shape):
+        base = base * _size(dimension)
+    return base
+
+
+def _structures() -> dict[str, type]:
+    types = {}
+    for structs in abi.STRUCTS.values():
+        for struct in structs:
+            fields = [(f.name, _array(_SCALARS.get(f.type) or types[f.type], f.shape)) for f in struct.fields]
+            types[struct.name] = type(struct.name, (ctypes.Structure,), {"_fields_": fields})
+    return types
+
+
+STRUCTURES = _structures()
+_Solution, _PathOptions, _Path = (STRUCTURES[n] for n in ("gt_solution", "gt_path_options", "gt_path"))
+
+
+def _argument_type(param: abi.Param):
+    base = _SCALARS.get(param.type) or STRUCTURES[param.type]
+    if param.shape:
+        return ctypes.POINTER(_array(base, param.shape[1:]))  # an array argument is a pointer to its rows
+    return ctypes.POINTER(base) if param.pointer else base
 
 
 def _source_hash() -> str:
@@ -43,7 +78,7 @@ def _source_hash() -> str:
 
 
 def build_library() -> Path:
-    """Compile the generated C into build/lib (once per source hash) and return its path."""
+    """Compile the C into build/lib (once per source hash) and return its path."""
     target = BUILD / f"libgantrytau-{_source_hash()}.so"
     if target.exists():
         return target
@@ -51,7 +86,7 @@ def build_library() -> Path:
     fd, temporary = tempfile.mkstemp(dir=BUILD, suffix=".so")
     os.close(fd)
     compiler = os.environ.get("CC", "gcc")
-    command = [compiler, *CFLAGS, *map(str, C_SOURCES), "-o", temporary, "-lm"]
+    command = [compiler, *CFLAGS, "-I", str(GENERATED_C), *map(str, C_SOURCES), "-o", temporary, "-lm"]
     try:
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
@@ -66,49 +101,12 @@ def build_library() -> Path:
 @lru_cache(maxsize=1)
 def _library() -> ctypes.CDLL:
     library = ctypes.CDLL(str(build_library()))
-    double_p = ctypes.POINTER(ctypes.c_double)
-    int_p = ctypes.POINTER(ctypes.c_int)
-    solution_p = ctypes.POINTER(_Solution)
-    signatures = {
-        "gt_ik_all": [double_p, solution_p, int_p, int_p],
-        "gt_ik": [double_p, ctypes.c_int, solution_p, int_p],
-        "gt_ik_track": [double_p, ctypes.c_int, ctypes.c_double, solution_p, int_p],
-        "gt_beta_roots": [double_p, double_p, double_p, int_p],
-        "gt_jacobians": [double_p, solution_p, double_p, double_p],
-        "gt_fk": [double_p, double_p, double_p, int_p],
-        "gt_constraints": [double_p, double_p, double_p, double_p, double_p],
-        "gt_path_plan": [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.POINTER(_PathOptions),
-                         ctypes.POINTER(_Path)],
-        "gt_path_evaluate": [ctypes.POINTER(_Path), ctypes.c_double, double_p, double_p, double_p, int_p],
-    }
-    for name, argtypes in signatures.items():
-        function = getattr(library, name)
-        function.argtypes = argtypes
-        function.restype = ctypes.c_int
+    for functions in abi.FUNCTIONS.values():
+        for declared in functions:
+            function = getattr(library, declared.name)
+            function.argtypes = [_argument_type(p) for p in declared.params]
+            function.restype = ctypes.c_char_p if declared.returns == "const char *" else ctypes.c_int
     return library
-
-
-PATH_MAX_POINTS = 256
-PATH_MAX_PIECES = 2 * PATH_MAX_POINTS + 1
-
-
-class _PathOptions(ctypes.Structure):
-    _fields_ = [("ori_speed", ctypes.c_double), ("ori_accel", ctypes.c_double), ("max_accel", ctypes.c_double),
-                ("seed_compatible", ctypes.c_int), ("seed_tstep", ctypes.c_double)]
-
-
-class _Path(ctypes.Structure):
-    """gt_path of gantrytau_path.h, field for field."""
-    _fields_ = [
-        ("n_pieces", ctypes.c_int), ("total_time", ctypes.c_double), ("clipped_zones", ctypes.c_int),
-        ("slowed_moves", ctypes.c_int), ("skipped_moves", ctypes.c_int),
-        ("start_time", ctypes.c_double * PATH_MAX_PIECES), ("duration", ctypes.c_double * PATH_MAX_PIECES),
-        ("start", (ctypes.c_double * 5) * PATH_MAX_PIECES), ("velocity", (ctypes.c_double * 5) * PATH_MAX_PIECES),
-        ("move", ctypes.c_int * PATH_MAX_PIECES), ("blend", ctypes.c_double * PATH_MAX_PIECES),
-        ("seed_compatible", ctypes.c_int), ("seed_tstep", ctypes.c_double), ("n_points", ctypes.c_int),
-        ("n_moves", ctypes.c_int), ("tpoint", ctypes.c_double * PATH_MAX_POINTS),
-        ("tzone", ctypes.c_double * PATH_MAX_POINTS), ("tcp", (ctypes.c_double * 5) * PATH_MAX_POINTS),
-    ]
 
 
 class CTrajectory:
@@ -123,7 +121,7 @@ class CTrajectory:
         status = library.gt_path_plan(moves, len(program.moves), program.loops, ctypes.byref(options),
                                       ctypes.byref(self._path))
         if status != 0:
-            raise ValueError(f"{program.name}: the C planner refused the path (status {status})")
+            raise PathProgramError(f"{program.name}: the C planner refused the path ({abi.STATUS_NAMES[status]})")
         self.total_time = self._path.total_time
         self.clipped_zones = self._path.clipped_zones
         self.slowed_moves = self._path.slowed_moves
@@ -152,13 +150,13 @@ def _solution_tuple(solution: _Solution):
 
 
 def beta_roots(pose5):
-    beta, q3, count = (ctypes.c_double * MAX_BETA_ROOTS)(), (ctypes.c_double * MAX_BETA_ROOTS)(), ctypes.c_int()
+    beta, q3, count = (ctypes.c_double * abi.MAX_BETA_ROOTS)(), (ctypes.c_double * abi.MAX_BETA_ROOTS)(), ctypes.c_int()
     status = _library().gt_beta_roots(_doubles(pose5, 5), beta, q3, ctypes.byref(count))
     return status, [(beta[i], q3[i]) for i in range(count.value)]
 
 
 def ik_all(pose5):
-    solutions = (_Solution * MAX_SOLUTIONS)()
+    solutions = (_Solution * abi.MAX_SOLUTIONS)()
     count, link = ctypes.c_int(), ctypes.c_int()
     status = _library().gt_ik_all(_doubles(pose5, 5), solutions, ctypes.byref(count), ctypes.byref(link))
     return status, link.value, [_solution_tuple(solutions[i]) for i in range(count.value)]

@@ -17,10 +17,11 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from .abi import PATH_MAX_POINTS
 from .errors import UserError
 from .toml_files import read_toml
 
-MAX_POINTS = 256  # after expanding the loops; the C planner's fixed capacity (no allocation)
+MAX_POINTS = PATH_MAX_POINTS  # after expanding the loops; the C planner's fixed capacity (no allocation)
 COLUMNS = ("X", "Y", "Z", "alpha", "gamma", "vel", "zone")
 OPTIONS = {"ori_speed": 0.5, "ori_accel": 1.0, "max_accel": 0.5}
 PATHS = Path(__file__).resolve().parent.parent / "paths"

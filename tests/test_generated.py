@@ -10,8 +10,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
-C_SOURCE = GENERATED / "c" / "gantrytau.c"
-C_SOURCES = [C_SOURCE, GENERATED / "c" / "gantrytau_path.c"]
+KERNELS_HEADER = GENERATED / "c" / "gantrytau_kernels.h"
+RUNTIME = ROOT / "runtime" / "c"
+C_SOURCES = [RUNTIME / "gantrytau.c", RUNTIME / "gantrytau_path.c"]
+C_FILES = C_SOURCES + sorted((GENERATED / "c").glob("*.h"))
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wpedantic", "-Wshadow", "-O2"]
 
 
@@ -60,7 +62,7 @@ def test_generated_files_carry_no_dates_or_versions(regenerated):
 
 def test_op_counts_are_reported_and_small():
     import re
-    text = C_SOURCE.read_text()
+    text = KERNELS_HEADER.read_text()
     pattern = r"\n \* (\d+) operations after CSE\. \*/\nstatic void gt_kernel_(\w+)"
     counts = {name: int(n) for n, name in re.findall(pattern, text)}
     assert set(counts) == {"w_poly_coefficients", "arm3_equations", "actuators", "jacobians", "constraints",
@@ -71,10 +73,11 @@ def test_op_counts_are_reported_and_small():
 
 @pytest.mark.parametrize("source", C_SOURCES, ids=lambda p: p.name)
 def test_c_compiles_strictly(tmp_path, source):
-    subprocess.run(["gcc", *STRICT, "-c", str(source), "-o", str(tmp_path / "out.o")], check=True)
+    subprocess.run(["gcc", *STRICT, "-I", str(GENERATED / "c"), "-c", str(source), "-o", str(tmp_path / "out.o")],
+                   check=True)
 
 
-@pytest.mark.parametrize("source", C_SOURCES, ids=lambda p: p.name)
+@pytest.mark.parametrize("source", C_FILES, ids=lambda p: p.name)
 def test_no_malloc_io_or_mutable_globals(source):
     text = source.read_text()
     for forbidden in ("malloc", "calloc", "realloc", "free(", "printf", "FILE", "stdio.h", "stdlib.h"):

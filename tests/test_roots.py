@@ -8,7 +8,7 @@ import sympy as sp
 
 from gantrytau.derive import w_polynomial
 from gantrytau.derive.kernels import TRIG_POSE
-from gantrytau.generated import solver
+from gantrytau import solver
 
 
 def _poly_from_roots(real_roots, complex_pairs=(), scale=1.0):

@@ -1,67 +1,17 @@
-{{ preamble }}
 /*
- * Gantry-Tau 5-DoF kinematics (see gantrytau.h). The expression kernels are generated from the
- * SymPy model (one CSE each); the solvers around them come from templates/c/gantrytau.c.jinja.
+ * Gantry-Tau 5-DoF kinematics (see gantrytau.h): the root finder, the IK, Jacobian and FK
+ * solvers. Hand-written source; what is derived from the model (the expression kernels, the
+ * geometry constants, the numerical settings) comes from the generated gantrytau_kernels.h.
+ * gantrytau/solver.py is the same algorithm in Python, step for step.
  */
 #include "gantrytau.h"
+#include "gantrytau_kernels.h"
 
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
 
 #define GT_PI 3.14159265358979323846
-/* Below this a kernel's guarded reciprocal returns 0; callers check the pivot first. */
-#define GT_INVERSE_FLOOR 1e-300
-#ifndef GT_ROOT_MAX_ITERATIONS
-#define GT_ROOT_MAX_ITERATIONS 60     /* safeguarded Newton: bisection alone needs ~55 */
-#endif
-#ifndef GT_POLISH_MAX_ITERATIONS
-#define GT_POLISH_MAX_ITERATIONS 8    /* Newton on the D, E equations per root */
-#endif
-#ifndef GT_LENGTH_TOLERANCE
-#define GT_LENGTH_TOLERANCE 1e-11     /* m: a polished root must satisfy D and E to this */
-#endif
-#ifndef GT_TRACK_MAX_JUMP
-#define GT_TRACK_MAX_JUMP 0.25        /* rad: a tracking step that moves beta more falls back */
-#endif
-#ifndef GT_SINGULAR_PIVOT
-#define GT_SINGULAR_PIVOT 1e-6        /* m: |dPhi_k/dq_k| / 2 below this (Jacobian entries ~1e6) is singular */
-#endif
-#ifndef GT_SINGULAR_DETERMINANT
-#define GT_SINGULAR_DETERMINANT 1e-12 /* arm-3 (beta, q3) determinant */
-#endif
-#define GT_ROOT_MERGE 1e-9            /* rad: roots closer than this are one root */
-
-static const double gt_link_length_d = {{ length_d }};
-static const double gt_link_length_e = {{ length_e }};
-static const double gt_home_pose5[5] = { {{ home_pose5 | join(", ") }} };
-
-static inline double gt_safe_inverse(double x) { return fabs(x) > GT_INVERSE_FLOOR ? 1.0 / x : 0.0; }
-static inline double gt_safe_sqrt(double x) { return x > 0.0 ? sqrt(x) : 0.0; }
-
-/* ---------------------------------------------------------------- generated kernels */
-{% for k in kernels %}
-
-/* {{ k.doc }}
- * {{ k.op_count }} operations after CSE. */
-static void gt_kernel_{{ k.name }}({% for arg in k.args %}const double {{ arg.name }}[{{ arg.size }}], {% endfor %}{% for out in k.outs %}double {{ out.name }}[{{ out.size }}]{{ ", " if not loop.last }}{% endfor %})
-{
-{% for arg in k.args %}
-    (void){{ arg.name }};
-{% for s in arg.used %}
-    const double {{ s.symbol }} = {{ arg.name }}[{{ s.index }}];
-{% endfor %}
-{% endfor %}
-{% for t in k.temporaries %}
-    const double {{ t.symbol }} = {{ t.c }};
-{% endfor %}
-{% for out in k.outs %}
-{% for v in out.entries %}
-    {{ out.name }}[{{ loop.index0 }}] = {{ v.c }};
-{% endfor %}
-{% endfor %}
-}
-{% endfor %}
 
 /* ---------------------------------------------------------------- helpers */
 
@@ -97,15 +47,24 @@ static double gt_wrap_angle(double angle)
 /* X, Y, Z, ca, sa, cg, sg, cb, sb: what every kernel takes. */
 static void gt_trig_pose(const double pose5[5], double beta, double trig[9])
 {
-    trig[0] = pose5[0];
-    trig[1] = pose5[1];
-    trig[2] = pose5[2];
-    trig[3] = cos(pose5[3]);
-    trig[4] = sin(pose5[3]);
-    trig[5] = cos(pose5[4]);
-    trig[6] = sin(pose5[4]);
-    trig[7] = cos(beta);
-    trig[8] = sin(beta);
+    trig[GT_POSE_X] = pose5[0];
+    trig[GT_POSE_Y] = pose5[1];
+    trig[GT_POSE_Z] = pose5[2];
+    trig[GT_POSE_CA] = cos(pose5[3]);
+    trig[GT_POSE_SA] = sin(pose5[3]);
+    trig[GT_POSE_CG] = cos(pose5[4]);
+    trig[GT_POSE_SG] = sin(pose5[4]);
+    trig[GT_POSE_CB] = cos(beta);
+    trig[GT_POSE_SB] = sin(beta);
+}
+
+/* The pose's part of trig (all but beta's cosine and sine) with beta's from (cb, sb). */
+static void gt_trig_with_beta(const double pose_trig[9], double cb, double sb, double trig[9])
+{
+    int k;
+    for (k = 0; k < GT_POSE_CB; ++k) trig[k] = pose_trig[k];
+    trig[GT_POSE_CB] = cb;
+    trig[GT_POSE_SB] = sb;
 }
 
 /* ---------------------------------------------------------------- real roots of P(W) */
@@ -163,10 +122,6 @@ static double gt_bracketed_root(const double *p, int degree, double a, double b,
  * rounding hides the sign changes), leave a coefficient within rounding of zero: there p is
  * evaluated, and a point where it vanishes within rounding is reported too. Candidates may
  * come twice or be spurious; the D, E polish and the merge after it sort them out. */
-#define GT_ROOT_CLUSTER 1e-11
-#define GT_ROOT_TOUCH (64.0 * DBL_EPSILON)
-#define GT_SUBDIVISION_STACK 48
-#define GT_SUBDIVISION_MAX_STEPS 400
 typedef struct {
     double x0, x1;
     double b[9];
@@ -323,39 +278,45 @@ static void gt_rotate(double trig[9], double delta)
         c = cos(delta);
         s = sin(delta);
     }
-    cb = trig[7];
-    trig[7] = cb * c - trig[8] * s;
-    trig[8] = trig[8] * c + cb * s;
+    cb = trig[GT_POSE_CB];
+    trig[GT_POSE_CB] = cb * c - trig[GT_POSE_SB] * s;
+    trig[GT_POSE_SB] = trig[GT_POSE_SB] * c + cb * s;
 }
 
-/* Links D and E at q3 from the arm-3 kernel's values at q3 = 0 (k): Phi_D, Phi_E, their
- * derivatives in beta and in q3. */
-static void gt_arm3_residuals(const double k[8], double q3, double r[6])
+/* Links D and E at some q3: Phi_D, Phi_E and their derivatives in beta and in q3. */
+typedef struct {
+    double phi_d, phi_e, dphi_d_dbeta, dphi_e_dbeta, dphi_d_dq3, dphi_e_dq3;
+} gt_arm3_residual;
+
+/* The residuals at q3 from the arm-3 kernel's values at q3 = 0 (k), in closed form. */
+static gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE], double q3)
 {
-    r[0] = k[0] + q3 * (q3 - 2.0 * k[4]);
-    r[1] = k[1] + q3 * (q3 - 2.0 * k[5]);
-    r[2] = k[2] - 2.0 * q3 * k[6];
-    r[3] = k[3] - 2.0 * q3 * k[7];
-    r[4] = 2.0 * (q3 - k[4]);
-    r[5] = 2.0 * (q3 - k[5]);
+    gt_arm3_residual r;
+    r.phi_d = k[GT_ARM3_EQUATIONS_PHI_D] + q3 * (q3 - 2.0 * k[GT_ARM3_EQUATIONS_X_D]);
+    r.phi_e = k[GT_ARM3_EQUATIONS_PHI_E] + q3 * (q3 - 2.0 * k[GT_ARM3_EQUATIONS_X_E]);
+    r.dphi_d_dbeta = k[GT_ARM3_EQUATIONS_DPHI_D_DBETA] - 2.0 * q3 * k[GT_ARM3_EQUATIONS_DX_D_DBETA];
+    r.dphi_e_dbeta = k[GT_ARM3_EQUATIONS_DPHI_E_DBETA] - 2.0 * q3 * k[GT_ARM3_EQUATIONS_DX_E_DBETA];
+    r.dphi_d_dq3 = 2.0 * (q3 - k[GT_ARM3_EQUATIONS_X_D]);
+    r.dphi_e_dq3 = 2.0 * (q3 - k[GT_ARM3_EQUATIONS_X_E]);
+    return r;
 }
 
-/* Newton on the length equations of D and E in (beta, q3), from root->beta (cosine and sine in
- * trig[7], trig[8]; k the arm-3 kernel there) and root->q3. Returns 1 when the result
- * satisfies both to GT_LENGTH_TOLERANCE; trig[7], trig[8] then hold the result's cosine and
- * sine. */
-static int gt_polish_arm3(double trig[9], const double k_start[8], gt_arm3_root *root)
+/* Newton on the length equations of D and E in (beta, q3), from root->beta (its cosine and
+ * sine in trig; k the arm-3 kernel there) and root->q3. Returns 1 when the result satisfies
+ * both to GT_LENGTH_TOLERANCE; trig then holds the result's cosine and sine. */
+static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS_SIZE], gt_arm3_root *root)
 {
-    double k[8], r[6];
+    double k[GT_ARM3_EQUATIONS_SIZE];
+    gt_arm3_residual r;
     int it, i, converged = 0;
-    for (i = 0; i < 8; ++i) k[i] = k_start[i];
+    for (i = 0; i < GT_ARM3_EQUATIONS_SIZE; ++i) k[i] = k_start[i];
     for (it = 0; it < GT_POLISH_MAX_ITERATIONS; ++it) {
         double det, step_beta, step_q3;
-        gt_arm3_residuals(k, root->q3, r);
-        det = r[2] * r[5] - r[4] * r[3];
+        r = gt_arm3_residuals(k, root->q3);
+        det = r.dphi_d_dbeta * r.dphi_e_dq3 - r.dphi_d_dq3 * r.dphi_e_dbeta;
         if (fabs(det) <= GT_INVERSE_FLOOR) break;
-        step_beta = (-r[0] * r[5] + r[1] * r[4]) / det;
-        step_q3 = (-r[2] * r[1] + r[3] * r[0]) / det;
+        step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) / det;
+        step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) / det;
         if (fabs(step_beta) > 0.5) break; /* not near a root: leave it to the caller */
         root->beta += step_beta;
         root->q3 += step_q3;
@@ -368,38 +329,36 @@ static int gt_polish_arm3(double trig[9], const double k_start[8], gt_arm3_root 
         }
         gt_kernel_arm3_equations(trig, k);
     }
-    if (!converged) gt_arm3_residuals(k, root->q3, r);
-    root->x_d = k[4];
+    if (!converged) r = gt_arm3_residuals(k, root->q3);
+    root->x_d = k[GT_ARM3_EQUATIONS_X_D];
     root->beta = gt_wrap_angle(root->beta);
-    root->cb = trig[7];
-    root->sb = trig[8];
-    return fabs(r[0]) <= 2.0 * gt_link_length_d * GT_LENGTH_TOLERANCE
-        && fabs(r[1]) <= 2.0 * gt_link_length_e * GT_LENGTH_TOLERANCE;
+    root->cb = trig[GT_POSE_CB];
+    root->sb = trig[GT_POSE_SB];
+    return fabs(r.phi_d) <= 2.0 * GT_LINK_LENGTH_D * GT_LENGTH_TOLERANCE
+        && fabs(r.phi_e) <= 2.0 * GT_LINK_LENGTH_E * GT_LENGTH_TOLERANCE;
 }
 
 /* q3 for a beta estimate, from the arm-3 kernel there (k): eq. 2.41 (Phi_D = Phi_E, linear in
  * q3), or where its denominator vanishes the D solution (eq. 2.49) with the smaller E
  * residual. side < 0: right-hand, > 0: left-hand, 0: either. */
-static int gt_q3_estimate(const double k[8], int side, double *q3)
+static int gt_q3_estimate(const double k[GT_ARM3_EQUATIONS_SIZE], int side, double *q3)
 {
-    double radicand, candidates[2], residual[2], r[6];
+    const double x_d = k[GT_ARM3_EQUATIONS_X_D], x_e = k[GT_ARM3_EQUATIONS_X_E];
+    double radicand, candidates[2], residual[2];
     int i;
-    if (side == 0 && fabs(2.0 * (k[4] - k[5])) > 1e-9) {
-        *q3 = (k[0] - k[1]) / (2.0 * (k[4] - k[5]));
+    if (side == 0 && fabs(2.0 * (x_d - x_e)) > 1e-9) {
+        *q3 = (k[GT_ARM3_EQUATIONS_PHI_D] - k[GT_ARM3_EQUATIONS_PHI_E]) / (2.0 * (x_d - x_e));
         return 1;
     }
-    radicand = k[4] * k[4] - k[0]; /* Phi_D(0) = x_D^2 + U - L^2 */
+    radicand = x_d * x_d - k[GT_ARM3_EQUATIONS_PHI_D]; /* Phi_D(0) = x_D^2 + U - L^2 */
     if (radicand < 0.0) return 0;
-    candidates[0] = k[4] - sqrt(radicand);
-    candidates[1] = k[4] + sqrt(radicand);
+    candidates[0] = x_d - sqrt(radicand);
+    candidates[1] = x_d + sqrt(radicand);
     if (side != 0) {
         *q3 = candidates[side > 0 ? 1 : 0];
         return 1;
     }
-    for (i = 0; i < 2; ++i) {
-        gt_arm3_residuals(k, candidates[i], r);
-        residual[i] = fabs(r[1]);
-    }
+    for (i = 0; i < 2; ++i) residual[i] = fabs(gt_arm3_residuals(k, candidates[i]).phi_e);
     *q3 = residual[0] <= residual[1] ? candidates[0] : candidates[1];
     return 1;
 }
@@ -420,9 +379,9 @@ static void gt_sort_roots(gt_arm3_root roots[], int n)
  * coefficient vanishing, NOTES erratum 10) is an ordinary root V near 0. */
 static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BETA_ROOTS])
 {
-    double c[9], deflated[9], reversed[9], unit_roots[8], scale = 0.0;
+    double c[GT_W_POLY_COEFFICIENTS_SIZE], deflated[9], reversed[9], unit_roots[8], scale = 0.0;
     int n = 0, i, k, half;
-    gt_kernel_w_poly_coefficients(pose_trig, c);
+    gt_kernel_w_poly_coefficients(pose_trig, c); /* the one output: c0..c8, ascending */
     for (k = 0; k < 9; ++k) scale = fmax(scale, fabs(c[k]));
     if (!(scale > 0.0)) return 0;
     for (k = 0; k < 9; ++k) c[k] /= scale;
@@ -439,12 +398,10 @@ static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BE
         for (i = 0; i < count; ++i) {
             /* beta = 2 atan(W), with W = w or 1/w; its cosine and sine are rational in w */
             const double w = unit_roots[i], w2 = w * w;
-            double trig[9], k3[8];
+            double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
             gt_arm3_root root;
             int j, duplicate = 0;
-            for (k = 0; k < 7; ++k) trig[k] = pose_trig[k];
-            trig[7] = (half == 0 ? 1.0 - w2 : w2 - 1.0) / (1.0 + w2);
-            trig[8] = 2.0 * w / (1.0 + w2);
+            gt_trig_with_beta(pose_trig, (half == 0 ? 1.0 - w2 : w2 - 1.0) / (1.0 + w2), 2.0 * w / (1.0 + w2), trig);
             root.beta = half == 0 ? 2.0 * atan(w) : (w >= 0.0 ? GT_PI : -GT_PI) - 2.0 * atan(w);
             gt_kernel_arm3_equations(trig, k3);
             if (!gt_q3_estimate(k3, 0, &root.q3)) continue;
@@ -468,28 +425,25 @@ static int gt_arm3_side(const gt_arm3_root *root) { return root->q3 > root->x_d 
 static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root, int mode, gt_solution *solution,
                             int *link)
 {
-    double trig[9], signs[2], out[6];
-    int k;
-    for (k = 0; k < 7; ++k) trig[k] = pose_trig[k];
-    trig[7] = root->cb;
-    trig[8] = root->sb;
+    double trig[9], signs[2], out[GT_ACTUATORS_SIZE];
+    gt_trig_with_beta(pose_trig, root->cb, root->sb, trig);
     signs[0] = (mode & 4) ? 1.0 : -1.0;
     signs[1] = (mode & 2) ? 1.0 : -1.0;
     gt_kernel_actuators(trig, signs, &root->q3, out);
-    if (out[4] < 0.0) {
+    if (out[GT_ACTUATORS_RADICAND_A] < 0.0) {
         *link = GT_LINK_A;
         return 0;
     }
-    if (out[5] < 0.0) {
+    if (out[GT_ACTUATORS_RADICAND_B] < 0.0) {
         *link = GT_LINK_B;
         return 0;
     }
     solution->beta = root->beta;
-    solution->q[0] = out[0];
-    solution->q[1] = out[1];
+    solution->q[0] = out[GT_ACTUATORS_Q1];
+    solution->q[1] = out[GT_ACTUATORS_Q2];
     solution->q[2] = root->q3;
-    solution->q[3] = out[2];
-    solution->q[4] = out[3];
+    solution->q[3] = out[GT_ACTUATORS_Q4];
+    solution->q[4] = out[GT_ACTUATORS_Q5];
     solution->mode = mode;
     return 1;
 }
@@ -621,7 +575,7 @@ gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *lin
 
 gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link)
 {
-    double trig[9], k3[8];
+    double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
     gt_arm3_root root;
     const int side = (mode & 1) ? 1 : -1;
     gt_clear_solution(solution);
@@ -639,39 +593,44 @@ gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_
 
 gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, double j5x5[25], double j5x6[30])
 {
-    double trig[9], j6[30], j5[25], pivots[6];
+    /* the pivot of the constraint that fixes each actuator: q1 A, q2 B, q3 D, q4 C, q5 F */
+    static const int pivots[5] = { GT_JACOBIANS_PIVOT_A, GT_JACOBIANS_PIVOT_B, GT_JACOBIANS_PIVOT_D,
+                                   GT_JACOBIANS_PIVOT_C, GT_JACOBIANS_PIVOT_F };
+    double trig[9], out[GT_JACOBIANS_SIZE];
     int i;
-    if (j5x5 != NULL) gt_zero(j5x5, 25);
-    if (j5x6 != NULL) gt_zero(j5x6, 30);
+    if (j5x5 != NULL) gt_zero(j5x5, GT_JACOBIANS_J5X5_SIZE);
+    if (j5x6 != NULL) gt_zero(j5x6, GT_JACOBIANS_J5X6_SIZE);
     if (!gt_all_finite(pose5, 5) || !isfinite(solution->beta) || !gt_all_finite(solution->q, 5)) {
         return GT_INVALID_INPUT;
     }
     gt_trig_pose(pose5, solution->beta, trig);
-    gt_kernel_jacobians(trig, solution->q, j6, j5, pivots);
+    gt_kernel_jacobians(trig, solution->q, out);
     for (i = 0; i < 5; ++i) {
-        if (fabs(pivots[i]) <= 2.0 * GT_SINGULAR_PIVOT) return GT_SINGULAR;
+        if (fabs(out[pivots[i]]) <= 2.0 * GT_SINGULAR_PIVOT) return GT_SINGULAR;
     }
-    if (fabs(pivots[5]) <= GT_SINGULAR_DETERMINANT) return GT_SINGULAR;
-    for (i = 0; i < 25 && j5x5 != NULL; ++i) j5x5[i] = j5[i];
-    for (i = 0; i < 30 && j5x6 != NULL; ++i) j5x6[i] = j6[i];
+    if (fabs(out[GT_JACOBIANS_ARM3_DETERMINANT]) <= GT_SINGULAR_DETERMINANT) return GT_SINGULAR;
+    for (i = 0; i < GT_JACOBIANS_J5X5_SIZE && j5x5 != NULL; ++i) j5x5[i] = out[GT_JACOBIANS_J5X5 + i];
+    for (i = 0; i < GT_JACOBIANS_J5X6_SIZE && j5x6 != NULL; ++i) j5x6[i] = out[GT_JACOBIANS_J5X6 + i];
     return GT_OK;
 }
 
 gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6], double dphi_dpose[36], double dphi_dq[30])
 {
-    double trig[9], residual[6], jacobian[36], jacobian_q[30];
+    double trig[9], out[GT_CONSTRAINTS_SIZE], out_q[GT_CONSTRAINTS_DQ_SIZE];
     const double pose5[5] = { pose6[0], pose6[1], pose6[2], pose6[3], pose6[5] };
     int i;
-    if (phi != NULL) gt_zero(phi, 6);
-    if (dphi_dpose != NULL) gt_zero(dphi_dpose, 36);
-    if (dphi_dq != NULL) gt_zero(dphi_dq, 30);
+    if (phi != NULL) gt_zero(phi, GT_CONSTRAINTS_PHI_SIZE);
+    if (dphi_dpose != NULL) gt_zero(dphi_dpose, GT_CONSTRAINTS_DPHI_DPOSE_SIZE);
+    if (dphi_dq != NULL) gt_zero(dphi_dq, GT_CONSTRAINTS_DQ_DPHI_DQ_SIZE);
     if (!gt_all_finite(pose6, 6) || !gt_all_finite(q, 5)) return GT_INVALID_INPUT;
     gt_trig_pose(pose5, pose6[4], trig);
-    gt_kernel_constraints(trig, q, residual, jacobian);
-    gt_kernel_constraints_dq(trig, q, jacobian_q);
-    for (i = 0; i < 6 && phi != NULL; ++i) phi[i] = residual[i];
-    for (i = 0; i < 36 && dphi_dpose != NULL; ++i) dphi_dpose[i] = jacobian[i];
-    for (i = 0; i < 30 && dphi_dq != NULL; ++i) dphi_dq[i] = jacobian_q[i];
+    gt_kernel_constraints(trig, q, out);
+    gt_kernel_constraints_dq(trig, q, out_q);
+    for (i = 0; i < GT_CONSTRAINTS_PHI_SIZE && phi != NULL; ++i) phi[i] = out[GT_CONSTRAINTS_PHI + i];
+    for (i = 0; i < GT_CONSTRAINTS_DPHI_DPOSE_SIZE && dphi_dpose != NULL; ++i) {
+        dphi_dpose[i] = out[GT_CONSTRAINTS_DPHI_DPOSE + i];
+    }
+    for (i = 0; i < GT_CONSTRAINTS_DQ_DPHI_DQ_SIZE && dphi_dq != NULL; ++i) dphi_dq[i] = out_q[GT_CONSTRAINTS_DQ_DPHI_DQ + i];
     return GT_OK;
 }
 
@@ -715,7 +674,8 @@ static int gt_solve6(double a[36], double b[6], double x[6])
 
 gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int *iterations)
 {
-    double x[6], trig[9], phi[6], jacobian[36], step[6];
+    double x[6], trig[9], out[GT_CONSTRAINTS_SIZE], step[6];
+    double *const phi = out + GT_CONSTRAINTS_PHI, *const jacobian = out + GT_CONSTRAINTS_DPHI_DPOSE;
     int it, i;
     gt_zero(pose6, 6);
     if (iterations != NULL) *iterations = 0;
@@ -737,9 +697,9 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
         const double pose5[5] = { x[0], x[1], x[2], x[3], x[5] };
         double residual = 0.0, largest = 0.0, shrink = 1.0;
         gt_trig_pose(pose5, x[4], trig);
-        gt_kernel_constraints(trig, q, phi, jacobian);
+        gt_kernel_constraints(trig, q, out);
         for (i = 0; i < 6; ++i) residual = fmax(residual, fabs(phi[i]));
-        if (residual <= {{ fk_residual_tolerance }}) {
+        if (residual <= GT_FK_RESIDUAL_TOLERANCE) {
             for (i = 0; i < 6; ++i) pose6[i] = (i >= 3) ? gt_wrap_angle(x[i]) : x[i];
             if (iterations != NULL) *iterations = it;
             return GT_OK;
@@ -750,9 +710,9 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
             if (iterations != NULL) *iterations = it;
             return GT_SINGULAR;
         }
-        /* a step longer than 0.2 m or rad is cut back: far from the solution Newton overshoots */
+        /* a long step is cut back: far from the solution Newton overshoots */
         for (i = 0; i < 6; ++i) largest = fmax(largest, fabs(step[i]));
-        if (largest > 0.2) shrink = 0.2 / largest;
+        if (largest > GT_FK_MAX_STEP) shrink = GT_FK_MAX_STEP / largest;
         for (i = 0; i < 6; ++i) x[i] += shrink * step[i];
         if (!gt_all_finite(x, 6)) break;
     }
@@ -762,28 +722,12 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
 
 const char *gt_status_name(gt_status status)
 {
-    switch (status) {
-    case GT_OK: return "ok";
-    case GT_UNREACHABLE: return "unreachable";
-    case GT_NO_SOLUTION_FOR_MODE: return "no_solution_for_mode";
-    case GT_SINGULAR: return "singular";
-    case GT_INVALID_INPUT: return "invalid_input";
-    case GT_NOT_CONVERGED: return "not_converged";
-    case GT_TOO_MANY_POINTS: return "too_many_points";
-    }
-    return "unknown";
+    const int count = (int)(sizeof gt_status_names / sizeof gt_status_names[0]);
+    return ((int)status >= 0 && (int)status < count) ? gt_status_names[status] : "unknown";
 }
 
 const char *gt_link_name(int link)
 {
-    switch (link) {
-    case GT_LINK_A: return "A";
-    case GT_LINK_B: return "B";
-    case GT_LINK_C: return "C";
-    case GT_LINK_D: return "D";
-    case GT_LINK_E: return "E";
-    case GT_LINK_F: return "F";
-    case GT_LINK_ARM3: return "D/E";
-    default: return "";
-    }
+    const int count = (int)(sizeof gt_link_labels / sizeof gt_link_labels[0]);
+    return (link >= 0 && link < count) ? gt_link_labels[link] : "";
 }

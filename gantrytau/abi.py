@@ -1,0 +1,248 @@
+"""The C library's interface, declared once: capacities, statuses, links, struct layouts,
+functions, and the numerical settings both solvers share.
+
+`gantrytau regenerate` prints the C headers (generated/c/gantrytau.h, gantrytau_path.h) from
+this table, and the ctypes binding (gantrytau/c_backend.py) builds its structures and
+signatures from it, so the two cannot drift apart. The pure-Python solver reads its statuses
+and settings from here too. Change a capacity here, regenerate, and everything follows.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+# ---------------------------------------------------------------- capacities
+
+MAX_BETA_ROOTS = 8               # real roots of the W polynomial (degree 8)
+MAX_SOLUTIONS = 4 * MAX_BETA_ROOTS  # each root x 2 choices for cart 1 x 2 for cart 2
+FK_MAX_ITERATIONS = 30
+PATH_MAX_POINTS = 256            # the planner's points, after expanding the loops
+PATH_MAX_PIECES = 2 * PATH_MAX_POINTS + 1
+
+
+@dataclass(frozen=True)
+class Constant:
+    name: str      # without the GT_ prefix
+    value: int
+    doc: str
+
+
+CAPACITIES = {
+    "gantrytau.h": (
+        Constant("MAX_BETA_ROOTS", MAX_BETA_ROOTS, "real roots of the W polynomial"),
+        Constant("MAX_SOLUTIONS", MAX_SOLUTIONS, "each beta root x 2 choices for cart 1 x 2 for cart 2"),
+        Constant("FK_MAX_ITERATIONS", FK_MAX_ITERATIONS, "Newton iterations of forward kinematics"),
+    ),
+    "gantrytau_path.h": (
+        Constant("PATH_MAX_POINTS", PATH_MAX_POINTS, "points of a path, after expanding the loops"),
+        Constant("PATH_MAX_PIECES", PATH_MAX_PIECES, "2 * GT_PATH_MAX_POINTS + 1"),
+    ),
+}
+
+# ---------------------------------------------------------------- statuses and links
+
+
+@dataclass(frozen=True)
+class Member:
+    name: str      # lower case; the C enumerator is GT_<PREFIX><NAME upper>
+    value: int
+    doc: str
+    label: str = ""  # what gt_link_name prints (links only)
+
+
+STATUSES = (
+    Member("ok", 0, ""),
+    Member("unreachable", 1, "a link cannot reach the pose; see *link"),
+    Member("no_solution_for_mode", 2, "solutions exist, none on the requested branch"),
+    Member("singular", 3, "Jacobian or constraint matrix singular at the pose"),
+    Member("invalid_input", 4, "NaN, inf, or an out-of-range argument"),
+    Member("not_converged", 5, "forward kinematics did not converge"),
+    Member("too_many_points", 6, "a path longer than the planner's fixed capacity"),
+)
+LINKS = (
+    Member("none", -1, "", ""),
+    *(Member(name.lower(), code, "", name) for code, name in enumerate("ABCDEF")),
+    Member("arm3", 6, "D and E together admit no platform rotation", "D/E"),
+)
+STATUS = {m.name: m.value for m in STATUSES}
+LINK = {m.name: m.value for m in LINKS}
+STATUS_NAMES = tuple(m.name for m in sorted(STATUSES, key=lambda m: m.value))
+LINK_LABELS = {m.value: (m.label or None) for m in LINKS}
+
+# ---------------------------------------------------------------- structs and functions
+
+
+@dataclass(frozen=True)
+class Field:
+    name: str
+    type: str                          # double, int, or a struct of this table
+    shape: tuple[int | str, ...] = ()  # sizes, or names of capacities (without GT_)
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Struct:
+    name: str
+    fields: tuple[Field, ...]
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    type: str                          # double, int, gt_status, or a struct of this table
+    shape: tuple[int | str, ...] = ()  # an array argument; "" for an open first dimension
+    pointer: bool = False              # a pointer to one value (output or struct)
+    const: bool = False
+
+
+@dataclass(frozen=True)
+class Function:
+    name: str
+    returns: str                       # gt_status or "const char *"
+    params: tuple[Param, ...]
+    doc: str
+
+
+def _pose(name="pose5", size=5):
+    return Param(name, "double", (size,), const=True)
+
+
+SOLUTION = Struct("gt_solution", (
+    Field("beta", "double", (), "rad, in (-pi, pi]"),
+    Field("q", "double", (5,), "q1, q2, q3 (cart positions), q4, q5 (telescopic lengths), m"),
+    Field("mode", "int", (), "ba1*4 + ba2*2 + ba3"),
+))
+PATH_OPTIONS = Struct("gt_path_options", (
+    Field("ori_speed", "double", (), "rad/s, times moves that only turn"),
+    Field("ori_accel", "double", (), "rad/s^2, at start, stop and fine points"),
+    Field("max_accel", "double", (), "m/s^2, at start, stop and fine points"),
+    Field("seed_compatible", "int"),
+    Field("seed_tstep", "double", (), "s: Appendix C's Tstep, the sampling period (its blends start one step late)"),
+))
+PATH = Struct("gt_path", (
+    Field("n_pieces", "int"),
+    Field("total_time", "double"),
+    Field("clipped_zones", "int", (), "zones cut to half the shorter neighbouring segment"),
+    Field("slowed_moves", "int", (), "moves slowed to start or stop within the accelerations"),
+    Field("skipped_moves", "int", (), "moves repeating the pose before them"),
+    Field("start_time", "double", ("PATH_MAX_PIECES",)),
+    Field("duration", "double", ("PATH_MAX_PIECES",)),
+    Field("start", "double", ("PATH_MAX_PIECES", 5)),
+    Field("velocity", "double", ("PATH_MAX_PIECES", 5)),
+    Field("move", "int", ("PATH_MAX_PIECES",), "index of the move each piece heads for"),
+    Field("blend", "double", ("PATH_MAX_PIECES",), "half-width of the blend between piece j and j + 1"),
+    Field("seed_compatible", "int", (), "then Appendix C's tables below"),
+    Field("seed_tstep", "double"),
+    Field("n_points", "int"),
+    Field("n_moves", "int"),
+    Field("tpoint", "double", ("PATH_MAX_POINTS",)),
+    Field("tzone", "double", ("PATH_MAX_POINTS",)),
+    Field("tcp", "double", ("PATH_MAX_POINTS", 5)),
+), "A planned path, owned by the caller (no allocation).")
+STRUCTS = {"gantrytau.h": (SOLUTION,), "gantrytau_path.h": (PATH_OPTIONS, PATH)}
+
+_LINK_OUT = Param("link", "int", pointer=True)
+FUNCTIONS = {
+    "gantrytau.h": (
+        Function("gt_ik_all", "gt_status", (_pose(), Param("solutions", "gt_solution", ("MAX_SOLUTIONS",)),
+                                             Param("count", "int", pointer=True), _LINK_OUT),
+                 "Every real solution: each real beta root with both cart-1 and cart-2 choices where they "
+                 "exist, sorted by beta, then mode."),
+        Function("gt_ik", "gt_status", (_pose(), Param("mode", "int"), Param("solution", "gt_solution", pointer=True),
+                                         _LINK_OUT),
+                 "Principal branch: among the roots with the requested arm-3 side, smallest |beta| < pi/2."),
+        Function("gt_ik_track", "gt_status",
+                 (_pose(), Param("mode", "int"), Param("beta_previous", "double"),
+                  Param("solution", "gt_solution", pointer=True), _LINK_OUT),
+                 "Tracking: the root nearest to beta_previous, by Newton from it; full solve if that fails."),
+        Function("gt_beta_roots", "gt_status",
+                 (_pose(), Param("beta", "double", ("MAX_BETA_ROOTS",)), Param("q3", "double", ("MAX_BETA_ROOTS",)),
+                  Param("count", "int", pointer=True)),
+                 "The real beta roots (rad, sorted) with q3 of each, polished on the D and E equations."),
+        Function("gt_jacobians", "gt_status",
+                 (_pose(), Param("solution", "gt_solution", pointer=True, const=True), Param("j5x5", "double", (25,)),
+                  Param("j5x6", "double", (30,))),
+                 "Jacobians at an IK solution of pose5: J5x5 = dq/d(X,Y,Z,alpha,gamma) and the seed's "
+                 "J5x6 = dq/d(X,Y,Z,alpha,beta,gamma), row-major, rows q1..q5. Either output may be NULL."),
+        Function("gt_fk", "gt_status",
+                 (Param("q", "double", (5,), const=True), Param("guess6", "double", (6,), const=True),
+                  Param("pose6", "double", (6,)), Param("iterations", "int", pointer=True)),
+                 "Forward kinematics: pose6 from q by Newton on the six constraints. guess6 may be NULL "
+                 "(then the home pose). iterations may be NULL."),
+        Function("gt_constraints", "gt_status",
+                 (_pose("pose6", 6), Param("q", "double", (5,), const=True), Param("phi", "double", (6,)),
+                  Param("dphi_dpose", "double", (36,)), Param("dphi_dq", "double", (30,))),
+                 "Constraint residuals and Jacobians at (pose6, q): Phi (A..F), dPhi/dpose6 (6x6), dPhi/dq "
+                 "(6x5), row-major. Any output may be NULL."),
+        Function("gt_status_name", "const char *", (Param("status", "gt_status"),), "The status's name, e.g. \"ok\"."),
+        Function("gt_link_name", "const char *", (Param("link", "int"),), "\"A\"..\"F\", \"D/E\", or \"\"."),
+    ),
+    "gantrytau_path.h": (
+        Function("gt_path_plan", "gt_status",
+                 (Param("moves", "double", ("", 7), const=True), Param("n_moves", "int"), Param("loops", "int"),
+                  Param("options", "gt_path_options", pointer=True, const=True),
+                  Param("path", "gt_path", pointer=True)),
+                 "Plan moves[n_moves][7] repeated `loops` times (then back to the first move when loops >= 2). "
+                 "GT_INVALID_INPUT for a non-finite value, a speed <= 0 where one is needed, a negative zone "
+                 "or option; GT_TOO_MANY_POINTS past GT_PATH_MAX_POINTS."),
+        Function("gt_path_evaluate", "gt_status",
+                 (Param("path", "gt_path", pointer=True, const=True), Param("t", "double"),
+                  Param("pose", "double", (5,)), Param("velocity", "double", (5,)),
+                  Param("acceleration", "double", (5,)), Param("move", "int", pointer=True)),
+                 "pose, velocity, acceleration (X, Y, Z, alpha, gamma; SI) at time t; any output may be NULL. "
+                 "*move (may be NULL) gets the index of the move being headed for."),
+    ),
+}
+
+HEADERS = {
+    "gantrytau.h": """Gantry-Tau 5-DoF kinematics: inverse kinematics, Jacobians, forward kinematics.
+
+C99, no allocation, no global mutable state, no I/O, bounded loops. Every function returns
+a gt_status; outputs are never NaN (on failure they are zeroed). Geometry is compiled in.
+
+Pose5 = (X, Y, Z, alpha, gamma) in m and rad; pose6 = (X, Y, Z, alpha, beta, gamma).
+R = Rx(alpha) Rz(gamma) Ry(beta); beta follows from links D and E.
+Mode = assembly mode "ba1 ba2 ba3" of the seed (0 = right-hand, 1 = left-hand), encoded as
+the integer ba1*4 + ba2*2 + ba3 (so "010" is 2).""",
+    "gantrytau_path.h": """Gantry-Tau Cartesian path planner (seed chapter 3, Appendix C): straight moves joined by
+parabolic blends in X, Y, Z, alpha, gamma. C99, no allocation, no I/O, bounded loops; the
+plan lives in a caller-owned gt_path. The default planner ramps start, stop and fine points
+at a bounded acceleration, clips zones to half the shorter neighbouring segment, blends
+orientation with position and times pure turns by an orientation speed; seed_compatible
+evaluates Appendix C literally. gantrytau/planner.py is the same algorithm in Python.
+
+Moves: X, Y, Z (m), alpha, gamma (rad), vel (mm/s), zone (mm), as the seed's moveL.""",
+}
+ENUMS = {"gantrytau.h": (("gt_status", "", STATUSES), ("gt_link", "LINK_", LINKS))}
+INCLUDES = {"gantrytau.h": (), "gantrytau_path.h": ("gantrytau.h",)}
+
+# ---------------------------------------------------------------- numerical settings
+
+
+@dataclass(frozen=True)
+class Setting:
+    name: str         # without the GT_ prefix
+    value: float | int
+    doc: str
+    c_value: str = ""  # when C spells it otherwise (in terms of <float.h>)
+
+
+EPSILON = 2.220446049250313e-16  # DBL_EPSILON
+SETTINGS = (
+    Setting("INVERSE_FLOOR", 1e-300, "below this a kernel's guarded reciprocal returns 0; callers check the pivot"),
+    Setting("ROOT_MAX_ITERATIONS", 60, "safeguarded Newton per root: bisection alone needs ~55"),
+    Setting("ROOT_CLUSTER", 1e-11, "an interval narrower than this with sign changes is one (multiple) root"),
+    Setting("ROOT_TOUCH", 64.0 * EPSILON, "relative size below which a Bernstein coefficient or value is zero",
+            "(64.0 * DBL_EPSILON)"),
+    Setting("SUBDIVISION_STACK", 48, "pieces pending in the Bernstein subdivision"),
+    Setting("SUBDIVISION_MAX_STEPS", 400, "pieces examined at most"),
+    Setting("POLISH_MAX_ITERATIONS", 8, "Newton on the D, E equations per root"),
+    Setting("LENGTH_TOLERANCE", 1e-11, "m: a polished root must satisfy D and E to this"),
+    Setting("ROOT_MERGE", 1e-9, "rad: roots closer than this are one root"),
+    Setting("TRACK_MAX_JUMP", 0.25, "rad: a tracking step that moves beta more falls back to a full solve"),
+    Setting("SINGULAR_PIVOT", 1e-6, "m: |dPhi_k/dq_k| / 2 below this (Jacobian entries ~1e6) is singular"),
+    Setting("SINGULAR_DETERMINANT", 1e-12, "arm-3 (beta, q3) determinant below this is singular"),
+    Setting("FK_RESIDUAL_TOLERANCE", 1e-13, "m^2 on |Kp - Kb|^2 - L^2: about 4e-14 m of link length"),
+    Setting("FK_MAX_STEP", 0.2, "m or rad: a longer Newton step is cut back (far away Newton overshoots)"),
+)
+SETTING = {s.name: s.value for s in SETTINGS}
