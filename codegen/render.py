@@ -165,4 +165,5 @@ def render_all(geometry: Geometry) -> dict[str, str]:
 
 def regenerate(geometry: Geometry, destination: Path = GENERATED) -> list[Path]:
     rendered = render_all(geometry)
-    return [write_atomically(destination / relative, text) for relative, text in sorted(rendered.items())]
+    return [write_atomically(destination / relative, text, make_folder=True)
+            for relative, text in sorted(rendered.items())]

@@ -1,7 +1,12 @@
 """The `gantrytau` command: IK, Jacobians, FK, regeneration and the demo.
 
+Each command is a thin wrapper over a plain function (`plan_and_check`, `cosimulate_path`, the
+`gantrytau.api` calls) that the demo and other Python code call too.
+
 Exit status: 0 when the command ran (a pose that cannot be solved is reported in its output,
-with its status), 2 for a usage error or an unreadable input or geometry file.
+with its status), 1 when a path fails its check or the FMUs end in error, 2 for a user error
+(`gantrytau.errors.UserError`: a bad argument, an unreadable or malformed input file, an output
+file that cannot be written). Any other exception is a bug and shows its traceback.
 """
 from __future__ import annotations
 
@@ -10,7 +15,18 @@ import csv
 import json
 import math
 import sys
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+from gantrytau.errors import UserError
+from gantrytau.files import write_atomically
+
+if TYPE_CHECKING:
+    from gantrytau.fmu.master import CosimResult
+    from gantrytau.path_program import PathProgram
+    from gantrytau.planner import SeedTrajectory, Trajectory
+    from gantrytau.preflight import PreflightReport
 
 CSV_HEADER = ["X", "Y", "Z", "alpha", "gamma"]
 SEED_POSES = (
@@ -20,8 +36,8 @@ SEED_POSES = (
 )
 
 
-class UsageError(Exception):
-    pass
+class UsageError(UserError):
+    """A command line the command cannot run: wrong number of values, conflicting options."""
 
 
 def _json_value(value):
@@ -142,78 +158,110 @@ def cmd_regenerate(args) -> int:
     return 0
 
 
-def _write_csv(rows, columns, output: str) -> None:
-    """All or nothing: written to a temporary file, renamed when complete."""
-    import os
-    import tempfile
+def _write_csv(rows, columns, output) -> None:
+    """All or nothing; a file that cannot be written is the user's to fix, not a bug."""
+    def write_rows(handle) -> None:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        writer.writerows([repr(float(v)) for v in row] for row in rows)
 
-    target = Path(output)
-    fd, temporary = tempfile.mkstemp(dir=target.parent if str(target.parent) else ".", suffix=".csv")
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(columns)
-            for row in rows:
-                writer.writerow([repr(float(v)) for v in row])
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, target)
-    except BaseException:
-        os.unlink(temporary)
-        raise
+    write_atomically(output, write_rows)
 
 
-def cmd_plan(args) -> int:
+@dataclass
+class PlannedPath:
+    """A path program, its trajectory and the pre-flight check of it (`report.ok`: it may run)."""
+    program: PathProgram
+    trajectory: Trajectory | SeedTrajectory
+    report: PreflightReport
+
+
+def plan_and_check(pathfile: str | Path, *, dt: float = 0.01, seed_compatible: bool = False, backend: str = "c",
+                   csv: str | Path | None = None, plot: str | Path | None = None) -> PlannedPath:
+    """Plan the path program in `pathfile` and check every sample, `dt` s apart, through the IK
+    and the Jacobian against the drives; only a path that passes is written (samples to `csv`,
+    their plot to `plot`). `seed_compatible` forces Appendix C as written; otherwise the
+    program's own `seed_compatible` decides."""
     from gantrytau.drive_train import load_drive_train
     from gantrytau.path_program import load_path_program
     from gantrytau.planner import make_trajectory
     from gantrytau.preflight import CSV_COLUMNS, preflight
 
-    if not (args.dt > 0.0 and math.isfinite(args.dt)):
-        raise UsageError(f"--dt must be a positive number of seconds, got {args.dt}")
-    program = load_path_program(args.pathfile)
-    trajectory = make_trajectory(program, True if args.seed_compatible else None, tstep=args.dt)
-    for warning in trajectory.warnings:
-        print(f"warning: {warning}", file=sys.stderr)
-    report = preflight(trajectory, _kinematics(args.backend), load_drive_train(), args.dt,
-                       keep_rows=bool(args.csv or args.plot))
+    program = load_path_program(pathfile)
+    trajectory = make_trajectory(program, True if seed_compatible else None, tstep=dt)
+    report = preflight(trajectory, _kinematics(backend), load_drive_train(), dt, keep_rows=bool(csv or plot))
+    planned = PlannedPath(program, trajectory, report)
     if not report.ok:
-        print(f"gantrytau plan: {program.name} fails its pre-flight check at {report.failure}; "
-              "nothing written", file=sys.stderr)
-        return 1
-    if args.csv:
-        _write_csv(report.rows, CSV_COLUMNS, args.csv)
-    if args.plot:
+        return planned  # a path that fails is not to be run, so nothing of it is written
+    if csv:
+        _write_csv(report.rows, CSV_COLUMNS, csv)
+    if plot:
         from gantrytau.plots import plot_path
 
-        mode = "seed-compatible" if (args.seed_compatible or program.seed_compatible) else "default planner"
-        plot_path(report.rows, CSV_COLUMNS, f"{program.name} ({mode}, dt = {args.dt} s)", args.plot)
-    if not args.csv:
-        clipped = sum("clipped" in w for w in trajectory.warnings)
-        print(f"{program.name}: total time {report.total_time:.3f} s, {report.samples} samples at dt = {args.dt} s, "
-              f"{clipped} clipped zone(s)")
-        print("peak actuator speeds (m/s; drive limit):")
-        for name, peak, limit in zip(("q1", "q2", "q3", "q4", "q5"), report.peak_speeds, report.speed_limits):
-            print(f"  {name}: {peak:.4f} ({100.0 * peak / limit:.1f} % of {limit:.3f})")
-    return 0
+        mode = "seed-compatible" if (seed_compatible or program.seed_compatible) else "default planner"
+        plot_path(report.rows, CSV_COLUMNS, f"{program.name} ({mode}, dt = {dt} s)", plot)
+    return planned
 
 
-def cmd_cosim(args) -> int:
+def _print_check(planned: PlannedPath) -> int:
+    """The planner's warnings and a failed check on stderr; the exit status (1: the path is refused)."""
+    for warning in planned.trajectory.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    if planned.report.ok:
+        return 0
+    print(f"gantrytau plan: {planned.program.name} fails its pre-flight check at {planned.report.failure}; "
+          "nothing written", file=sys.stderr)
+    return 1
+
+
+def _print_plan_summary(planned: PlannedPath, dt: float) -> None:
+    report = planned.report
+    clipped = sum("clipped" in w for w in planned.trajectory.warnings)
+    print(f"{planned.program.name}: total time {report.total_time:.3f} s, {report.samples} samples at dt = {dt} s, "
+          f"{clipped} clipped zone(s)")
+    print("peak actuator speeds (m/s; drive limit):")
+    for name, peak, limit in zip(("q1", "q2", "q3", "q4", "q5"), report.peak_speeds, report.speed_limits):
+        print(f"  {name}: {peak:.4f} ({100.0 * peak / limit:.1f} % of {limit:.3f})")
+
+
+def cmd_plan(args) -> int:
+    # checked here, before the path file is read, so that the message names the option
+    if not (args.dt > 0.0 and math.isfinite(args.dt)):
+        raise UsageError(f"--dt must be a positive number of seconds, got {args.dt}")
+    planned = plan_and_check(args.pathfile, dt=args.dt, seed_compatible=args.seed_compatible,
+                             backend=args.backend, csv=args.csv, plot=args.plot)
+    status = _print_check(planned)
+    if status == 0 and not args.csv:  # with a CSV the file is the answer
+        _print_plan_summary(planned, args.dt)
+    return status
+
+
+def cosimulate_path(pathfile: str | Path | None = None, *, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
+                    csv: str | Path | None = None, plot: str | Path | None = None) -> CosimResult:
+    """Co-simulate the controller and plant FMUs (FMI `fmi`, built first if out of date) on the
+    path program in `pathfile` (default the seed's SHORT PATH); the result, also written to
+    `csv` and plotted to `plot`."""
     from gantrytau.fmu.build import BUILD, build_all
     from gantrytau.fmu.master import cosimulate
 
-    build_all(BUILD, versions=(args.fmi,), only_if_stale=True)
-    result = cosimulate(args.pathfile, step=args.step, fmi=args.fmi, feedforward=args.feedforward)
-    if args.csv:
-        _write_csv(result.data, result.columns, args.csv)
-    if args.plot:
+    build_all(BUILD, versions=(fmi,), only_if_stale=True)
+    result = cosimulate(pathfile, step=step, fmi=fmi, feedforward=feedforward)
+    if csv:
+        _write_csv(result.data, result.columns, csv)
+    if plot:
         from gantrytau.plots import plot_cosim
 
-        plot_cosim(result, args.plot)
+        plot_cosim(result, plot)
+    return result
+
+
+def _print_cosim(result: CosimResult, as_json: bool) -> int:
+    """The summary on stdout; the exit status (1: an FMU ended in error)."""
     summary = result.summary()
-    if args.json:
+    if as_json:
         print(_dump(summary))
     else:
-        print(f"{result.path_name}: FMI {args.fmi}, feed-forward {args.feedforward}, step {args.step} s: "
+        print(f"{result.path_name}: FMI {result.fmi}, feed-forward {result.feedforward}, step {result.step} s: "
               f"max TCP error {1e6 * summary['max_tcp_error_m']:.3f} um, RMS {1e6 * summary['rms_tcp_error_m']:.3f} um; "
               f"{summary['sim_time_s']:.1f} s simulated in {summary['wall_time_s']:.2f} s "
               f"({summary['realtime_factor']:.0f}x real time)")
@@ -223,8 +271,14 @@ def cmd_cosim(args) -> int:
     return 0
 
 
-def cmd_demo(args) -> int:
-    kinematics = _kinematics(args.backend)
+def cmd_cosim(args) -> int:
+    result = cosimulate_path(args.pathfile, step=args.step, fmi=args.fmi, feedforward=args.feedforward,
+                             csv=args.csv, plot=args.plot)
+    return _print_cosim(result, as_json=args.json)
+
+
+def _print_seed_poses(kinematics) -> None:
+    """IK, J5x5 and FK back of each of the seed's test poses."""
     for title, pose in SEED_POSES:
         print(f"== {title}")
         result = kinematics.ik(pose, "000")
@@ -239,28 +293,31 @@ def cmd_demo(args) -> int:
         error = max(abs(a - b) for a, b in zip(fk.pose, (*pose[:4], result.solutions[0].beta, pose[4])))
         print(f"  FK from these q: {fk.status} in {fk.iterations} iterations, "
               f"max deviation from the pose {error:.2e}")
-    # the shipped paths, planned and checked through the IK, with their plots
+
+
+def cmd_demo(args) -> int:
     from gantrytau.path_program import PATHS
 
+    _print_seed_poses(_kinematics(args.backend))
     output = Path(args.output)
-    output.mkdir(parents=True, exist_ok=True)
+    output.mkdir(parents=True, exist_ok=True)  # the demo's own folder; other outputs need theirs to exist
     status = 0
+    # the shipped paths, planned and checked through the IK, with their plots
     for name in ("short_path", "long_path"):
         print(f"== path {name}.toml")
-        plot_args = argparse.Namespace(pathfile=str(PATHS / f"{name}.toml"), dt=0.01, csv=str(output / f"{name}.csv"),
-                                       plot=str(output / f"{name}.png"), seed_compatible=False, backend=args.backend)
-        if cmd_plan(plot_args) != 0:
+        csv_file, plot_file = output / f"{name}.csv", output / f"{name}.png"
+        planned = plan_and_check(PATHS / f"{name}.toml", dt=0.01, backend=args.backend, csv=csv_file, plot=plot_file)
+        if _print_check(planned) != 0:
             status = 1
             continue
-        print(f"  planned and pre-flight checked; wrote {plot_args.csv} and {plot_args.plot}")
+        print(f"  planned and pre-flight checked; wrote {csv_file} and {plot_file}")
     # the main job: both FMUs built and co-simulated on the long path
     print("== co-simulation of the long path (controller and plant FMUs, FMI 2, fmpy)")
-    cosim_args = argparse.Namespace(pathfile=str(PATHS / "long_path.toml"), step=0.001, fmi=2, feedforward=1,
-                                    csv=str(output / "cosim_long_path.csv"), plot=str(output / "cosim_long_path.png"),
-                                    json=False)
-    if cmd_cosim(cosim_args) != 0:
+    csv_file, plot_file = output / "cosim_long_path.csv", output / "cosim_long_path.png"
+    result = cosimulate_path(PATHS / "long_path.toml", step=0.001, fmi=2, feedforward=1, csv=csv_file, plot=plot_file)
+    if _print_cosim(result, as_json=False) != 0:
         status = 1
-    print(f"  wrote {cosim_args.csv} and {cosim_args.plot}")
+    print(f"  wrote {csv_file} and {plot_file}")
     return status
 
 
@@ -332,14 +389,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from gantrytau.api import mode_to_int
-    from gantrytau.geometry import GeometryError
-    from gantrytau.path_program import PathProgramError
 
     try:
         if getattr(args, "mode", None) is not None:
-            mode_to_int(args.mode)
+            mode_to_int(args.mode)  # a bad mode is refused before any work is done
         return args.run(args)
-    except (UsageError, GeometryError, PathProgramError, ValueError) as error:
+    except UserError as error:  # only the user's errors: anything else is a bug and shows its traceback
         print(f"gantrytau {args.command}: {error}", file=sys.stderr)
         return 2
 

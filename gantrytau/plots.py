@@ -1,9 +1,9 @@
 """Plots of a planned path (the seed's Figs 3.2-3.7, and the actuators)."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
+
+from .files import write_atomically
 
 
 def plot_path(rows, columns, title: str, output: str | Path) -> None:
@@ -71,20 +71,14 @@ def plot_cosim(result, output: str | Path) -> None:
 
 
 def _save(figure, axes, output) -> None:
-    """Grid on every panel, then written all or nothing (a temporary file renamed)."""
+    """Grid on every panel, then written all or nothing."""
     import matplotlib.pyplot as plt
 
     for row in axes:
         for ax in row:
             ax.grid(True, alpha=0.3)
     figure.tight_layout()
-    output = Path(output)
-    fd, temporary = tempfile.mkstemp(dir=output.parent or ".", suffix=".png")
-    os.close(fd)
     try:
-        figure.savefig(temporary, dpi=90)
-        os.replace(temporary, output)
+        write_atomically(output, lambda handle: figure.savefig(handle, format="png", dpi=90), text=False)
     finally:
         plt.close(figure)
-        if os.path.exists(temporary):
-            os.unlink(temporary)

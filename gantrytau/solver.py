@@ -432,7 +432,8 @@ def constraints(pose6, q):
         return INVALID_INPUT, [0.0] * 6, [[0.0] * 6 for _ in range(6)], [[0.0] * 5 for _ in range(6)]
     pose5 = [pose6[0], pose6[1], pose6[2], pose6[3], pose6[5]]
     trig = _trig_pose(pose5, pose6[4])
-    phi, dphi = kernels.constraints(trig, list(q))
+    out = kernels.constraints(trig, list(q))
+    phi, dphi = out.phi, out.dphi_dpose
     dq = kernels.constraints_dq(trig, list(q)).dphi_dq
     return OK, list(phi), [dphi[6 * r:6 * r + 6] for r in range(6)], [dq[5 * r:5 * r + 5] for r in range(6)]
 
@@ -481,7 +482,8 @@ def fk(q, guess6=None):
         x = [home_pose5[0], home_pose5[1], home_pose5[2], home_pose5[3], home[0], home_pose5[4]]
     for it in range(FK_MAX_ITERATIONS + 1):
         trig = _trig_pose([x[0], x[1], x[2], x[3], x[5]], x[4])
-        phi, dphi = kernels.constraints(trig, list(q))
+        out = kernels.constraints(trig, list(q))
+        phi, dphi = out.phi, out.dphi_dpose
         if max(abs(v) for v in phi) <= FK_RESIDUAL_TOLERANCE:
             return OK, [v if i < 3 else wrap_angle(v) for i, v in enumerate(x)], it
         if it == FK_MAX_ITERATIONS:

@@ -1,4 +1,5 @@
 """The `gantrytau` command's contract: arguments, JSON shapes, CSV input, errors."""
+import inspect
 import json
 import math
 import subprocess
@@ -7,6 +8,9 @@ import sys
 import pytest
 
 from conftest import HOME
+from gantrytau import cli
+from gantrytau.errors import UserError
+from gantrytau.path_program import PATHS
 
 
 def run(*args, check=True):
@@ -98,3 +102,46 @@ def test_cosim_json_and_csv(tmp_path):
     assert summary["sim_time_s"] == pytest.approx(85.1) and summary["max_tcp_error_m"] < 1e-4
     header = out.read_text().splitlines()[0].split(",")
     assert header[0] == "t" and "tcp_error" in header and "q_error5" in header and "tcp_ref_X" in header
+
+
+@pytest.mark.parametrize("content, reason", [("colour = 1\n", "colour: unknown key"),
+                                             (None, "cannot read geometry file")])
+def test_bad_geometry_file_is_a_user_error_and_nothing_written(tmp_path, content, reason):
+    geometry = tmp_path / "my_geometry.toml"
+    if content is not None:
+        geometry.write_text(content)
+    out = tmp_path / "out"
+    result = run("regenerate", "--geometry", geometry, "--output", out, check=False)
+    assert result.returncode == 2
+    assert result.stderr.startswith("gantrytau regenerate: ") and "Traceback" not in result.stderr
+    assert "my_geometry.toml" in result.stderr and reason in result.stderr
+    assert not out.exists()
+
+
+def test_usage_errors_are_user_errors():
+    assert issubclass(cli.UsageError, UserError)
+    assert cli.main(["fk", "1", "2"]) == 2
+
+
+@pytest.mark.parametrize("bug", [RuntimeError("a bug"), ValueError("a bug")])
+def test_an_internal_error_is_not_reported_as_a_usage_error(monkeypatch, capsys, bug):
+    def broken_planner(*args, **kwargs):
+        raise bug
+
+    monkeypatch.setattr("gantrytau.planner.make_trajectory", broken_planner)
+    with pytest.raises(type(bug), match="a bug"):
+        cli.main(["plan", str(PATHS / "short_path.toml")])
+    assert "gantrytau plan:" not in capsys.readouterr().err
+
+
+def test_the_demo_calls_plain_functions_not_commands():
+    # argparse builds the only Namespace objects; the demo calls plan_and_check and cosimulate_path
+    assert "Namespace(" not in inspect.getsource(cli)
+
+
+def test_cosim_bad_step_is_a_user_error():
+    # needs fmu/master.py to raise UserError for a bad step
+    result = run("cosim", "--step", "0", check=False)
+    assert result.returncode == 2
+    assert result.stderr.startswith("gantrytau cosim: ") and "step" in result.stderr
+    assert "Traceback" not in result.stderr

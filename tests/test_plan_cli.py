@@ -6,6 +6,7 @@ import sys
 import pytest
 
 from gantrytau.api import Kinematics
+from gantrytau.cli import plan_and_check
 from gantrytau.drive_train import load_drive_train
 from gantrytau.path_program import PATHS, path_program_from_dict
 from gantrytau.planner import plan
@@ -77,3 +78,31 @@ def test_bad_path_file_message(tmp_path):
     path.write_text("moves = [[0, 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 50]]\n")
     result = run("plan", path)
     assert result.returncode == 2 and "bad.toml: moves[1]: expected 7 values" in result.stderr
+
+
+def test_plan_and_check_returns_the_report_and_writes_the_samples(tmp_path):
+    out = tmp_path / "short.csv"
+    planned = plan_and_check(PATHS / "short_path.toml", dt=0.01, csv=out)
+    assert planned.report.ok and planned.report.samples == 8511
+    assert planned.report.total_time == pytest.approx(85.1) and planned.trajectory.warnings == []
+    with open(out, newline="") as handle:
+        rows = list(csv.reader(handle))
+    assert rows[0] == CSV_COLUMNS and len(rows) == 1 + 8511
+
+
+def test_plan_and_check_writes_nothing_for_a_refused_path(tmp_path):
+    moves = [[0.6542, 2.5, 1.0886, 0.0, 0.0, 0, 0], [0.9542, 2.5, 1.0886, 0.0, 0.0, 50, 0]]
+    path, out = _write(tmp_path, moves), tmp_path / "out.csv"
+    planned = plan_and_check(path, csv=out, plot=tmp_path / "out.png")
+    assert not planned.report.ok and "IK unreachable" in planned.report.failure
+    assert list(tmp_path.iterdir()) == [path]
+
+
+@pytest.mark.parametrize("option", ["--csv", "--plot"])
+def test_unwritable_output_is_a_user_error_and_nothing_written(tmp_path, option):
+    target = tmp_path / "out"
+    target.mkdir()  # a folder where the file should go: not writable, even by root
+    result = run("plan", PATHS / "short_path.toml", option, target)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert f"gantrytau plan: {target}: cannot write (Is a directory)" in result.stderr
+    assert list(tmp_path.iterdir()) == [target] and list(target.iterdir()) == []

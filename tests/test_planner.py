@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from gantrytau.path_program import PATHS, PathProgramError, load_path_program, path_program_from_dict
+from gantrytau.path_program import MAX_POINTS, PATHS, PathProgramError, load_path_program, path_program_from_dict
 from gantrytau.planner import SeedTrajectory, plan
 
 SHORT = PATHS / "short_path.toml"
@@ -160,7 +160,7 @@ BAD = [
     ({"moves": [[0, 0, 0, 0, 0, 0, 0], [1, float("nan"), 0, 0, 0, 50, 5]]}, "moves[1].Y: must be finite"),
     ({"moves": [[0, 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 50, -1]]}, "moves[1].zone: must not be negative"),
     ({"moves": [[0, 0, 0, 0, 0, 0, 0]] * 2, "speed": 3}, "speed: unknown key"),
-    ({"moves": [[i, 0, 0, 0, 0, 50, 0] for i in range(300)]}, "more than the planner's 256"),
+    ({"moves": [[i, 0, 0, 0, 0, 50, 0] for i in range(MAX_POINTS + 44)]}, f"more than the planner's {MAX_POINTS}"),
     ({"moves": [[0, 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 50, 5]], "max_accel": 0}, "max_accel: must be positive"),
     ({"moves": [[0, 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, "fast", 5]]}, "moves[1].vel: expected a number"),
     ({"moves": [[0, 0, 0, 0, 0, 0, 0]]}, "at least 2 moves"),
@@ -210,3 +210,18 @@ def test_c_planner_refuses_what_python_refuses():
         SeedTrajectory(program)
     with pytest.raises(ValueError, match="refused the path"):
         CTrajectory(program, True)
+
+
+def test_c_planner_equals_python_at_full_capacity():
+    """As many points as the planner holds (the capacity of gantrytau/abi.py), every other one a
+    corner with a zone: the C's fixed arrays hold them all, and C and Python agree."""
+    from gantrytau.c_backend import CTrajectory
+
+    moves = [[0.6 + 0.001 * i, 0.8 + 0.01 * (i % 2), 1.0, 0.0, 0.0, 50, 2 * (i % 2)] for i in range(MAX_POINTS)]
+    program = _program(moves)
+    python, c = plan(program), CTrajectory(program)
+    assert len(python.pieces) <= 2 * MAX_POINTS + 1
+    assert c.total_time == pytest.approx(python.total_time, abs=1e-12)
+    for t in np.linspace(0.0, python.total_time, 5001):
+        for a, b in zip(python.evaluate(t), c.evaluate(t)):
+            assert max(abs(x - y) for x, y in zip(a, b)) <= 1e-12

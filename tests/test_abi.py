@@ -1,0 +1,117 @@
+"""The interface table (gantrytau/abi.py) is the one source of the C headers and the ctypes
+binding: the compiler's layouts and values equal the binding's, and a capacity changed in the
+table alone, then regenerated, leaves every test green."""
+import ctypes
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from gantrytau import abi
+from gantrytau.c_backend import GENERATED_C, STRUCTURES
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _c_report(tmp_path) -> dict[str, int]:
+    """name -> value as the C compiler sees it: sizes and offsets of every struct field, the
+    capacities and the enumerators, from a program that includes the generated headers."""
+    lines = []
+    for structs in abi.STRUCTS.values():
+        for struct in structs:
+            lines.append(f'    printf("sizeof {struct.name} %zu\\n", sizeof({struct.name}));')
+            for f in struct.fields:
+                lines.append(f'    printf("offsetof {struct.name}.{f.name} %zu\\n", offsetof({struct.name}, {f.name}));')
+    for constants in abi.CAPACITIES.values():
+        for c in constants:
+            lines.append(f'    printf("GT_{c.name} %d\\n", (int)GT_{c.name});')
+    for _, prefix, members in abi.ENUMS["gantrytau.h"]:
+        for m in members:
+            name = f"GT_{prefix}{m.name.upper()}"
+            lines.append(f'    printf("{name} %d\\n", (int){name});')
+    source = tmp_path / "report.c"
+    source.write_text('#include <stddef.h>\n#include <stdio.h>\n#include "gantrytau_path.h"\n\nint main(void)\n{\n'
+                      + "\n".join(lines) + "\n    return 0;\n}\n")
+    binary = tmp_path / "report"
+    subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", "-I", str(GENERATED_C), str(source), "-o", str(binary)],
+                   check=True)
+    output = subprocess.run([str(binary)], capture_output=True, text=True, check=True).stdout
+    return {" ".join(line.split()[:-1]): int(line.split()[-1]) for line in output.splitlines()}
+
+
+def test_struct_layouts_equal_the_compilers(tmp_path):
+    report = _c_report(tmp_path)
+    for structs in abi.STRUCTS.values():
+        for struct in structs:
+            binding = STRUCTURES[struct.name]
+            assert ctypes.sizeof(binding) == report[f"sizeof {struct.name}"], struct.name
+            for f in struct.fields:
+                assert getattr(binding, f.name).offset == report[f"offsetof {struct.name}.{f.name}"], f.name
+
+
+def test_capacities_and_enumerators_equal_the_table(tmp_path):
+    report = _c_report(tmp_path)
+    for constants in abi.CAPACITIES.values():
+        for c in constants:
+            assert report[f"GT_{c.name}"] == c.value == getattr(abi, c.name)
+    assert [report[f"GT_{m.name.upper()}"] for m in abi.STATUSES] == list(range(len(abi.STATUS_NAMES)))
+    assert {m.value: report[f"GT_LINK_{m.name.upper()}"] for m in abi.LINKS} == {m.value: m.value for m in abi.LINKS}
+
+
+def test_status_and_link_names_come_from_the_table(c_kinematics):
+    from gantrytau.c_backend import _library
+
+    library = _library()
+    assert [library.gt_status_name(code).decode() for code in range(len(abi.STATUS_NAMES))] == list(abi.STATUS_NAMES)
+    assert library.gt_status_name(len(abi.STATUS_NAMES)).decode() == "unknown"
+    labels = {m.value: m.label for m in abi.LINKS}
+    assert {code: library.gt_link_name(code).decode() for code in labels} == labels
+
+
+def _source_tree() -> list[str]:
+    listed = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
+                            capture_output=True, text=True, check=True).stdout.splitlines()
+    return [name for name in listed if (ROOT / name).is_file()]
+
+
+def _import_root(tree: Path, folder: Path) -> None:
+    """`gantrytau` importable from the copy, with the package layout pyproject.toml maps."""
+    package = folder / "gantrytau"
+    package.mkdir(parents=True)
+    for item in (tree / "gantrytau").iterdir():
+        (package / item.name).symlink_to(item)
+    for name, source in (("derive", "derive"), ("codegen", "codegen"), ("fmu", "fmu"),
+                         ("generated", "generated/python")):
+        (package / name).symlink_to(tree / source)
+
+
+@pytest.mark.skipif(os.environ.get("GANTRYTAU_CAPACITY_COPY") == "1", reason="runs inside the capacity test")
+def test_a_capacity_changed_in_the_table_alone_leaves_every_test_green(tmp_path):
+    """The planner's point capacity 256 -> 512 in gantrytau/abi.py only, regenerate, then the
+    whole suite in that copy (before the table, this segfaulted in the C-planner test)."""
+    tree = tmp_path / "tree"
+    for name in _source_tree():
+        target = tree / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, target)
+    table = tree / "gantrytau" / "abi.py"
+    text = table.read_text()
+    assert text.count("PATH_MAX_POINTS = 256 ") == 1
+    table.write_text(text.replace("PATH_MAX_POINTS = 256 ", "PATH_MAX_POINTS = 512 "))
+    _import_root(tree, tmp_path / "importroot")
+    # run from a folder without a gantrytau/ of its own, so only the import root provides it
+    env = dict(os.environ, PYTHONPATH=str(tmp_path / "importroot"), GANTRYTAU_CAPACITY_COPY="1")
+    probe = subprocess.run([sys.executable, "-c", "import gantrytau.derive.kernels as k, gantrytau.abi as a; "
+                            "print(k.__file__, a.__file__, a.PATH_MAX_POINTS)"],
+                           cwd=tmp_path, env=env, capture_output=True, text=True, check=True).stdout.split()
+    assert all(str(tmp_path) in name for name in probe[:2]) and probe[2] == "512", probe
+    subprocess.run([sys.executable, "-m", "gantrytau.cli", "regenerate"], cwd=tmp_path, env=env, check=True,
+                   capture_output=True)
+    assert "#define GT_PATH_MAX_POINTS 512" in (tree / "generated" / "c" / "gantrytau_path.h").read_text()
+    result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", str(tree / "tests")],
+                            cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
+    assert " passed" in result.stdout and " failed" not in result.stdout
