@@ -2,10 +2,11 @@
 
 Per FMU: render modelDescription.xml (and, for FMI 3, sources/buildDescription.xml) and the C
 header config.h from fmu/variables.py through templates/fmu/; gather the sources (the
-generated kinematics and planner C, the FMU core, the FMI wrapper, the model); write the path
-programs into resources/; compile the Linux binary; zip with fixed dates and order. The
-instantiation token (GUID) is a hash of everything else in the FMU, so a rebuild of the same
-inputs gives the same bytes and any change gives a new token.
+generated kinematics and planner C, the FMU core, the FMI wrapper, the model); write the shipped
+path programs into resources/ in the one form the controller reads (PathProgram.resource_text);
+compile the Linux binary; zip with fixed dates and order. The instantiation token (GUID) is a
+hash of everything else in the FMU, so a rebuild of the same inputs gives the same bytes and any
+change gives a new token.
 """
 from __future__ import annotations
 
@@ -20,8 +21,9 @@ from gantrytau.c_backend import RUNTIME_C
 from gantrytau.codegen.printers import float_literal
 from gantrytau.codegen.render import GENERATED, environment
 from gantrytau.drive_train import DriveTrain, load_drive_train
+from gantrytau.files import write_atomically
 from gantrytau.geometry import Geometry, load_geometry
-from gantrytau.path_program import PATHS, PathProgram, load_path_program
+from gantrytau.path_program import PATHS, load_path_program
 
 from .variables import UNITS, Model, Variable, controller_model, plant_model
 
@@ -102,23 +104,14 @@ def _variable_context(model: Model):
     }
 
 
-def path_resource(program: PathProgram) -> str:
-    """A path program in the plain format the controller reads (controller.c, load_path)."""
-    lines = ["gantrytau-path 1", f"loops {program.loops}",
-             "options " + " ".join(float_literal(v) for v in (program.ori_speed, program.ori_accel, program.max_accel))
-             + f" {int(program.seed_compatible)}",
-             f"moves {len(program.moves)}"]
-    lines += [" ".join(float_literal(v) for v in move) for move in program.moves]
-    return "\n".join(lines) + "\n"
-
-
 def _sources(model: Model, fmi: int) -> dict[str, bytes]:
     files = {}
     for folder, names in ((RUNTIME_C, ("gantrytau.c", "gantrytau_path.c")),
                           (GENERATED / "c", ("gantrytau.h", "gantrytau_path.h", "gantrytau_kernels.h"))):
         for name in names:
             files[name] = (folder / name).read_bytes()
-    for name in ("fmu_core.c", "fmu_core.h", WRAPPER[fmi], f"{model.c_source}.c", f"{model.state_header}.h"):
+    for name in ("fmu_core.c", "fmu_core.h", "drive_train.h", WRAPPER[fmi], f"{model.c_source}.c",
+                 f"{model.state_header}.h"):
         files[name] = (FMU_C / name).read_bytes()
     return files
 
@@ -152,8 +145,7 @@ def render_fmu(model: Model, fmi: int) -> dict[str, bytes]:
                 **common).encode()
         if model.name == "GantryTauController":
             for name in SHIPPED_PATHS:
-                files[f"resources/{name}.path"] = path_resource(load_path_program(PATHS / f"{name}.toml")).encode()
-                files[f"resources/{name}.toml"] = (PATHS / f"{name}.toml").read_bytes()
+                files[f"resources/{name}.path"] = load_path_program(PATHS / f"{name}.toml").resource_text().encode()
         return files
 
     token = _token(render(TOKEN_PLACEHOLDER))
@@ -178,21 +170,16 @@ def compile_binary(model: Model, fmi: int, files: dict[str, bytes], work: Path) 
 
 def write_zip(files: dict[str, bytes], target: Path) -> None:
     """Entries sorted, fixed dates and permissions: the same files give the same bytes."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, temporary = tempfile.mkstemp(dir=target.parent, suffix=".fmu")
-    os.close(fd)
-    try:
-        with zipfile.ZipFile(temporary, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+
+    def write(handle) -> None:
+        with zipfile.ZipFile(handle, "w", compression=zipfile.ZIP_DEFLATED) as archive:
             for name in sorted(files):
                 info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
                 info.compress_type = zipfile.ZIP_DEFLATED
                 info.external_attr = 0o644 << 16
                 archive.writestr(info, files[name])
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, target)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
+
+    write_atomically(target, write, text=False, make_folder=True)
 
 
 def models(geometry: Geometry, drive: DriveTrain) -> list[Model]:

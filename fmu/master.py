@@ -2,9 +2,10 @@
 
 Fixed communication step, Jacobi scheme: at each communication point both FMUs' outputs are
 exchanged (controller w_cmd -> plant, plant q -> controller q_meas), then both step from the
-same time. The controller is written for this scheme (see fmu/c/controller.c). A path program
-other than the two shipped in the controller FMU is written into the extracted FMU's
-resources; the FMU file itself is not changed.
+same time. The controller is written for this scheme (see fmu/c/controller.c). The path program
+is written into the extracted controller's resources (PathProgram.resource_text, the form the
+FMU reads); the FMU file itself is not changed. The run lasts as long as the C planner, the one
+the controller runs, says the path does.
 """
 from __future__ import annotations
 
@@ -21,10 +22,11 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
+from gantrytau.c_backend import CTrajectory
+from gantrytau.errors import UserError
 from gantrytau.path_program import PATHS, PathProgram, load_path_program
-from gantrytau.planner import make_trajectory
 
-from .build import BUILD, fmu_path, path_resource
+from .build import BUILD, fmu_path
 
 COLUMNS = (["t"] + [f"tcp_ref_{c}" for c in ("X", "Y", "Z", "alpha", "gamma")] + ["beta_ref"]
            + [f"tcp_{c}" for c in ("X", "Y", "Z", "alpha", "beta", "gamma")]
@@ -99,13 +101,14 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
                kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None) -> CosimResult:
     """Co-simulate `path` (default the SHORT PATH) to its end, or to stop_time."""
     if not (step > 0.0 and math.isfinite(step)):
-        raise ValueError(f"the communication step must be a positive number of seconds, got {step}")
+        raise UserError(f"the communication step must be a positive number of seconds, got {step}")
     if fmi not in (2, 3):
-        raise ValueError(f"fmi must be 2 or 3, got {fmi}")
+        raise UserError(f"fmi must be 2 or 3, got {fmi}")
     if feedforward not in (0, 1, 2):
-        raise ValueError(f"feedforward must be 0, 1 or 2, got {feedforward}")
+        raise UserError(f"feedforward must be 0, 1 or 2, got {feedforward}")
     program: PathProgram = load_path_program(path or PATHS / "short_path.toml")
-    total = make_trajectory(program).total_time if stop_time is None else stop_time
+    # the controller plans a seed_compatible path with the communication step as Tstep
+    total = CTrajectory(program, tstep=step).total_time if stop_time is None else stop_time
     n_steps = int(math.ceil(total / step - 1e-9))
     stop_time = n_steps * step
     workdir = Path(tempfile.mkdtemp(prefix="gantrytau-cosim-"))
@@ -113,7 +116,7 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         controller = _Model(fmu_path("GantryTauController", fmi, folder), fmi, "controller", workdir)
         plant = _Model(fmu_path("GantryTauPlant", fmi, folder), fmi, "plant", workdir)
         resource = "cosim_path"
-        Path(controller.unzipdir, "resources", f"{resource}.path").write_text(path_resource(program))
+        Path(controller.unzipdir, "resources", f"{resource}.path").write_text(program.resource_text())
         for model in (controller, plant):
             model.slave.instantiate()
             if fmi == 2:

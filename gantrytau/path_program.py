@@ -9,7 +9,8 @@
 
 vel of move k is the speed of the segment that ends at move k; zone of move k is the corner
 zone there (0: a "fine" point, stopped at). A bad file is refused with a message naming the
-move and the field.
+move and the field. `PathProgram.resource_text()` is the validated program in the one form the
+controller FMU reads from its resources.
 """
 from __future__ import annotations
 
@@ -46,6 +47,28 @@ class PathProgram:
         if self.loops == 1:
             return list(self.moves)
         return list(self.moves) * self.loops + [self.moves[0]]
+
+    def resource_text(self) -> str:
+        """The program as the controller FMU reads it from its resources (fmu/c/controller.c,
+        read_program), in plain text that C's fscanf parses, every number written so that it
+        reads back as the same double:
+
+            gantrytau-path 1
+            loops <loops>
+            options <ori_speed> <ori_accel> <max_accel> <seed_compatible: 0 or 1>
+            moves <number of moves>
+            <X> <Y> <Z> <alpha> <gamma> <vel> <zone>      (one line per move, units as in the TOML)
+
+        It is written only from a validated program, so the controller checks its layout, not
+        its values (the C planner, gt_path_plan, refuses what it cannot plan)."""
+        def numbers(values) -> str:
+            return " ".join(repr(float(v)) for v in values)
+
+        lines = ["gantrytau-path 1", f"loops {self.loops}",
+                 f"options {numbers((self.ori_speed, self.ori_accel, self.max_accel))} {int(self.seed_compatible)}",
+                 f"moves {len(self.moves)}"]
+        lines += [numbers(move) for move in self.moves]
+        return "\n".join(lines) + "\n"
 
 
 def _number(value, field: str) -> float:

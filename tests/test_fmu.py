@@ -271,3 +271,47 @@ def test_ecospy_equals_fmpy(fmus, fmi):
     columns += [ours.columns.index(f"q_ref{i}") for i in range(1, 6)]
     theirs = np.array(rows)
     assert np.max(np.abs(ours.data[::100][:len(theirs)][:, columns] - theirs)) <= 1e-9
+
+
+# ---------------------------------------------------------------- the path program in the FMU
+
+
+def test_resources_hold_the_path_programs_in_one_form(fmus):
+    from gantrytau.path_program import PATHS, load_path_program
+
+    with zipfile.ZipFile(fmu_path("GantryTauController", 2, fmus)) as archive:
+        resources = {name: archive.read(name).decode() for name in archive.namelist() if name.startswith("resources/")}
+    assert resources == {f"resources/{name}.path": load_path_program(PATHS / f"{name}.toml").resource_text()
+                         for name in ("short_path", "long_path")}
+
+
+@pytest.mark.parametrize("step", [0.01, 0.001])
+def test_seed_compatible_path_takes_the_step_as_tstep(fmus, tmp_path, step):
+    from gantrytau.c_backend import CTrajectory
+    from gantrytau.path_program import PATHS, load_path_program
+
+    # the SHORT PATH with tzone = 1.2045 s: a 10 ms sample falls where the blend, one Tstep late,
+    # has started for Tstep = 1 ms but not for 10 ms; and no sample falls on one of Appendix C's
+    # jumps, where a time a rounding off would take the other branch
+    pathfile = tmp_path / "seed_short_path.toml"
+    pathfile.write_text((PATHS / "short_path.toml").read_text().replace(", 50, 60]", ", 50, 60.225]")
+                        + "seed_compatible = true\n")
+    result = cosimulate(pathfile, step=step, fmi=2, feedforward=1, folder=fmus)
+    assert result.final_status == (0, 0)
+    seed = CTrajectory(load_path_program(pathfile), True, step)
+    expected = np.array([seed.evaluate(t)[0] for t in result.column("t")])
+    columns = [f"tcp_ref_{c}" for c in ("X", "Y", "Z", "alpha", "gamma")]
+    ours = np.column_stack([result.column(c) for c in columns])
+    np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("arguments,message", [
+    ({"step": 0.0}, "the communication step must be a positive number of seconds, got 0.0"),
+    ({"fmi": 1}, "fmi must be 2 or 3, got 1"),
+    ({"feedforward": 3}, "feedforward must be 0, 1 or 2, got 3"),
+])
+def test_bad_master_arguments_are_user_errors(fmus, arguments, message):
+    from gantrytau.errors import UserError
+
+    with pytest.raises(UserError, match=message):
+        cosimulate(folder=fmus, **arguments)

@@ -9,63 +9,82 @@
  */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
+#include "drive_train.h"
 #include "fmu_core.h"
-
-#define PI 3.14159265358979323846
 
 void model_reset(fmu_instance *m)
 {
-    memset(&m->model.path, 0, sizeof m->model.path);
+    memset(&m->model, 0, sizeof m->model);
     m->model.beta = NAN;
-    m->model.ahead_valid = 0;
 }
 
-/* A path program as written by fmu/build.py: "gantrytau-path 1", "loops N", "options
- * ori_speed ori_accel max_accel seed_compatible", "moves N", then N lines of 7 numbers. */
+/* The layout PathProgram.resource_text writes (gantrytau/path_program.py documents it). The
+ * values are the planner's to check (gt_path_plan); the count only against the buffer. */
+static int read_program(FILE *handle, controller_program *program)
+{
+    gt_path_options *options = &program->options;
+    char word[32];
+    int version = 0, i, k;
+    if (fscanf(handle, "%31s %d", word, &version) != 2 || strcmp(word, "gantrytau-path") != 0 || version != 1
+        || fscanf(handle, "%31s %d", word, &program->loops) != 2 || strcmp(word, "loops") != 0
+        || fscanf(handle, "%31s %lf %lf %lf %d", word, &options->ori_speed, &options->ori_accel, &options->max_accel,
+                  &options->seed_compatible) != 5 || strcmp(word, "options") != 0
+        || fscanf(handle, "%31s %d", word, &program->n_moves) != 2 || strcmp(word, "moves") != 0
+        || program->n_moves > GT_PATH_MAX_POINTS) {
+        return 0;
+    }
+    for (i = 0; i < program->n_moves; ++i) {
+        for (k = 0; k < 7; ++k) {
+            if (fscanf(handle, "%lf", &program->moves[i][k]) != 1) return 0;
+        }
+    }
+    return 1;
+}
+
+/* tstep is Appendix C's Tstep; only a seed_compatible path uses it */
+static gt_status plan_path(fmu_instance *m, double tstep)
+{
+    controller_program *program = &m->model.program;
+    program->options.seed_tstep = tstep;
+    return gt_path_plan((const double(*)[7])program->moves, program->n_moves, program->loops, &program->options,
+                        &m->model.path);
+}
+
 static fmu_status load_path(fmu_instance *m, const char *file)
 {
-    static double moves[GT_PATH_MAX_POINTS][7];
-    gt_path_options options;
-    char word[32];
-    int version = 0, loops = 0, n = 0, seed = 0, i, k;
     gt_status status;
+    int readable;
     FILE *handle = fopen(file, "r");
     if (handle == NULL) {
         fmu_log(m, FMU_ERROR, "path: cannot open %s (is \"%s\" a path program in the resources?)", file,
                 m->strings[FMU_STRING_path]);
         return FMU_ERROR;
     }
-    memset(&options, 0, sizeof options);
-    if (fscanf(handle, "%31s %d", word, &version) != 2 || strcmp(word, "gantrytau-path") != 0 || version != 1
-        || fscanf(handle, "%31s %d", word, &loops) != 2 || strcmp(word, "loops") != 0
-        || fscanf(handle, "%31s %lf %lf %lf %d", word, &options.ori_speed, &options.ori_accel, &options.max_accel,
-                  &seed) != 5 || strcmp(word, "options") != 0
-        || fscanf(handle, "%31s %d", word, &n) != 2 || strcmp(word, "moves") != 0 || n < 2 || n > GT_PATH_MAX_POINTS) {
-        fclose(handle);
-        fmu_log(m, FMU_ERROR, "path: %s is not a gantrytau-path 1 file", file);
+    readable = read_program(handle, &m->model.program);
+    fclose(handle);
+    if (!readable) {
+        fmu_log(m, FMU_ERROR, "path: %s is not a gantrytau-path 1 file (PathProgram.resource_text)", file);
         return FMU_ERROR;
     }
-    for (i = 0; i < n; ++i) {
-        for (k = 0; k < 7; ++k) {
-            if (fscanf(handle, "%lf", &moves[i][k]) != 1) {
-                fclose(handle);
-                fmu_log(m, FMU_ERROR, "path: %s: move %d, value %d is missing or not a number", file, i, k + 1);
-                return FMU_ERROR;
-            }
-        }
-    }
-    fclose(handle);
-    options.seed_compatible = seed;
-    options.seed_tstep = 0.001;
-    status = gt_path_plan((const double(*)[7])moves, n, loops, &options, &m->model.path);
+    /* Tstep is the communication step, unknown before the first doStep, which plans a
+     * seed_compatible path again with it; the outputs at the start time use Tstep = 0 */
+    status = plan_path(m, 0.0);
     if (status != GT_OK) {
         fmu_log(m, FMU_ERROR, "path: the planner refuses %s: %s", file, gt_status_name(status));
         return FMU_ERROR;
     }
     return FMU_OK;
+}
+
+/* Appendix C's Tstep is its sampling period, so a seed_compatible path takes the step's. */
+static gt_status plan_for_step(fmu_instance *m, double step)
+{
+    const gt_path_options *options = &m->model.program.options;
+    if (!options->seed_compatible || options->seed_tstep == step) return GT_OK;
+    m->model.ahead_valid = 0; /* evaluated with the previous Tstep */
+    return plan_path(m, step);
 }
 
 /* The reference at time t: pose from the planner, q by tracking IK, qd = J5x5 * velocity. */
@@ -113,8 +132,7 @@ static void command(fmu_instance *m, const double feedforward[5], const double e
 {
     int i;
     for (i = 0; i < 5; ++i) {
-        const double gain = 2.0 * PI * m->reals[FMU_REAL_belt_ratio + i] / m->reals[FMU_REAL_lead + i];
-        m->reals[FMU_REAL_w_cmd + i] = gain * (feedforward[i] + m->reals[FMU_REAL_Kv] * error[i]);
+        m->reals[FMU_REAL_w_cmd + i] = drive_gain(m, i) * (feedforward[i] + m->reals[FMU_REAL_Kv] * error[i]);
     }
 }
 
@@ -178,19 +196,25 @@ fmu_status model_initialize(fmu_instance *m)
     return FMU_OK;
 }
 
+/* The reference at time + step: the previous step's look-ahead when it was computed for then. */
+static gt_status next_reference(fmu_instance *m, double time, double step, controller_reference *r)
+{
+    if (m->model.ahead_valid && fabs(m->model.ahead.time - (time + step)) <= 1e-12 * fmax(1.0, time)) {
+        *r = m->model.ahead;
+        return GT_OK;
+    }
+    return reference_at(m, time + step, r);
+}
+
 fmu_status model_do_step(fmu_instance *m, double time, double step)
 {
     controller_reference next, after;
     double feedforward[5], error[5];
     const int mode = m->integers[FMU_INTEGER_feedforward];
-    gt_status status = GT_OK;
+    gt_status status = plan_for_step(m, step);
     int i;
     for (i = 0; i < 5; ++i) error[i] = m->reals[FMU_REAL_q_ref + i] - m->reals[FMU_REAL_q_meas + i];
-    if (m->model.ahead_valid && fabs(m->model.ahead.time - (time + step)) <= 1e-12 * fmax(1.0, time)) {
-        next = m->model.ahead;
-    } else {
-        status = reference_at(m, time + step, &next);
-    }
+    if (status == GT_OK) status = next_reference(m, time, step, &next);
     if (status == GT_OK) status = reference_at(m, time + 2.0 * step, &after);
     if (status != GT_OK) {
         stop(m, status);

@@ -175,7 +175,7 @@ static const fmu_variable *fmu_find(unsigned int vr)
 
 static const char *fmu_type_name(fmu_type type)
 {
-    static const char *names[] = { "Real", "Integer", "Boolean", "String" };
+    static const char *const names[] = { "Real", "Integer", "Boolean", "String" };
     return names[type];
 }
 

@@ -7,9 +7,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "drive_train.h"
 #include "fmu_core.h"
-
-#define PI 3.14159265358979323846
 
 void model_reset(fmu_instance *m)
 {
@@ -64,7 +63,7 @@ fmu_status model_do_step(fmu_instance *m, double time, double step)
     int i;
     (void)time;
     for (i = 0; i < 5; ++i) {
-        const double gain = 2.0 * PI * m->reals[FMU_REAL_belt_ratio + i] / m->reals[FMU_REAL_lead + i];
+        const double gain = drive_gain(m, i);
         const double command = fmax(-w_max, fmin(w_max, m->reals[FMU_REAL_w_cmd + i]));
         const double omega = m->model.omega[i];
         /* exact solution of tau w' = command - w with the command held over the step */

@@ -74,8 +74,9 @@ static const double gt_home_pose5[5] = { 0.6542, 0.7964, 1.0886, 0.0, 0.0 };  /*
 #define GT_POSE_CB 7
 #define GT_POSE_SB 8
 
-static const char *const gt_status_names[] = { "ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input", "not_converged", "too_many_points" };
-static const char *const gt_link_labels[] = { "A", "B", "C", "D", "E", "F", "D/E" };
+/* names as character arrays, not pointers: read-only data that needs no relocation */
+static const char gt_status_names[][21] = { "ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input", "not_converged", "too_many_points" };
+static const char gt_link_labels[][4] = { "A", "B", "C", "D", "E", "F", "D/E" };
 
 static inline double gt_safe_inverse(double x) { return fabs(x) > GT_INVERSE_FLOOR ? 1.0 / x : 0.0; }
 static inline double gt_safe_sqrt(double x) { return x > 0.0 ? sqrt(x) : 0.0; }
