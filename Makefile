@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 CC     ?= gcc
 CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2
 
-.PHONY: venv demo test regenerate check-generated lib example bench fmu clean
+.PHONY: venv demo test property regenerate check-generated lib example bench fmu clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,10 @@ fmu: $(STAMP)
 ## the tests (pytest), including the golden check of generated/
 test: $(STAMP)
 	$(BIN)/pytest -q
+
+## the Hypothesis property tests, long (the test suite runs them short)
+property: $(STAMP)
+	HYPOTHESIS_PROFILE=long $(BIN)/pytest -q -m property -p no:cacheprovider
 
 ## re-derive and re-emit generated/ after a geometry change
 regenerate: $(STAMP)

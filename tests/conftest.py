@@ -1,8 +1,18 @@
 """Shared fixtures: the default geometry, an independent numpy model, random reachable poses."""
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
+
+# Property tests: a short, deterministic run by default (CI); `make property` runs the long one.
+settings.register_profile("ci", max_examples=200, deadline=None, derandomize=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("long", max_examples=20000, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 from gantrytau.api import Kinematics
 from gantrytau.geometry import LINK_NAMES, load_geometry
