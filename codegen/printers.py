@@ -1,15 +1,42 @@
-"""Code printers for C99 and Python: exact float literals, integer powers as products."""
+"""Code printers for C99 and Python: exact float literals, integer powers as products.
+
+No non-finite number is ever printed: a value that is (or rounds to) inf or nan, and SymPy's
+oo, -oo, zoo and nan, raise NonFiniteLiteral naming the value. The geometry checks
+(gantrytau/geometry.py, gantrytau/geometry_check.py) refuse such geometries first; this is the
+last line of defence, so that no `inf` (undeclared in C) or `nan` reaches generated code.
+"""
 from __future__ import annotations
+
+import math
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.pycode import PythonCodePrinter
 
 
+class NonFiniteLiteral(ValueError):
+    """A value with no finite double: generated code must never contain inf or nan."""
+
+
+def _describe(value) -> str:
+    text = str(value)
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
+
+
 def float_literal(value) -> str:
-    """The shortest decimal that reads back as the double nearest `value` (exact round trip)."""
-    text = repr(float(value))
-    return text if any(ch in text for ch in ".en") else text + ".0"
+    """The shortest decimal that reads back as the double nearest `value` (exact round trip).
+
+    Refuses (NonFiniteLiteral) a value whose double is not finite: inf, nan, or a number beyond
+    the double range (which float() rounds to inf or cannot convert at all)."""
+    try:
+        number = float(value)
+    except OverflowError:
+        number = math.inf
+    if not math.isfinite(number):
+        raise NonFiniteLiteral(f"cannot print {_describe(value)} as a floating-point literal: "
+                               f"its double is {number!r}, and generated code holds finite numbers only")
+    text = repr(number)
+    return text if any(ch in text for ch in ".e") else text + ".0"
 
 
 class _LiteralsAndPowers:
@@ -19,6 +46,14 @@ class _LiteralsAndPowers:
 
     _print_Integer = _print_Rational
     _print_Float = _print_Rational
+
+    def _print_non_finite(self, expr):
+        raise NonFiniteLiteral(f"cannot print {expr} in generated code: generated code holds finite numbers only")
+
+    _print_Infinity = _print_non_finite
+    _print_NegativeInfinity = _print_non_finite
+    _print_ComplexInfinity = _print_non_finite
+    _print_NaN = _print_non_finite
 
     def _print_Pow(self, expr):
         base, exponent = expr.base, expr.exp

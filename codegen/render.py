@@ -1,8 +1,11 @@
 """Render what is derived into generated/: the kernels (C and Python) and the C headers of the
 interface table (gantrytau/abi.py).
 
-Everything is rendered in memory first; files are written only when all of them rendered, each
-through a temporary file and a rename, so a failure leaves the previous tree intact.
+The geometry is checked first (gantrytau/geometry_check.py: distinct joints, links that reach,
+a reachable and well conditioned home pose); a geometry that fails is refused before anything
+is derived. Everything is then rendered in memory; files are written only when all of them
+rendered, each through a temporary file and a rename, so a failure leaves the previous tree
+intact.
 """
 from __future__ import annotations
 
@@ -15,6 +18,7 @@ from gantrytau import abi
 from gantrytau.derive.kernels import TRIG_POSE_BETA, Kernel, all_kernels, geometry_constants
 from gantrytau.files import write_atomically
 from gantrytau.geometry import Geometry
+from gantrytau.geometry_check import check_geometry_model
 
 from .expressions import StraightLine, straight_line
 from .printers import float_literal, print_c, print_python
@@ -164,6 +168,8 @@ def render_all(geometry: Geometry) -> dict[str, str]:
 
 
 def regenerate(geometry: Geometry, destination: Path = GENERATED) -> list[Path]:
+    """Check the geometry (ModelCheckError names the failed check), render everything, then write."""
+    check_geometry_model(geometry)
     rendered = render_all(geometry)
     return [write_atomically(destination / relative, text, make_folder=True)
             for relative, text in sorted(rendered.items())]

@@ -3,6 +3,12 @@
 Values are kept as exact rationals (Fraction of the decimal written in the file), so the
 symbolic model folds them without floating-point noise and regenerated code depends only on
 what the file says.
+
+Loading checks each value on its own (cheap): a number, finite, and within a sane range for a
+machine of this kind (the bounds below; the message names the field). What the kinematic model
+needs of the values together (distinct joints, links that reach, a reachable and well
+conditioned home pose) is checked by `gantrytau.geometry_check`, which `gantrytau regenerate`
+runs before it writes anything.
 """
 from __future__ import annotations
 
@@ -24,6 +30,14 @@ SOURCES = ("seed", "assumed")
 DEFAULT_GEOMETRY_FILE = Path(__file__).resolve().parent.parent / "geometry" / "gantry_tau_default.toml"
 
 Vector3 = tuple[Fraction, Fraction, Fraction]
+
+# Sane ranges, checked at load (metres, radians). Far outside them the model is meaningless and
+# its exact rationals overflow a double in the generated code (1e308 squared is inf).
+OFFSET_LIMIT = Fraction(10)               # every platform and base offset component in [-10, 10] m
+LINK_LENGTH_MIN = Fraction(1, 100)        # a link (length, locked_length) is at least 10 mm ...
+LINK_LENGTH_MAX = Fraction(20)            # ... and at most 20 m
+HOME_POSITION_LIMIT = Fraction(10)        # home X, Y, Z in [-10, 10] m
+HOME_ANGLE_LIMIT = Fraction(math.pi)      # home alpha, gamma in [-pi, pi] rad
 
 
 class GeometryError(UserError):
@@ -71,6 +85,18 @@ _LINK_KEYS_FIXED = {"cart", "platform_offset", "base_offset", "length", "source"
 _LINK_KEYS_TELESCOPIC = {"cart", "telescopic", "platform_offset", "base_offset", "locked_length", "source"}
 
 
+def _shown(value) -> str:
+    """A value as the message shows it: a float by repr (as written), a huge integer shortened."""
+    text = repr(value)
+    return text if len(text) <= 24 else f"{text[:6]}...({len(text)} characters)"
+
+
+def _check_keys(table: dict, prefix: str) -> None:
+    for key in table:
+        if not isinstance(key, str):
+            raise GeometryError(f"{prefix}: key {_shown(key)} is not a name (expected a string)")
+
+
 def _exact_number(value, field: str) -> Fraction:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise GeometryError(f"{field}: expected a number, got {value!r}")
@@ -80,10 +106,18 @@ def _exact_number(value, field: str) -> Fraction:
     return Fraction(repr(value)) if isinstance(value, float) else Fraction(value)
 
 
+def _in_range(value, field: str, limit: Fraction, unit: str, limit_text: str) -> Fraction:
+    number = _exact_number(value, field)
+    if not -limit <= number <= limit:
+        raise GeometryError(f"{field}: {_shown(value)} {unit} is outside the sane range "
+                            f"[-{limit_text}, {limit_text}] {unit}")
+    return number
+
+
 def _vector3(value, field: str) -> Vector3:
     if not isinstance(value, list) or len(value) != 3:
         raise GeometryError(f"{field}: expected a list of 3 numbers [x, y, z], got {value!r}")
-    x, y, z = (_exact_number(v, f"{field}[{i}]") for i, v in enumerate(value))
+    x, y, z = (_in_range(v, f"{field}[{i}]", OFFSET_LIMIT, "m", str(OFFSET_LIMIT)) for i, v in enumerate(value))
     return (x, y, z)
 
 
@@ -91,12 +125,17 @@ def _positive_length(value, field: str) -> Fraction:
     length = _exact_number(value, field)
     if length <= 0:
         raise GeometryError(f"{field}: a link length must be positive, got {value!r}")
+    if length < LINK_LENGTH_MIN:
+        raise GeometryError(f"{field}: {_shown(value)} m is below the minimum link length {float(LINK_LENGTH_MIN)} m")
+    if length > LINK_LENGTH_MAX:
+        raise GeometryError(f"{field}: {_shown(value)} m is above the maximum link length {float(LINK_LENGTH_MAX)} m")
     return length
 
 
 def _parse_link(name: str, table, prefix: str) -> Link:
     if not isinstance(table, dict):
         raise GeometryError(f"{prefix}: expected a table, got {table!r}")
+    _check_keys(table, prefix)
     telescopic = name in TELESCOPIC_LINKS
     flag = table.get("telescopic", False)
     if not isinstance(flag, bool):
@@ -119,17 +158,18 @@ def _parse_link(name: str, table, prefix: str) -> Link:
             raise GeometryError(f"{prefix}.{key}: missing")
 
     cart = table["cart"]
-    if isinstance(cart, bool) or cart != CART_OF_LINK[name]:
+    if type(cart) is not int or cart != CART_OF_LINK[name]:
         raise GeometryError(f"{prefix}.cart: link {name} sits on cart {CART_OF_LINK[name]}, got {cart!r}")
 
     value_keys = sorted(allowed - {"cart", "telescopic", "source"})
     source = table["source"]
     if not isinstance(source, dict):
         raise GeometryError(f"{prefix}.source: expected a table naming the source of each value")
+    _check_keys(source, f"{prefix}.source")
     for key in sorted(source):
         if key not in value_keys:
             raise GeometryError(f"{prefix}.source.{key}: names no value of this link")
-        if source[key] not in SOURCES:
+        if not isinstance(source[key], str) or source[key] not in SOURCES:
             raise GeometryError(f"{prefix}.source.{key}: must be one of {SOURCES}, got {source[key]!r}")
     for key in value_keys:
         if key not in source:
@@ -158,15 +198,21 @@ def _check_arm3_triangle(links: dict[str, Link]) -> None:
 def _parse_home(table) -> tuple[Fraction, ...]:
     if not isinstance(table, dict):
         raise GeometryError("home: missing (expected a table with pose = [X, Y, Z, alpha, gamma])")
+    _check_keys(table, "home")
     for key in sorted(table):
         if key not in ("pose", "source"):
             raise GeometryError(f"home.{key}: unknown key (allowed: pose, source)")
     pose = table.get("pose")
     if not isinstance(pose, list) or len(pose) != 5:
         raise GeometryError(f"home.pose: expected [X, Y, Z, alpha, gamma], got {pose!r}")
-    if table.get("source") not in SOURCES:
-        raise GeometryError(f"home.source: must be one of {SOURCES}, got {table.get('source')!r}")
-    return tuple(_exact_number(v, f"home.pose[{i}]") for i, v in enumerate(pose))
+    source = table.get("source")
+    if not isinstance(source, str) or source not in SOURCES:
+        raise GeometryError(f"home.source: must be one of {SOURCES}, got {source!r}")
+    position = tuple(_in_range(v, f"home.pose[{i}]", HOME_POSITION_LIMIT, "m", str(HOME_POSITION_LIMIT))
+                     for i, v in enumerate(pose[:3]))
+    angles = tuple(_in_range(v, f"home.pose[{i}]", HOME_ANGLE_LIMIT, "rad", "pi")
+                   for i, v in enumerate(pose[3:], start=3))
+    return position + angles
 
 
 def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
@@ -174,12 +220,14 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
     try:
         if not isinstance(data, dict):
             raise GeometryError("top level: expected a table")
+        _check_keys(data, "top level")
         for key in sorted(data):
             if key not in ("links", "home"):
                 raise GeometryError(f"{key}: unknown key (allowed: home, links)")
         if "links" not in data or not isinstance(data["links"], dict):
             raise GeometryError("links: missing (expected tables links.A .. links.F)")
         table = data["links"]
+        _check_keys(table, "links")
         for key in sorted(table):
             if key not in LINK_NAMES:
                 raise GeometryError(f"links.{key}: unknown joint (the machine has {', '.join(LINK_NAMES)})")

@@ -87,3 +87,84 @@ def test_regenerate_with_bad_geometry_writes_nothing(tmp_path):
     assert result.returncode == 2
     assert "links.B.length" in result.stderr
     assert not out.exists()
+
+
+# --- sane ranges (checked at load; the model-level checks are in tests/test_hostile_geometry.py) ---
+
+OUT_OF_RANGE = [
+    ("base_offset = [0.0, 0.0, 1.6]", "base_offset = [0.0, 1e308, 1.6]",
+     "links.A.base_offset[1]: 1e+308 m is outside the sane range [-10, 10] m"),
+    ("base_offset = [0.0, 0.0, 1.6]", "base_offset = [0.0, 0.0, -10.5]",
+     "links.A.base_offset[2]: -10.5 m is outside the sane range [-10, 10] m"),
+    ("platform_offset = [0.0, 0.0, 0.065]", "platform_offset = [10.000001, 0.0, 0.065]",
+     "links.A.platform_offset[0]: 10.000001 m is outside the sane range [-10, 10] m"),
+    ("platform_offset = [0.0, 0.0, 0.065]", "platform_offset = [0, 0, 100000000000]",
+     "links.A.platform_offset[2]: 100000000000 m is outside the sane range [-10, 10] m"),
+    ("length = 1.09\n", "length = 1e308\n", "links.B.length: 1e+308 m is above the maximum link length 20.0 m"),
+    ("length = 1.09\n", "length = 0.001\n", "links.B.length: 0.001 m is below the minimum link length 0.01 m"),
+    ("locked_length = 1.25\n", "locked_length = 21\n",
+     "links.F.locked_length: 21 m is above the maximum link length 20.0 m"),
+    ("pose = [0.6542, 0.7964, 1.0886, 0.0, 0.0]", "pose = [0.6542, 0.7964, 1e6, 0.0, 0.0]",
+     "home.pose[2]: 1000000.0 m is outside the sane range [-10, 10] m"),
+    ("pose = [0.6542, 0.7964, 1.0886, 0.0, 0.0]", "pose = [0.6542, 0.7964, 1.0886, 3.2, 0.0]",
+     "home.pose[3]: 3.2 rad is outside the sane range [-pi, pi] rad"),
+    ("pose = [0.6542, 0.7964, 1.0886, 0.0, 0.0]", "pose = [0.6542, 0.7964, 1.0886, 0.0, -1e308]",
+     "home.pose[4]: -1e+308 rad is outside the sane range [-pi, pi] rad"),
+    ("pose = [0.6542, 0.7964, 1.0886, 0.0, 0.0]", "pose = [0.6542, 0.7964, 1.0886, 0.0, nan]",
+     "home.pose[4]: must be finite, got nan"),
+    ("cart = 1\n", "cart = 1.0\n", "links.A.cart: link A sits on cart 1, got 1.0"),
+]
+
+
+@pytest.mark.parametrize("old,new,message", OUT_OF_RANGE)
+def test_out_of_range_value_names_the_field(tmp_path, old, new, message):
+    with pytest.raises(GeometryError) as error:
+        load_geometry(_variant(tmp_path, old, new))
+    assert str(error.value) == f"geometry.toml: {message}"
+
+
+def test_range_bounds_are_inclusive(tmp_path):
+    import math
+
+    from gantrytau.geometry import HOME_ANGLE_LIMIT, LINK_LENGTH_MAX, LINK_LENGTH_MIN, OFFSET_LIMIT
+
+    assert (OFFSET_LIMIT, LINK_LENGTH_MIN, LINK_LENGTH_MAX) == (10, Fraction(1, 100), 20)
+    assert float(HOME_ANGLE_LIMIT) == math.pi
+    text = DEFAULT_GEOMETRY_FILE.read_text()
+    for old, new in [("base_offset = [0.0, 0.0, 1.6]", "base_offset = [-10.0, 10, 1.6]"),
+                     ("length = 1.09\n", "length = 0.01\n"), ("length = 1.09\n", "length = 20\n"),
+                     ("pose = [0.6542, 0.7964, 1.0886, 0.0, 0.0]", f"pose = [10, -10, 10.0, {math.pi!r}, {-math.pi!r}]")]:
+        path = tmp_path / "geometry.toml"
+        path.write_text(text.replace(old, new, 1))
+        load_geometry(path)
+
+
+def test_non_string_keys_are_named(geometry):
+    import tomllib
+
+    from gantrytau.geometry import geometry_from_dict
+
+    data = tomllib.loads(DEFAULT_GEOMETRY_FILE.read_text())
+    data["links"]["A"][3] = "x"
+    with pytest.raises(GeometryError, match="links.A: key 3 is not a name"):
+        geometry_from_dict(data, "geometry.toml")
+    data = tomllib.loads(DEFAULT_GEOMETRY_FILE.read_text())
+    data[None] = {}
+    with pytest.raises(GeometryError, match="top level: key None is not a name"):
+        geometry_from_dict(data, "geometry.toml")
+    data = tomllib.loads(DEFAULT_GEOMETRY_FILE.read_text())
+    data["links"]["D"]["source"]["length"] = ["seed"]
+    with pytest.raises(GeometryError, match=r"links.D.source.length: must be one of"):
+        geometry_from_dict(data, "geometry.toml")
+
+
+def test_regenerate_with_impossible_geometry_writes_nothing(tmp_path):
+    # Loads (every value in range), but links D and F share a platform joint: the model check refuses it.
+    bad = _variant(tmp_path, "platform_offset = [0.1126, 0.125, -0.065]", "platform_offset = [0.1126, 0.0, -0.065]")
+    load_geometry(bad)
+    out = tmp_path / "out"
+    result = subprocess.run([sys.executable, "-m", "gantrytau.cli", "regenerate", "--geometry", str(bad),
+                             "--output", str(out)], capture_output=True, text=True)
+    assert result.returncode == 2
+    assert "distinct platform joints check failed: the platform joints of links D and F" in result.stderr
+    assert not out.exists()
