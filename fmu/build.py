@@ -11,6 +11,7 @@ change gives a new token.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import subprocess
 import tempfile
@@ -66,11 +67,35 @@ def _c_value(variable: Variable) -> str:
     return str(variable.start)
 
 
+def _check_range(model: Model, v: Variable) -> None:
+    """Every Real and Integer parameter and input has a finite range holding its start value;
+    nothing else has one (the core checks each value set against it)."""
+    ranged = v.type in ("Real", "Integer") and v.causality in ("parameter", "input")
+    where = f"{model.name}: {v.name}"
+    if not ranged:
+        if v.min is not None or v.max is not None:
+            raise ValueError(f"{where}: only Real and Integer parameters and inputs have a range")
+        return
+    if v.min is None or v.max is None:
+        raise ValueError(f"{where}: a {v.causality} needs a range (min and max)")
+    if not (math.isfinite(v.min) and math.isfinite(v.max) and v.min <= v.max):
+        raise ValueError(f"{where}: the range [{v.min}, {v.max}] must be finite and not empty")
+    if v.type == "Integer" and not (isinstance(v.min, int) and isinstance(v.max, int)):
+        raise ValueError(f"{where}: an Integer's range must be integers")
+    if not v.min <= v.start <= v.max:
+        raise ValueError(f"{where}: the start value {v.start} is outside the range [{v.min}, {v.max}]")
+
+
+def _c_bound(value) -> str:
+    return "0.0" if value is None else float_literal(float(value))
+
+
 def _variable_context(model: Model):
     counts = {"Real": 0, "Integer": 0, "Boolean": 0, "String": 0}
     rows, macros, starts = [], [], {key: [] for key in counts}
     seen = set()
     for vr, v in enumerate(model.variables):
+        _check_range(model, v)
         if v.causality == "independent":
             index = -1
         else:
@@ -94,6 +119,9 @@ def _variable_context(model: Model):
                             "independent": "OUTPUT"}[v.causality],
             "start": v.start, "start_xml": None if v.start is None else _xml(v.start), "unit": v.unit,
             "initial": initial, "initial3": "calculated" if v.causality == "output" else None,
+            "min_xml": None if v.min is None else _xml(v.min), "max_xml": None if v.max is None else _xml(v.max),
+            "bounded": int(v.min is not None), "c_min": _c_bound(v.min), "c_max": _c_bound(v.max),
+            "c_unit": v.unit or "",
         })
     # config.h's variability enum has no "independent"-specific value: time is continuous
     outputs = [r for r in rows if r["causality"] == "output"]

@@ -27,6 +27,7 @@ from gantrytau.errors import UserError
 from gantrytau.path_program import PATHS, PathProgram, load_path_program
 
 from .build import BUILD, fmu_path
+from .variables import KV_RANGE
 
 COLUMNS = (["t"] + [f"tcp_ref_{c}" for c in ("X", "Y", "Z", "alpha", "gamma")] + ["beta_ref"]
            + [f"tcp_{c}" for c in ("X", "Y", "Z", "alpha", "beta", "gamma")]
@@ -106,6 +107,8 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         raise UserError(f"fmi must be 2 or 3, got {fmi}")
     if feedforward not in (0, 1, 2):
         raise UserError(f"feedforward must be 0, 1 or 2, got {feedforward}")
+    if not KV_RANGE[0] <= kv <= KV_RANGE[1]:  # the FMU refuses it too; say so before building anything
+        raise UserError(f"Kv must be within [{KV_RANGE[0]:g}, {KV_RANGE[1]:g}] 1/s, got {kv}")
     program: PathProgram = load_path_program(path or PATHS / "short_path.toml")
     # the controller plans a seed_compatible path with the communication step as Tstep
     total = CTrajectory(program, tstep=step).total_time if stop_time is None else stop_time

@@ -1,6 +1,29 @@
 """The FMUs' variables, one table per model: the single source of each FMU's
 modelDescription.xml (FMI 2 and 3) and of its C header (value references, indices, start
-values)."""
+values, ranges).
+
+Every Real and Integer parameter and input has a range [min, max]: the FMI `min`/`max`
+attributes in both model descriptions, and config.h's table, from which the FMU core
+(fmu/c/fmu_core.c, fmu_set) refuses an out-of-range or non-finite value when it is set, naming
+the variable, the value and the range. The ranges are generous (far beyond any sane machine or
+drive) but finite, so that no output overflows at an ordinary step; the core also checks every
+output after initialization and after each step, and fails the call (the outputs keeping their
+previous values) when one is not finite, as a huge step can make it:
+
+    Kv                  [0, 1e4] 1/s       position loop gain (default 50)
+    feedforward         0, 1 or 2
+    T_v (controller)    [0, 10] s          0: no lag to compensate (feedforward = 2)
+    T_v (plant)         [1e-6, 10] s       the velocity loop needs a positive time constant
+    w_max               [1e-3, 1e5] rad/s  1e5 rad/s is about 1e6 rpm (default 3000 rpm = 314 rad/s)
+    belt_ratio[i]       [1e-3, 1e3]        (defaults 2 and 1)
+    lead[i]             [1e-4, 1] m        per revolution (defaults 0.02 and 0.01 m)
+    q_meas[i], q_start[i]   carts q1..q3 [-10, 10] m, telescopic links q4, q5 [0, 10] m (the
+                        links are 1.09 to 1.25 m long; the home pose is q = (-0.15, -0.35, 0,
+                        1.09, 1.25) m)
+    w_cmd[i] (plant)    [-1e6, 1e6] rad/s  the plant clips it to w_max
+
+Outputs carry no range: the models compute them.
+"""
 from __future__ import annotations
 
 import math
@@ -20,6 +43,8 @@ class Variable:
     description: str
     start: object = None  # None for calculated outputs
     unit: str | None = None
+    min: float | int | None = None  # the range of a parameter or input (Real, Integer); both or neither
+    max: float | int | None = None
 
 
 @dataclass(frozen=True)
@@ -35,11 +60,30 @@ class Model:
 UNITS = ("1/s", "m", "m/s", "rad", "rad/s", "s")
 
 
-def _vector(base, count, type_, causality, variability, description, unit, start=None):
-    units = unit if isinstance(unit, (list, tuple)) else [unit] * count
-    starts = start if isinstance(start, (list, tuple)) else [start] * count
-    return [Variable(f"{base}[{i + 1}]", type_, causality, variability, f"{description} {i + 1}", starts[i], units[i])
+def _each(value, count):
+    return list(value) if isinstance(value, (list, tuple)) else [value] * count
+
+
+def _vector(base, count, type_, causality, variability, description, unit, start=None, range_=(None, None)):
+    units, starts = _each(unit, count), _each(start, count)
+    lows, highs = _each(range_[0], count), _each(range_[1], count)
+    return [Variable(f"{base}[{i + 1}]", type_, causality, variability, f"{description} {i + 1}", starts[i], units[i],
+                     lows[i], highs[i])
             for i in range(count)]
+
+
+# The ranges (the module's docstring says why these)
+KV_RANGE = (0.0, 1e4)                     # 1/s
+FEEDFORWARD_RANGE = (0, 2)
+CONTROLLER_T_V_RANGE = (0.0, 10.0)        # s
+PLANT_T_V_RANGE = (1e-6, 10.0)            # s
+W_MAX_RANGE = (1e-3, 1e5)                 # rad/s
+BELT_RATIO_RANGE = (1e-3, 1e3)
+LEAD_RANGE = (1e-4, 1.0)                  # m per revolution
+CART_RANGE = (-10.0, 10.0)                # m, q1..q3
+TELESCOPIC_RANGE = (0.0, 10.0)            # m, q4, q5
+ACTUATOR_RANGE = ([CART_RANGE[0]] * 3 + [TELESCOPIC_RANGE[0]] * 2, [CART_RANGE[1]] * 3 + [TELESCOPIC_RANGE[1]] * 2)
+W_CMD_RANGE = (-1e6, 1e6)                 # rad/s
 
 
 def home_actuators(geometry: Geometry) -> tuple[float, ...]:
@@ -52,9 +96,9 @@ def home_actuators(geometry: Geometry) -> tuple[float, ...]:
 
 def _drive_parameters(drive: DriveTrain):
     return (_vector("belt_ratio", 5, "Real", "parameter", "fixed", "motor revolutions per screw revolution, actuator",
-                    None, list(drive.belt_ratio))
+                    None, list(drive.belt_ratio), BELT_RATIO_RANGE)
             + _vector("lead", 5, "Real", "parameter", "fixed", "ball-screw lead (m per revolution), actuator", "m",
-                      list(drive.lead)))
+                      list(drive.lead), LEAD_RANGE))
 
 
 TIME = Variable("time", "Real", "independent", "continuous", "simulation time", None, "s")
@@ -64,15 +108,16 @@ def controller_model(geometry: Geometry, drive: DriveTrain) -> Model:
     home = home_actuators(geometry)
     variables = [
         TIME,
-        Variable("Kv", "Real", "parameter", "fixed", "position loop gain", 50.0, "1/s"),
+        Variable("Kv", "Real", "parameter", "fixed", "position loop gain", 50.0, "1/s", *KV_RANGE),
         Variable("feedforward", "Integer", "parameter", "fixed",
-                 "0: none, 1: velocity, 2: velocity and acceleration (through J5x5)", 1),
+                 "0: none, 1: velocity, 2: velocity and acceleration (through J5x5)", 1, None, *FEEDFORWARD_RANGE),
         Variable("path", "String", "parameter", "fixed", "path program in the FMU's resources (without .path)",
                  "short_path"),
         Variable("T_v", "Real", "parameter", "fixed", "drives' velocity-loop time constant (acceleration feed-forward)",
-                 drive.velocity_loop_time_constant, "s"),
+                 drive.velocity_loop_time_constant, "s", *CONTROLLER_T_V_RANGE),
         *_drive_parameters(drive),
-        *_vector("q_meas", 5, "Real", "input", "continuous", "measured actuator position", "m", list(home)),
+        *_vector("q_meas", 5, "Real", "input", "continuous", "measured actuator position", "m", list(home),
+                 ACTUATOR_RANGE),
         *_vector("w_cmd", 5, "Real", "output", "discrete", "motor speed command, actuator", "rad/s"),
         *_vector("q_ref", 5, "Real", "output", "discrete", "reference actuator position", "m"),
         *_vector("qd_ref", 5, "Real", "output", "discrete", "reference actuator speed", "m/s"),
@@ -92,11 +137,13 @@ def plant_model(geometry: Geometry, drive: DriveTrain) -> Model:
     variables = [
         TIME,
         Variable("T_v", "Real", "parameter", "fixed", "velocity-loop time constant of each servo drive",
-                 drive.velocity_loop_time_constant, "s"),
-        Variable("w_max", "Real", "parameter", "fixed", "motor speed limit", w_max, "rad/s"),
+                 drive.velocity_loop_time_constant, "s", *PLANT_T_V_RANGE),
+        Variable("w_max", "Real", "parameter", "fixed", "motor speed limit", w_max, "rad/s", *W_MAX_RANGE),
         *_drive_parameters(drive),
-        *_vector("q_start", 5, "Real", "parameter", "fixed", "actuator position at the start", "m", list(home)),
-        *_vector("w_cmd", 5, "Real", "input", "continuous", "motor speed command, actuator", "rad/s", 0.0),
+        *_vector("q_start", 5, "Real", "parameter", "fixed", "actuator position at the start", "m", list(home),
+                 ACTUATOR_RANGE),
+        *_vector("w_cmd", 5, "Real", "input", "continuous", "motor speed command, actuator", "rad/s", 0.0,
+                 W_CMD_RANGE),
         *_vector("q", 5, "Real", "output", "continuous", "actuator position", "m"),
         *_vector("tcp", 6, "Real", "output", "continuous",
                  "tool pose by forward kinematics (X, Y, Z, alpha, beta, gamma), component",

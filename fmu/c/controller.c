@@ -152,24 +152,8 @@ fmu_status model_initialize(fmu_instance *m)
     double feedforward[5], error[5];
     gt_status status;
     int i;
-    if (!(m->reals[FMU_REAL_Kv] >= 0.0)) {
-        fmu_log(m, FMU_ERROR, "Kv must not be negative, got %g", m->reals[FMU_REAL_Kv]);
-        return FMU_ERROR;
-    }
-    if (m->integers[FMU_INTEGER_feedforward] < 0 || m->integers[FMU_INTEGER_feedforward] > 2) {
-        fmu_log(m, FMU_ERROR, "feedforward must be 0, 1 or 2, got %d", m->integers[FMU_INTEGER_feedforward]);
-        return FMU_ERROR;
-    }
-    if (!(m->reals[FMU_REAL_T_v] >= 0.0)) {
-        fmu_log(m, FMU_ERROR, "T_v must not be negative, got %g", m->reals[FMU_REAL_T_v]);
-        return FMU_ERROR;
-    }
-    for (i = 0; i < 5; ++i) {
-        if (!(m->reals[FMU_REAL_belt_ratio + i] > 0.0) || !(m->reals[FMU_REAL_lead + i] > 0.0)) {
-            fmu_log(m, FMU_ERROR, "belt_ratio[%d] and lead[%d] must be positive", i + 1, i + 1);
-            return FMU_ERROR;
-        }
-    }
+    /* Kv, feedforward, T_v, belt_ratio, lead and q_meas are in their ranges (fmu/variables.py):
+     * the core refuses any other value when it is set */
     if (strchr(m->strings[FMU_STRING_path], '/') != NULL || strstr(m->strings[FMU_STRING_path], "..") != NULL) {
         fmu_log(m, FMU_ERROR, "path: \"%s\" must name a path program in the resources, not a file path",
                 m->strings[FMU_STRING_path]);

@@ -88,7 +88,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     resource_path(fmuResourceLocation, resources, sizeof resources);
     component->callbacks = functions;
     component->core = fmu_instantiate(instanceName, fmuGUID, resources, fmi2_logger_bridge, (void *)functions,
-                                      loggingOn);
+                                      loggingOn, sizeof(fmi2Boolean));
     if (component->core == NULL) {
         free(component);
         return NULL;
@@ -146,14 +146,14 @@ fmi2Status fmi2Reset(fmi2Component c)
     {                                                                                             \
         fmu_instance *m = core_of(c);                                                             \
         if (!fmu_allowed(m, #function, PHASES_GET)) return fmi2Error;                            \
-        return (fmi2Status)fmu_get(m, kind, vr, nvr, value);                                      \
+        return (fmi2Status)fmu_get(m, #function, kind, vr, nvr, value, nvr);                      \
     }
 #define FMI2_SET(function, kind, ctype)                                                                \
     fmi2Status function(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const ctype value[]) \
     {                                                                                                   \
         fmu_instance *m = core_of(c);                                                                   \
         if (!fmu_allowed(m, #function, PHASES_SET)) return fmi2Error;                                  \
-        return (fmi2Status)fmu_set(m, kind, vr, nvr, value);                                            \
+        return (fmi2Status)fmu_set(m, #function, kind, vr, nvr, value, nvr);                            \
     }
 
 FMI2_GET(fmi2GetReal, FMU_REAL, fmi2Real)
@@ -270,6 +270,10 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 {
     fmu_instance *m = core_of(c);
     if (s == fmi2LastSuccessfulTime && m != NULL) {
+        if (value == NULL) {
+            fmu_log(m, FMU_ERROR, "fmi2GetRealStatus: null value pointer");
+            return fmi2Error;
+        }
         *value = m->time;
         return fmi2OK;
     }

@@ -70,7 +70,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         return NULL;
     }
     component->core = fmu_instantiate(instanceName, instantiationToken, resourcePath, fmi3_logger_bridge, component,
-                                      loggingOn);
+                                      loggingOn, sizeof(fmi3Boolean));
     if (component->core == NULL) {
         free(component);
         return NULL;
@@ -135,102 +135,38 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     return (fmi3Status)status;
 }
 
-/* Float64 and String go straight to the core; Int32 and Boolean convert element by element. */
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          fmi3Float64 values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    if (!fmu_allowed(m, "fmi3GetFloat64", PHASES_GET)) return fmi3Error;
-    if (nValues != nValueReferences) {
-        fmu_log(m, FMU_ERROR, "fmi3GetFloat64: %u values for %u value references (all variables are scalars)",
-                (unsigned)nValues, (unsigned)nValueReferences);
-        return fmi3Error;
+/* Every get and set goes straight to the core, which makes the one check of the arrays (not NULL,
+ * one value per value reference: every variable is a scalar) and logs why it fails. The core
+ * reads and writes Int32 as int and Boolean as one byte (a C bool, read as unsigned char so that
+ * any byte is a valid input). */
+typedef char fmi3_int32_is_int[sizeof(fmi3Int32) == sizeof(int) ? 1 : -1];
+typedef char fmi3_boolean_is_a_byte[sizeof(fmi3Boolean) == 1 ? 1 : -1];
+
+#define FMI3_GET(function, kind, ctype)                                                                        \
+    fmi3Status function(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, \
+                        ctype values[], size_t nValues)                                                         \
+    {                                                                                                           \
+        fmu_instance *m = core_of(instance);                                                                    \
+        if (!fmu_allowed(m, #function, PHASES_GET)) return fmi3Error;                                          \
+        return (fmi3Status)fmu_get(m, #function, kind, valueReferences, nValueReferences, values, nValues);     \
     }
-    return (fmi3Status)fmu_get(m, FMU_REAL, valueReferences, nValueReferences, values);
-}
-
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          const fmi3Float64 values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    if (!fmu_allowed(m, "fmi3SetFloat64", PHASES_SET)) return fmi3Error;
-    if (nValues != nValueReferences) {
-        fmu_log(m, FMU_ERROR, "fmi3SetFloat64: %u values for %u value references", (unsigned)nValues,
-                (unsigned)nValueReferences);
-        return fmi3Error;
+#define FMI3_SET(function, kind, ctype)                                                                        \
+    fmi3Status function(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, \
+                        const ctype values[], size_t nValues)                                                   \
+    {                                                                                                           \
+        fmu_instance *m = core_of(instance);                                                                    \
+        if (!fmu_allowed(m, #function, PHASES_SET)) return fmi3Error;                                          \
+        return (fmi3Status)fmu_set(m, #function, kind, valueReferences, nValueReferences, values, nValues);     \
     }
-    return (fmi3Status)fmu_set(m, FMU_REAL, valueReferences, nValueReferences, values);
-}
 
-fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         fmi3String values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    if (!fmu_allowed(m, "fmi3GetString", PHASES_GET) || nValues != nValueReferences) return fmi3Error;
-    return (fmi3Status)fmu_get(m, FMU_STRING, valueReferences, nValueReferences, values);
-}
-
-fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                         const fmi3String values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    if (!fmu_allowed(m, "fmi3SetString", PHASES_SET) || nValues != nValueReferences) return fmi3Error;
-    return (fmi3Status)fmu_set(m, FMU_STRING, valueReferences, nValueReferences, values);
-}
-
-fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        fmi3Int32 values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    size_t i;
-    if (!fmu_allowed(m, "fmi3GetInt32", PHASES_GET) || nValues != nValueReferences) return fmi3Error;
-    for (i = 0; i < nValueReferences; ++i) {
-        int value = 0;
-        if (fmu_get(m, FMU_INTEGER, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
-        values[i] = (fmi3Int32)value;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                        const fmi3Int32 values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    size_t i;
-    if (!fmu_allowed(m, "fmi3SetInt32", PHASES_SET) || nValues != nValueReferences) return fmi3Error;
-    for (i = 0; i < nValueReferences; ++i) {
-        const int value = (int)values[i];
-        if (fmu_set(m, FMU_INTEGER, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          fmi3Boolean values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    size_t i;
-    if (!fmu_allowed(m, "fmi3GetBoolean", PHASES_GET) || nValues != nValueReferences) return fmi3Error;
-    for (i = 0; i < nValueReferences; ++i) {
-        int value = 0;
-        if (fmu_get(m, FMU_BOOLEAN, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
-        values[i] = value ? fmi3True : fmi3False;
-    }
-    return fmi3OK;
-}
-
-fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
-                          const fmi3Boolean values[], size_t nValues)
-{
-    fmu_instance *m = core_of(instance);
-    size_t i;
-    if (!fmu_allowed(m, "fmi3SetBoolean", PHASES_SET) || nValues != nValueReferences) return fmi3Error;
-    for (i = 0; i < nValueReferences; ++i) {
-        const int value = values[i] ? 1 : 0;
-        if (fmu_set(m, FMU_BOOLEAN, &valueReferences[i], 1, &value) != FMU_OK) return fmi3Error;
-    }
-    return fmi3OK;
-}
+FMI3_GET(fmi3GetFloat64, FMU_REAL, fmi3Float64)
+FMI3_GET(fmi3GetInt32, FMU_INTEGER, fmi3Int32)
+FMI3_GET(fmi3GetBoolean, FMU_BOOLEAN, fmi3Boolean)
+FMI3_GET(fmi3GetString, FMU_STRING, fmi3String)
+FMI3_SET(fmi3SetFloat64, FMU_REAL, fmi3Float64)
+FMI3_SET(fmi3SetInt32, FMU_INTEGER, fmi3Int32)
+FMI3_SET(fmi3SetBoolean, FMU_BOOLEAN, fmi3Boolean)
+FMI3_SET(fmi3SetString, FMU_STRING, fmi3String)
 
 /* ---------------------------------------------------------------- not supported */
 

@@ -57,7 +57,7 @@ static void fmu_start_values(fmu_instance *instance)
 }
 
 fmu_instance *fmu_instantiate(const char *name, const char *token, const char *resource_directory, fmu_logger log,
-                              void *log_environment, int logging_on)
+                              void *log_environment, int logging_on, size_t boolean_size)
 {
     fmu_instance *instance;
     if (token == NULL || strcmp(token, FMU_INSTANTIATION_TOKEN) != 0) {
@@ -76,6 +76,7 @@ fmu_instance *fmu_instantiate(const char *name, const char *token, const char *r
     instance->log = log;
     instance->log_environment = log_environment;
     instance->logging_on = logging_on;
+    instance->boolean_size = boolean_size == 1 ? 1 : sizeof(int);
     fmu_start_values(instance);
     instance->phase = FMU_INSTANTIATED;
     return instance;
@@ -115,6 +116,42 @@ fmu_status fmu_setup(fmu_instance *instance, double start_time, int stop_time_de
     return FMU_OK;
 }
 
+/* The one check of what a model computed: every Real output finite. Logs the first that is not. */
+static int fmu_outputs_finite(fmu_instance *instance, const char *when)
+{
+    int k;
+    for (k = 0; k < FMU_N_VARIABLES; ++k) {
+        const fmu_variable *v = &fmu_variables[k];
+        if (v->type == FMU_REAL && v->causality == FMU_OUTPUT && v->index >= 0
+            && !isfinite(instance->reals[v->index])) {
+            fmu_log(instance, FMU_ERROR, "%s: the model computed %s = %g, not a finite number; the outputs keep their "
+                    "previous values", when, v->name, instance->reals[v->index]);
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* model_initialize or model_do_step (time, step): when it fails or leaves an output that is not
+ * finite, the variables are put back as they were before it and the call is an error. */
+static fmu_status fmu_run_model(fmu_instance *instance, const char *when, int initialize, double time, double step)
+{
+    double reals[FMU_N_REALS + 1];
+    int integers[FMU_N_INTEGERS + 1], booleans[FMU_N_BOOLEANS + 1];
+    fmu_status status;
+    memcpy(reals, instance->reals, sizeof reals);
+    memcpy(integers, instance->integers, sizeof integers);
+    memcpy(booleans, instance->booleans, sizeof booleans);
+    status = initialize ? model_initialize(instance) : model_do_step(instance, time, step);
+    if (status < FMU_ERROR && !fmu_outputs_finite(instance, when)) status = FMU_ERROR;
+    if (status >= FMU_ERROR) {
+        memcpy(instance->reals, reals, sizeof reals);
+        memcpy(instance->integers, integers, sizeof integers);
+        memcpy(instance->booleans, booleans, sizeof booleans);
+    }
+    return status;
+}
+
 fmu_status fmu_enter_initialization(fmu_instance *instance)
 {
     instance->phase = FMU_INITIALIZATION;
@@ -124,7 +161,7 @@ fmu_status fmu_enter_initialization(fmu_instance *instance)
 
 fmu_status fmu_exit_initialization(fmu_instance *instance)
 {
-    const fmu_status status = model_initialize(instance);
+    const fmu_status status = fmu_run_model(instance, "exitInitializationMode", 1, 0.0, 0.0);
     instance->initial_outputs_stale = 0;
     instance->phase = status >= FMU_ERROR ? FMU_FAILED : FMU_STEP_MODE;
     return status;
@@ -133,8 +170,10 @@ fmu_status fmu_exit_initialization(fmu_instance *instance)
 fmu_status fmu_do_step(fmu_instance *instance, double time, double step)
 {
     fmu_status status;
-    if (!isfinite(time) || !isfinite(step) || !(step > 0.0)) {
-        fmu_log(instance, FMU_ERROR, "doStep at t = %g with step %g: the step must be positive and finite", time, step);
+    char when[96];
+    if (!isfinite(time) || !isfinite(step) || !(step > 0.0) || !isfinite(time + step)) {
+        fmu_log(instance, FMU_ERROR, "doStep at t = %g with step %g: the step must be positive and finite, and so "
+                "must its end", time, step);
         return FMU_ERROR;
     }
     if (fabs(time - instance->time) > 1e-9 * fmax(1.0, fabs(time))) {
@@ -146,7 +185,8 @@ fmu_status fmu_do_step(fmu_instance *instance, double time, double step)
                 instance->stop_time);
         return FMU_ERROR;
     }
-    status = model_do_step(instance, time, step);
+    snprintf(when, sizeof when, "doStep from t = %.17g by %.17g", time, step);
+    status = fmu_run_model(instance, when, 0, time, step);
     if (status >= FMU_ERROR) {
         instance->phase = FMU_FAILED;
         return status;
@@ -179,81 +219,148 @@ static const char *fmu_type_name(fmu_type type)
     return names[type];
 }
 
-fmu_status fmu_get(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, void *values)
+fmu_status fmu_check_arrays(fmu_instance *instance, const char *function, const unsigned int *vr, size_t nvr,
+                            const void *values, size_t nvalues)
 {
-    size_t i;
-    if (n > 0 && (vr == NULL || values == NULL)) {
-        fmu_log(instance, FMU_ERROR, "get%s: null array", fmu_type_name(type));
+    if ((nvr > 0 && vr == NULL) || (nvalues > 0 && values == NULL)) {
+        fmu_log(instance, FMU_ERROR, "%s: null array (%s) for %lu value references and %lu values", function,
+                nvr > 0 && vr == NULL ? "valueReferences" : "values", (unsigned long)nvr, (unsigned long)nvalues);
         return FMU_ERROR;
     }
-    if (instance->phase == FMU_INITIALIZATION && instance->initial_outputs_stale) {
-        const fmu_status status = model_initialize(instance);
+    if (nvalues != nvr) {
+        fmu_log(instance, FMU_ERROR, "%s: %lu values for %lu value references (every variable is a scalar: one value "
+                "each)", function, (unsigned long)nvalues, (unsigned long)nvr);
+        return FMU_ERROR;
+    }
+    return FMU_OK;
+}
+
+/* v, by value reference, of the type asked; NULL (logged) if there is none */
+static const fmu_variable *fmu_lookup(fmu_instance *instance, const char *function, fmu_type type, unsigned int vr)
+{
+    const fmu_variable *v = fmu_find(vr);
+    if (v == NULL || v->type != type) {
+        fmu_log(instance, FMU_ERROR, "%s: no %s variable has value reference %u", function, fmu_type_name(type), vr);
+        return NULL;
+    }
+    return v;
+}
+
+fmu_status fmu_get(fmu_instance *instance, const char *function, fmu_type type, const unsigned int *vr, size_t nvr,
+                   void *values, size_t nvalues)
+{
+    size_t i;
+    if (fmu_check_arrays(instance, function, vr, nvr, values, nvalues) != FMU_OK) return FMU_ERROR;
+    for (i = 0; i < nvr; ++i) {
+        if (fmu_lookup(instance, function, type, vr[i]) == NULL) return FMU_ERROR;
+    }
+    if (nvr > 0 && instance->phase == FMU_INITIALIZATION && instance->initial_outputs_stale) {
+        char when[96];
+        fmu_status status;
+        snprintf(when, sizeof when, "%s in initialization mode", function);
+        status = fmu_run_model(instance, when, 1, 0.0, 0.0);
         if (status >= FMU_ERROR) return status;
         instance->initial_outputs_stale = 0;
     }
-    for (i = 0; i < n; ++i) {
+    for (i = 0; i < nvr; ++i) {
         const fmu_variable *v = fmu_find(vr[i]);
-        if (v == NULL || v->type != type) {
-            fmu_log(instance, FMU_ERROR, "get%s: no %s variable has value reference %u", fmu_type_name(type),
-                    fmu_type_name(type), vr[i]);
-            return FMU_ERROR;
-        }
         switch (type) {
         case FMU_REAL: ((double *)values)[i] = v->index < 0 ? instance->time : instance->reals[v->index]; break;
         case FMU_INTEGER: ((int *)values)[i] = instance->integers[v->index]; break;
-        case FMU_BOOLEAN: ((int *)values)[i] = instance->booleans[v->index]; break;
+        case FMU_BOOLEAN:
+            if (instance->boolean_size == 1) ((unsigned char *)values)[i] = instance->booleans[v->index] != 0;
+            else ((int *)values)[i] = instance->booleans[v->index] != 0;
+            break;
         case FMU_STRING: ((const char **)values)[i] = instance->strings[v->index]; break;
         }
     }
     return FMU_OK;
 }
 
-fmu_status fmu_set(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, const void *values)
+/* a value as the log shows it: %g, or every digit for an Integer or where %g would round it into
+ * the range */
+static void fmu_format_value(char *text, size_t capacity, double value, const fmu_variable *v)
+{
+    double shown;
+    snprintf(text, capacity, "%g", value);
+    shown = strtod(text, NULL);
+    if (v->type == FMU_INTEGER || (shown >= v->min && shown <= v->max)) snprintf(text, capacity, "%.17g", value);
+}
+
+/* the value of element i of a set, as a double (Real, Integer, Boolean); 0 for a String */
+static double fmu_numeric(const fmu_instance *instance, fmu_type type, const void *values, size_t i)
+{
+    switch (type) {
+    case FMU_REAL: return ((const double *)values)[i];
+    case FMU_INTEGER: return (double)((const int *)values)[i];
+    case FMU_BOOLEAN:
+        return instance->boolean_size == 1 ? (double)(((const unsigned char *)values)[i] != 0)
+                                           : (double)(((const int *)values)[i] != 0);
+    case FMU_STRING: break;
+    }
+    return 0.0;
+}
+
+/* whether element i may be set into v now; logs why not */
+static int fmu_settable(fmu_instance *instance, const char *function, const fmu_variable *v, fmu_type type,
+                        const void *values, size_t i)
+{
+    if (v->causality == FMU_OUTPUT || v->index < 0) {
+        fmu_log(instance, FMU_ERROR, "%s: %s is an output and cannot be set", function, v->name);
+        return 0;
+    }
+    if (v->variability == FMU_FIXED && !(instance->phase & (FMU_INSTANTIATED | FMU_INITIALIZATION))) {
+        fmu_log(instance, FMU_ERROR, "%s: %s is a fixed parameter and cannot be set after initialization", function,
+                v->name);
+        return 0;
+    }
+    if (type == FMU_STRING) {
+        const char *value = ((const char *const *)values)[i];
+        if (value == NULL || strlen(value) >= FMU_STRING_CAPACITY) {
+            fmu_log(instance, FMU_ERROR, "%s: %s: missing or longer than %d characters", function, v->name,
+                    FMU_STRING_CAPACITY - 1);
+            return 0;
+        }
+        return 1;
+    }
+    {
+        const double value = fmu_numeric(instance, type, values, i);
+        if (!isfinite(value)) {
+            fmu_log(instance, FMU_ERROR, "%s: %s: %g is not a finite number", function, v->name, value);
+            return 0;
+        }
+        if (v->bounded && !(value >= v->min && value <= v->max)) {
+            char text[40];
+            fmu_format_value(text, sizeof text, value, v);
+            fmu_log(instance, FMU_ERROR, "%s: %s = %s is outside its range [%g, %g]%s%s", function, v->name, text,
+                    v->min, v->max, v->unit[0] != '\0' ? " " : "", v->unit);
+            return 0;
+        }
+    }
+    return 1;
+}
+
+fmu_status fmu_set(fmu_instance *instance, const char *function, fmu_type type, const unsigned int *vr, size_t nvr,
+                   const void *values, size_t nvalues)
 {
     size_t i;
-    if (n > 0 && (vr == NULL || values == NULL)) {
-        fmu_log(instance, FMU_ERROR, "set%s: null array", fmu_type_name(type));
-        return FMU_ERROR;
+    if (fmu_check_arrays(instance, function, vr, nvr, values, nvalues) != FMU_OK) return FMU_ERROR;
+    /* every element checked before any is set */
+    for (i = 0; i < nvr; ++i) {
+        const fmu_variable *v = fmu_lookup(instance, function, type, vr[i]);
+        if (v == NULL || !fmu_settable(instance, function, v, type, values, i)) return FMU_ERROR;
     }
-    for (i = 0; i < n; ++i) {
+    for (i = 0; i < nvr; ++i) {
         const fmu_variable *v = fmu_find(vr[i]);
-        if (v == NULL || v->type != type) {
-            fmu_log(instance, FMU_ERROR, "set%s: no %s variable has value reference %u", fmu_type_name(type),
-                    fmu_type_name(type), vr[i]);
-            return FMU_ERROR;
-        }
-        if (v->causality == FMU_OUTPUT || v->index < 0) {
-            fmu_log(instance, FMU_ERROR, "%s is an output and cannot be set", v->name);
-            return FMU_ERROR;
-        }
-        if (v->variability == FMU_FIXED && !(instance->phase & (FMU_INSTANTIATED | FMU_INITIALIZATION))) {
-            fmu_log(instance, FMU_ERROR, "%s is a fixed parameter and cannot be set after initialization", v->name);
-            return FMU_ERROR;
-        }
         switch (type) {
-        case FMU_REAL: {
-            const double value = ((const double *)values)[i];
-            if (!isfinite(value)) {
-                fmu_log(instance, FMU_ERROR, "%s: %g is not a finite number", v->name, value);
-                return FMU_ERROR;
-            }
-            instance->reals[v->index] = value;
-            break;
-        }
+        case FMU_REAL: instance->reals[v->index] = ((const double *)values)[i]; break;
         case FMU_INTEGER: instance->integers[v->index] = ((const int *)values)[i]; break;
-        case FMU_BOOLEAN: instance->booleans[v->index] = ((const int *)values)[i] != 0; break;
-        case FMU_STRING: {
-            const char *value = ((const char *const *)values)[i];
-            if (value == NULL || strlen(value) >= FMU_STRING_CAPACITY) {
-                fmu_log(instance, FMU_ERROR, "%s: missing or longer than %d characters", v->name,
-                        FMU_STRING_CAPACITY - 1);
-                return FMU_ERROR;
-            }
-            fmu_copy(instance->strings[v->index], FMU_STRING_CAPACITY, value);
+        case FMU_BOOLEAN: instance->booleans[v->index] = fmu_numeric(instance, type, values, i) != 0.0; break;
+        case FMU_STRING:
+            fmu_copy(instance->strings[v->index], FMU_STRING_CAPACITY, ((const char *const *)values)[i]);
             break;
         }
-        }
-        if (instance->phase == FMU_INITIALIZATION) instance->initial_outputs_stale = 1;
     }
+    if (nvr > 0 && instance->phase == FMU_INITIALIZATION) instance->initial_outputs_stale = 1;
     return FMU_OK;
 }

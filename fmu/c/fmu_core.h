@@ -1,8 +1,9 @@
 /*
  * The FMI-version-independent core of the Gantry-Tau FMUs: one instance struct holding every
  * variable's value and the model's state, the state machine both wrappers check on every
- * call, generic get/set by value reference (with causality, variability and NaN checks) and
- * logging. config.h (generated from the Python variable table) says which model this is.
+ * call, generic get/set by value reference (with causality, variability, finiteness and range
+ * checks), the check of every output a model computes, and logging. config.h (generated from
+ * the Python variable table) says which model this is.
  */
 #ifndef FMU_CORE_H
 #define FMU_CORE_H
@@ -32,6 +33,9 @@ typedef struct {
     int index; /* into the instance's array of that type; -1: time */
     fmu_causality causality;
     fmu_variability variability;
+    int bounded;      /* a Real or Integer parameter or input: a value set must lie in [min, max] */
+    double min, max;
+    const char *unit; /* "" for none */
 } fmu_variable;
 
 #define FMU_STRING_CAPACITY 256
@@ -50,6 +54,7 @@ typedef struct fmu_instance {
     double stop_time;
     int stop_time_defined;
     int initial_outputs_stale; /* in initialization mode: inputs or parameters changed since computed */
+    size_t boolean_size;       /* how the wrapper's value arrays hold a Boolean: sizeof(int) or 1 (a C bool) */
     double reals[FMU_N_REALS + 1];
     int integers[FMU_N_INTEGERS + 1];
     int booleans[FMU_N_BOOLEANS + 1];
@@ -59,14 +64,17 @@ typedef struct fmu_instance {
 
 /* the model: fmu/c/controller.c or fmu/c/plant.c. model_initialize computes the outputs from
  * the parameters and inputs; in initialization mode it runs whenever an output is read after
- * a change (the FMI standard lets a master read calculated outputs there), and at its end. */
+ * a change (the FMI standard lets a master read calculated outputs there), and at its end.
+ * The core has checked every parameter and input against its range when it was set; after
+ * either function it checks every Real output finite (else the call fails with an error and
+ * the outputs keep their previous values). */
 void model_reset(fmu_instance *instance);
 fmu_status model_initialize(fmu_instance *instance);
 fmu_status model_do_step(fmu_instance *instance, double time, double step);
 
 /* the core */
 fmu_instance *fmu_instantiate(const char *name, const char *token, const char *resource_location, fmu_logger log,
-                              void *log_environment, int logging_on);
+                              void *log_environment, int logging_on, size_t boolean_size);
 void fmu_free(fmu_instance *instance);
 void fmu_log(const fmu_instance *instance, fmu_status status, const char *format, ...);
 int fmu_allowed(fmu_instance *instance, const char *function, int phases);
@@ -76,7 +84,16 @@ fmu_status fmu_enter_initialization(fmu_instance *instance);
 fmu_status fmu_exit_initialization(fmu_instance *instance);
 fmu_status fmu_do_step(fmu_instance *instance, double time, double step);
 fmu_status fmu_terminate(fmu_instance *instance);
-fmu_status fmu_get(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, void *values);
-fmu_status fmu_set(fmu_instance *instance, fmu_type type, const unsigned int *vr, size_t n, const void *values);
+/* Get and set by value reference, for both FMI versions: `function` names the FMI call in the
+ * messages; values hold nvalues elements (FMI 2: nvalues = nvr) of double, int (Integer; FMI 3's
+ * Int32 is the same), the instance's boolean_size (Boolean) or const char * (String). Each first
+ * makes the one check of the arrays (fmu_check_arrays). A set checks every element before it
+ * changes any: a refused set changes nothing. */
+fmu_status fmu_check_arrays(fmu_instance *instance, const char *function, const unsigned int *vr, size_t nvr,
+                            const void *values, size_t nvalues);
+fmu_status fmu_get(fmu_instance *instance, const char *function, fmu_type type, const unsigned int *vr, size_t nvr,
+                   void *values, size_t nvalues);
+fmu_status fmu_set(fmu_instance *instance, const char *function, fmu_type type, const unsigned int *vr, size_t nvr,
+                   const void *values, size_t nvalues);
 
 #endif

@@ -36,16 +36,9 @@ static fmu_status measure(fmu_instance *m, int warm_start)
 fmu_status model_initialize(fmu_instance *m)
 {
     int i;
-    if (!(m->reals[FMU_REAL_T_v] > 0.0) || !(m->reals[FMU_REAL_w_max] > 0.0)) {
-        fmu_log(m, FMU_ERROR, "T_v and w_max must be positive, got %g and %g", m->reals[FMU_REAL_T_v],
-                m->reals[FMU_REAL_w_max]);
-        return FMU_ERROR;
-    }
+    /* T_v, w_max, belt_ratio and lead are positive, q_start and w_cmd bounded: the core holds
+     * every parameter and input in its range (fmu/variables.py) */
     for (i = 0; i < 5; ++i) {
-        if (!(m->reals[FMU_REAL_belt_ratio + i] > 0.0) || !(m->reals[FMU_REAL_lead + i] > 0.0)) {
-            fmu_log(m, FMU_ERROR, "belt_ratio[%d] and lead[%d] must be positive", i + 1, i + 1);
-            return FMU_ERROR;
-        }
         m->reals[FMU_REAL_q + i] = m->reals[FMU_REAL_q_start + i];
         m->model.omega[i] = 0.0;
     }
