@@ -3,10 +3,26 @@
 Each command is a thin wrapper over a plain function (`plan_and_check`, `cosimulate_path`, the
 `gantrytau.api` calls) that the demo and other Python code call too.
 
-Exit status: 0 when the command ran (a pose that cannot be solved is reported in its output,
-with its status), 1 when a path fails its check or the FMUs end in error, 2 for a user error
-(`gantrytau.errors.UserError`: a bad argument, an unreadable or malformed input file, an output
-file that cannot be written). Any other exception is a bug and shows its traceback.
+Exit status: 0 when the command ran, 1 when a path fails its check or the FMUs end in error,
+2 for a user error (`gantrytau.errors.UserError`: a bad argument, an unreadable or malformed
+input file, an output file that cannot be written), 3 when the one pose of `ik`, `jacobian` or
+`fk` has no solution (unreachable, singular, ...: the result is printed as usual, with its
+status). `ik --input` reports each row's status (and each bad row's error) and exits 0. Any
+other exception is a bug and shows its traceback.
+
+Numbers, on the command line and in a CSV of poses, are decimal: an optional sign, digits with
+an optional point, an optional exponent (`1`, `-0.25`, `.5`, `3e-2`, `+1.E5`), ASCII only, finite
+(`1e-400` is 0, `1e400` is refused), at most 100 characters (in a CSV: 100 bytes with the spaces
+around it); no underscores, no `nan` or `inf`, no hexadecimal, no quotes.
+
+A CSV of poses (`ik --input`) is read one line at a time, so any size streams in constant memory
+and the first result is out at once. It is UTF-8 (a byte-order mark is allowed), comma-separated
+without quoting, its first line the header X,Y,Z,alpha,gamma; spaces and tabs around a value are
+ignored, lines end in LF or CRLF. Every line after the header gives one result, in order: the
+IK of its pose, or, for a line that is not five numbers, `invalid_input` with its line number
+and the reason naming the column (`--json`: {"line": N, "status": "invalid_input", "error": ...});
+an empty line is such an error too, so no line is passed over silently. A line of any length,
+or with bytes that are not UTF-8, is that line's error; the run goes on.
 """
 from __future__ import annotations
 
@@ -14,21 +30,37 @@ import argparse
 import csv
 import json
 import math
+import os
+import re
 import sys
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, NamedTuple
 
 from gantrytau.errors import UserError
 from gantrytau.files import write_atomically
 
 if TYPE_CHECKING:
+    from gantrytau.api import IKResult
     from gantrytau.fmu.master import CosimResult
     from gantrytau.path_program import PathProgram
     from gantrytau.planner import SeedTrajectory, Trajectory
     from gantrytau.preflight import PreflightReport
 
 CSV_HEADER = ["X", "Y", "Z", "alpha", "gamma"]
+EXIT_NOT_SOLVED = 3  # the one pose of ik, jacobian or fk has no solution
+MAX_NUMBER_CHARS = 100  # a number, or a CSV value with the spaces around it
+_UNSIGNED = r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_NUMBER = re.compile(r"[+-]?" + _UNSIGNED)
+_NEGATIVE_NUMBER = re.compile("-" + _UNSIGNED + "$")
+_CHUNK = 1 << 16  # bytes read at a time from a CSV line
+_BLANKS = b" \t\r"
+# a whole line of five numbers at once (the usual line, and the fast way); anything else, or a
+# line so long that one of its values might be too long, is taken apart value by value
+_BLANK = rb"[ \t\r]*"
+_ROW = re.compile(rb",".join([_BLANK + b"(" + _NUMBER.pattern.encode() + b")" + _BLANK] * 5) + rb"\n?")
+_FAST_LINE = MAX_NUMBER_CHARS + 5  # no value of a line this short can be too long
 SEED_POSES = (
     ("home pose (seed ch. 4 and Appendix C)", (0.6542, 0.7964, 1.0886, 0.0, 0.0)),
     ("Simulation 1 (seed 2.2.4)", (1.2, 0.8, 1.0, 0.0, 0.0)),
@@ -61,9 +93,9 @@ def _kinematics(backend: str):
     return Kinematics(backend)
 
 
-def _print_ik_text(result) -> None:
+def _print_ik_text(result, prefix: str = "") -> None:
     pose = ", ".join(f"{v:.6g}" for v in result.pose)
-    line = f"pose ({pose}): {result.status}"
+    line = f"{prefix}pose ({pose}): {result.status}"
     if result.link:
         line += f" (link {result.link})"
     print(line)
@@ -72,26 +104,157 @@ def _print_ik_text(result) -> None:
         print(f"  mode {s.mode}  beta={s.beta:+.6f} rad  {q} m")
 
 
-def _read_poses(path: str):
-    """Rows of the CSV as (pose or None, raw values); the header must be X,Y,Z,alpha,gamma."""
+def parse_number(text: str) -> float:
+    """A number as the module docstring defines it, or ValueError saying why not."""
+    if len(text) > MAX_NUMBER_CHARS:
+        raise ValueError(f"{len(text)} characters, too long to be a number (at most {MAX_NUMBER_CHARS})")
+    if not _NUMBER.fullmatch(text):
+        raise ValueError(f"{text!a} is not a number (decimal: -1.25, 3e-2)")
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"{text!a} is out of range (not a finite double)")
+    return value
+
+
+def _number_argument(text: str) -> float:
+    """argparse's type for a number on the command line: strict, as in a CSV."""
     try:
-        handle = open(path, newline="", encoding="utf-8")
-    except OSError as error:
-        raise UsageError(f"{path}: cannot read ({error.strerror})") from None
-    with handle:
-        rows = list(csv.reader(handle))
-    if not rows or [c.strip() for c in rows[0]] != CSV_HEADER:
-        raise UsageError(f"{path}: the first line must be the header {','.join(CSV_HEADER)}")
-    poses = []
-    for row in rows[1:]:
-        if not row or all(not c.strip() for c in row):
-            continue
+        return parse_number(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+class PoseRow(NamedTuple):
+    """One line of a CSV of poses after its header: the pose, or why the line is not one."""
+    line: int                                # 1-based line number in the file (the header is line 1)
+    pose: tuple[float, ...] | None = None
+    error: str | None = None                 # names the column where one is at fault
+
+
+def _read_fields(readline: Callable[[], bytes], first: bytes) -> tuple[int, list]:
+    """The rest of the line that begins with `first` (the first readline of it): the number of
+    comma-separated fields and the first six, each as bytes, or as its length in bytes if it is
+    longer than MAX_NUMBER_CHARS (the rest of it is read and dropped, so memory stays bounded)."""
+    if first.endswith(b"\n") or len(first) < _CHUNK:  # the whole line: the usual case
+        parts = first[:-1].split(b",") if first.endswith(b"\n") else first.split(b",")
+        return len(parts), [p if len(p) <= MAX_NUMBER_CHARS else len(p) for p in parts[:6]]
+    count, fields, kept, length = 1, [], bytearray(), 0
+    chunk = first
+    while chunk:
+        ended = chunk.endswith(b"\n")
+        for i, part in enumerate((chunk[:-1] if ended else chunk).split(b",")):
+            if i > 0:
+                if len(fields) < 6:
+                    fields.append(bytes(kept) if length <= MAX_NUMBER_CHARS else length)
+                count, kept, length = count + 1, bytearray(), 0
+            length += len(part)
+            if len(kept) <= MAX_NUMBER_CHARS:
+                kept += part[:MAX_NUMBER_CHARS + 1 - len(kept)]
+        if ended:
+            break
+        chunk = readline()
+    if len(fields) < 6:
+        fields.append(bytes(kept) if length <= MAX_NUMBER_CHARS else length)
+    return count, fields
+
+
+def _pose_of(count: int, fields: list) -> tuple[tuple[float, ...] | None, str | None]:
+    """(pose, None) for a line of five numbers, else (None, the reason, naming the column)."""
+    if count == 1 and isinstance(fields[0], bytes) and not fields[0].strip(_BLANKS):
+        return None, "empty line"
+    if count != len(CSV_HEADER):
+        return None, f"expected {len(CSV_HEADER)} values {','.join(CSV_HEADER)}, got {count}"
+    values = []
+    for index, field in enumerate(fields):
+        column = f"column {index + 1} ({CSV_HEADER[index]})"
+        if isinstance(field, int):
+            return None, (f"{column}: {field} bytes, too long to be a number "
+                          f"(at most {MAX_NUMBER_CHARS} characters with the spaces around it)")
         try:
-            values = tuple(float(c) for c in row)
-        except ValueError:
-            values = None
-        poses.append(values if values is not None and len(values) == 5 else None)
-    return poses
+            text = field.decode("utf-8")
+        except UnicodeDecodeError as failure:
+            return None, f"{column}: not valid UTF-8 (byte 0x{field[failure.start]:02x})"
+        text = text.strip(" \t\r")
+        if not text:
+            return None, f"{column}: empty"
+        try:
+            values.append(parse_number(text))
+        except ValueError as failure:
+            return None, f"{column}: {failure}"
+    return tuple(values), None
+
+
+def _header_problem(count: int, fields: list) -> str | None:
+    shown = ",".join(f.decode("utf-8", "replace") if isinstance(f, bytes) else f"<{f} bytes>" for f in fields)
+    names = [f.decode("utf-8", "replace").strip(" \t\r") if isinstance(f, bytes) else None for f in fields]
+    if count == len(CSV_HEADER) and names == CSV_HEADER:
+        return None
+    if len(shown) > 60:
+        shown = shown[:57] + "..."
+    return f"got {shown!a}"
+
+
+def read_poses(source: str | os.PathLike | IO[bytes]) -> Iterator[PoseRow]:
+    """The rows of a CSV of poses (a file name, or a binary file open for reading), one
+    `PoseRow` per line after the header, read as they are asked for (see the module docstring
+    for the format). A missing or unreadable file, or a first line that is not the header, is
+    a UsageError naming the file."""
+    if isinstance(source, (str, os.PathLike)):
+        name = os.fspath(source)
+        try:
+            handle = open(source, "rb")
+        except OSError as error:
+            raise UsageError(f"{name}: cannot read ({error.strerror or error})") from None
+        with handle:
+            yield from _rows(handle, name)
+    else:
+        yield from _rows(source, str(getattr(source, "name", "<input>")))
+
+
+def _rows(handle: IO[bytes], name: str) -> Iterator[PoseRow]:
+    number = 0
+
+    def readline() -> bytes:
+        try:
+            return handle.readline(_CHUNK)
+        except OSError as error:
+            raise UsageError(f"{name}: cannot read line {number + 1} ({error.strerror or error})") from None
+
+    first = readline()
+    number = 1
+    header = f"the first line must be the header {','.join(CSV_HEADER)}"
+    if first.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise UsageError(f"{name}: {header}; this file is UTF-16 (its byte-order mark says so), save it as UTF-8")
+    if not first:
+        raise UsageError(f"{name}: {header}; the file is empty")
+    count, fields = _read_fields(readline, first)
+    if isinstance(fields[0], bytes) and fields[0].startswith(b"\xef\xbb\xbf"):  # the UTF-8 byte-order mark
+        fields[0] = fields[0][3:]
+    problem = _header_problem(count, fields)
+    if problem:
+        raise UsageError(f"{name}: {header}, {problem}")
+    while True:
+        chunk = readline()
+        if not chunk:
+            return
+        number += 1
+        if len(chunk) <= _FAST_LINE:
+            match = _ROW.fullmatch(chunk)
+            if match:
+                pose = tuple(map(float, match.groups()))
+                if all(map(math.isfinite, pose)):
+                    yield PoseRow(number, pose)
+                    continue
+        pose, error = _pose_of(*_read_fields(readline, chunk))
+        yield PoseRow(number, pose, error)
+
+
+def ik_rows(source, kinematics, mode: str = "000", near_beta: float | None = None,
+            all_solutions: bool = False) -> Iterator[tuple[PoseRow, IKResult | None]]:
+    """Each line of a CSV of poses (`read_poses`) with its IK result, or None for a bad line
+    (`row.error` says why), one at a time."""
+    for row in read_poses(source):
+        yield row, None if row.error is not None else kinematics.ik(row.pose, mode, near_beta, all_solutions)
 
 
 def cmd_ik(args) -> int:
@@ -99,15 +262,16 @@ def cmd_ik(args) -> int:
     if args.input:
         if args.values:
             raise UsageError("give either a pose X Y Z ALPHA GAMMA or --input POSES.csv, not both")
-        for pose in _read_poses(args.input):
-            if pose is None:
-                print(_dump({"pose": None, "status": "invalid_input", "solutions": []}))
-                continue
-            result = kinematics.ik(pose, args.mode, args.near_beta, args.all)
-            if args.json:
-                print(_dump(result.as_dict()))
+        for row, result in ik_rows(args.input, kinematics, args.mode, args.near_beta, args.all):
+            if result is None:
+                if args.json:
+                    print(_dump({"line": row.line, "status": "invalid_input", "error": row.error}))
+                else:
+                    print(f"line {row.line}: invalid_input: {row.error}")
+            elif args.json:
+                print(_dump({"line": row.line, **result.as_dict()}))
             else:
-                _print_ik_text(result)
+                _print_ik_text(result, prefix=f"line {row.line}: ")
         return 0
     if len(args.values) != 5:
         raise UsageError("ik takes X Y Z ALPHA GAMMA (m, rad) or --input POSES.csv")
@@ -116,23 +280,24 @@ def cmd_ik(args) -> int:
         print(_dump(result.as_dict()))
     else:
         _print_ik_text(result)
-    return 0
+    return 0 if result.status == "ok" else EXIT_NOT_SOLVED
 
 
 def cmd_jacobian(args) -> int:
     if len(args.values) != 5:
         raise UsageError("jacobian takes X Y Z ALPHA GAMMA (m, rad)")
     result = _kinematics(args.backend).jacobian(args.values, args.mode, args.near_beta)
+    status = 0 if result.status == "ok" else EXIT_NOT_SOLVED
     if args.json:
         print(_dump(result.as_dict()))
-        return 0
+        return status
     print(f"status {result.status}, beta {result.beta}, q {result.q}")
     for name, matrix in (("J5x5 = dq/d(X,Y,Z,alpha,gamma)", result.j5x5),
                          ("J5x6 = dq/d(X,Y,Z,alpha,beta,gamma)", result.j5x6)):
         print(name)
         for row in matrix:
             print("  " + " ".join(f"{v:+.6f}" for v in row))
-    return 0
+    return status
 
 
 def cmd_fk(args) -> int:
@@ -144,15 +309,17 @@ def cmd_fk(args) -> int:
     else:
         print(f"status {result.status} after {result.iterations} iterations: pose (X,Y,Z,alpha,beta,gamma) = "
               + ", ".join(f"{v:.9f}" for v in result.pose))
-    return 0
+    return 0 if result.status == "ok" else EXIT_NOT_SOLVED
 
 
 def cmd_regenerate(args) -> int:
     from gantrytau.codegen.render import GENERATED, regenerate
     from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
 
-    geometry = load_geometry(args.geometry or DEFAULT_GEOMETRY_FILE)
     destination = Path(args.output) if args.output else GENERATED
+    if destination.exists() and not destination.is_dir():  # before the derivation, which takes seconds
+        raise UsageError(f"--output {destination}: not a folder")
+    geometry = load_geometry(args.geometry or DEFAULT_GEOMETRY_FILE)
     for path in regenerate(geometry, destination):
         print(f"wrote {path}")
     return 0
@@ -166,6 +333,33 @@ def _write_csv(rows, columns, output) -> None:
         writer.writerows([repr(float(v)) for v in row] for row in rows)
 
     write_atomically(output, write_rows)
+
+
+class _PathRefused(Exception):
+    """A path failed its pre-flight check while its samples were streamed into the CSV."""
+
+
+def _preflight_into_csv(check, output) -> PreflightReport:
+    """Run `check(sink)` (the pre-flight) with each sample's row written to `output` as it comes,
+    through a temporary file that becomes `output` only if the path passes (so memory stays
+    constant, and a refused path writes nothing)."""
+    from gantrytau.preflight import CSV_COLUMNS
+
+    report = None
+
+    def write_rows(handle) -> None:
+        nonlocal report
+        writer = csv.writer(handle)
+        writer.writerow(CSV_COLUMNS)
+        report = check(lambda row: writer.writerow([repr(float(v)) for v in row]))
+        if not report.ok:
+            raise _PathRefused
+
+    try:
+        write_atomically(output, write_rows)
+    except _PathRefused:
+        pass
+    return report
 
 
 @dataclass
@@ -189,12 +383,16 @@ def plan_and_check(pathfile: str | Path, *, dt: float = 0.01, seed_compatible: b
 
     program = load_path_program(pathfile)
     trajectory = make_trajectory(program, True if seed_compatible else None, tstep=dt)
-    report = preflight(trajectory, _kinematics(backend), load_drive_train(), dt, keep_rows=bool(csv or plot))
+    kinematics, drive = _kinematics(backend), load_drive_train()
+
+    def check(sink=None) -> PreflightReport:
+        return preflight(trajectory, kinematics, drive, dt, keep_rows=bool(plot), sink=sink)
+
+    # the samples stream into the CSV (a temporary file until the path has passed)
+    report = _preflight_into_csv(check, csv) if csv else check()
     planned = PlannedPath(program, trajectory, report)
     if not report.ok:
         return planned  # a path that fails is not to be run, so nothing of it is written
-    if csv:
-        _write_csv(report.rows, CSV_COLUMNS, csv)
     if plot:
         from gantrytau.plots import plot_path
 
@@ -298,9 +496,14 @@ def _print_seed_poses(kinematics) -> None:
 def cmd_demo(args) -> int:
     from gantrytau.path_program import PATHS
 
-    _print_seed_poses(_kinematics(args.backend))
     output = Path(args.output)
-    output.mkdir(parents=True, exist_ok=True)  # the demo's own folder; other outputs need theirs to exist
+    if output.exists() and not output.is_dir():
+        raise UsageError(f"--output {output}: not a folder")
+    try:
+        output.mkdir(parents=True, exist_ok=True)  # the demo's own folder; other outputs need theirs to exist
+    except OSError as error:
+        raise UsageError(f"--output {output}: cannot make the folder ({error.strerror or error})") from None
+    _print_seed_poses(_kinematics(args.backend))
     status = 0
     # the shipped paths, planned and checked through the IK, with their plots
     for name in ("short_path", "long_path"):
@@ -329,26 +532,28 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
 
     ik = sub.add_parser("ik", help="inverse kinematics of a pose or a CSV of poses")
-    ik.add_argument("values", nargs="*", type=float, metavar="X Y Z ALPHA GAMMA")
-    ik.add_argument("--input", metavar="POSES.csv", help="CSV with header X,Y,Z,alpha,gamma; one JSON line per row")
+    ik.add_argument("values", nargs="*", type=_number_argument, metavar="X Y Z ALPHA GAMMA")
+    ik.add_argument("--input", metavar="POSES.csv",
+                    help="CSV with header X,Y,Z,alpha,gamma, streamed; one result per line (JSON with --json), "
+                         "a bad line's error with its line number")
     ik.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
-    ik.add_argument("--near-beta", type=float, default=None, help="track: the root nearest this beta (rad)")
+    ik.add_argument("--near-beta", type=_number_argument, default=None, help="track: the root nearest this beta (rad)")
     ik.add_argument("--all", action="store_true", help="every real solution")
     ik.add_argument("--json", action="store_true")
     backend(ik)
     ik.set_defaults(run=cmd_ik)
 
     jac = sub.add_parser("jacobian", help="the 5x5 and 5x6 inverse Jacobians at a pose")
-    jac.add_argument("values", nargs="*", type=float, metavar="X Y Z ALPHA GAMMA")
+    jac.add_argument("values", nargs="*", type=_number_argument, metavar="X Y Z ALPHA GAMMA")
     jac.add_argument("--mode", default="000")
-    jac.add_argument("--near-beta", type=float, default=None)
+    jac.add_argument("--near-beta", type=_number_argument, default=None)
     jac.add_argument("--json", action="store_true")
     backend(jac)
     jac.set_defaults(run=cmd_jacobian)
 
     fk = sub.add_parser("fk", help="forward kinematics from q1..q5")
-    fk.add_argument("values", nargs="*", type=float, metavar="Q1 Q2 Q3 Q4 Q5")
-    fk.add_argument("--guess", nargs=6, type=float, default=None, metavar=("X", "Y", "Z", "ALPHA", "BETA", "GAMMA"))
+    fk.add_argument("values", nargs="*", type=_number_argument, metavar="Q1 Q2 Q3 Q4 Q5")
+    fk.add_argument("--guess", nargs=6, type=_number_argument, default=None, metavar=("X", "Y", "Z", "ALPHA", "BETA", "GAMMA"))
     fk.add_argument("--json", action="store_true")
     backend(fk)
     fk.set_defaults(run=cmd_fk)
@@ -360,7 +565,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     plan_parser = sub.add_parser("plan", help="plan a path program, check it through the IK, write CSV / plot")
     plan_parser.add_argument("pathfile", metavar="PATHFILE")
-    plan_parser.add_argument("--dt", type=float, default=0.01, help="sampling (control) period, s (default 0.01)")
+    plan_parser.add_argument("--dt", type=_number_argument, default=0.01, help="sampling (control) period, s (default 0.01)")
     plan_parser.add_argument("--csv", metavar="OUT.csv")
     plan_parser.add_argument("--plot", metavar="OUT.png")
     plan_parser.add_argument("--seed-compatible", action="store_true", help="evaluate exactly as the seed's Appendix C")
@@ -370,7 +575,7 @@ def build_parser() -> argparse.ArgumentParser:
     cosim = sub.add_parser("cosim", help="co-simulate the controller and plant FMUs on a path (fmpy)")
     cosim.add_argument("pathfile", nargs="?", default=None, metavar="PATHFILE",
                        help="path program (default: the seed's SHORT PATH)")
-    cosim.add_argument("--step", type=float, default=0.001, help="communication step, s (default 0.001)")
+    cosim.add_argument("--step", type=_number_argument, default=0.001, help="communication step, s (default 0.001)")
     cosim.add_argument("--fmi", type=int, choices=(2, 3), default=2)
     cosim.add_argument("--feedforward", type=int, choices=(0, 1, 2), default=1)
     cosim.add_argument("--csv", metavar="OUT")
@@ -383,6 +588,10 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--output", default="build/demo", help="folder for the paths' CSV and plots (default build/demo)")
     backend(demo)
     demo.set_defaults(run=cmd_demo)
+    # argparse takes "-2e-1" for an option (its test for a negative number knows no exponent);
+    # no option of ours looks like a number, so every negative number is a value
+    for each in (parser, *sub.choices.values()):
+        each._negative_number_matcher = _NEGATIVE_NUMBER
     return parser
 
 

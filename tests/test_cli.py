@@ -51,7 +51,9 @@ def test_ik_csv_input(tmp_path):
     lines = [json.loads(line) for line in run("ik", "--input", path, "--json").stdout.splitlines()]
     assert [line["status"] for line in lines] == ["ok", "unreachable", "invalid_input", "ok"]
     assert lines[1]["solutions"] == [] and lines[1]["link"] == "D/E"
-    assert lines[2]["pose"][0] is None
+    # a bad row is its own error with its line number (was {"pose": [null, ...], ...}: NaN is no number)
+    assert lines[2] == {"line": 4, "status": "invalid_input",
+                        "error": "column 1 (X): 'nan' is not a number (decimal: -1.25, 3e-2)"}
     assert lines[3]["pose"] == [1.2, 0.8, 1.0, 0.2, 0.6]
 
 
@@ -145,3 +147,48 @@ def test_cosim_bad_step_is_a_user_error():
     assert result.returncode == 2
     assert result.stderr.startswith("gantrytau cosim: ") and "step" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_a_single_pose_without_a_solution_exits_3_with_its_result():
+    # 1 is a path refused by its pre-flight, 2 a user error: 3 is "this one pose has no solution"
+    result = run("ik", 0.6, 3.0, 1.0, 0, 0, "--json", check=False)
+    assert result.returncode == cli.EXIT_NOT_SOLVED == 3 and result.stderr == ""
+    assert json.loads(result.stdout)["status"] == "unreachable"
+    text = run("ik", 0.6, 3.0, 1.0, 0, 0, check=False)
+    assert text.returncode == 3 and text.stdout == "pose (0.6, 3, 1, 0, 0): unreachable (link D/E)\n"
+    assert run("jacobian", 0.6, 3.0, 1.0, 0, 0, "--json", check=False).returncode == 3
+    assert json.loads(run("fk", 0, 0, 0, 0, 0, "--json", check=False).stdout)["status"] == "not_converged"
+    assert run("fk", 0, 0, 0, 0, 0, check=False).returncode == 3
+    assert run("ik", *HOME).returncode == 0
+
+
+def test_ik_input_exits_0_whatever_its_rows(tmp_path):
+    path = tmp_path / "poses.csv"
+    path.write_text("X,Y,Z,alpha,gamma\n0.6,3.0,1.0,0,0\nbad\n")
+    result = run("ik", "--input", path, "--json")
+    assert [json.loads(line)["status"] for line in result.stdout.splitlines()] == ["unreachable", "invalid_input"]
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "+Infinity", "1_0", "0x10", "1e999", "", "1.2.3", "\u0661"])
+def test_numbers_on_the_command_line_are_strict(value):
+    result = run("ik", value, 0.8, 1.0, 0, 0, check=False)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "gantrytau ik: error: argument X Y Z ALPHA GAMMA: " in result.stderr
+    assert "is not a number" in result.stderr or "out of range" in result.stderr
+
+
+def test_negative_numbers_with_an_exponent_are_values_not_options():
+    out = json.loads(run("ik", 1.2, 0.8, 1.0, "-2e-1", "-1E-1", "--json").stdout)
+    assert out["pose"] == [1.2, 0.8, 1.0, -0.2, -0.1] and out["status"] == "ok"
+    assert run("plan", PATHS / "short_path.toml", "--dt", "nan", check=False).returncode == 2
+
+
+def test_demo_output_that_is_no_folder_is_a_user_error(tmp_path):
+    target = tmp_path / "a_file"
+    target.write_text("mine")
+    result = run("demo", "--output", target, check=False)
+    assert result.returncode == 2 and result.stdout == ""
+    assert result.stderr == f"gantrytau demo: --output {target}: not a folder\n"
+    result = run("demo", "--output", "/proc/x", check=False)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.startswith("gantrytau demo: --output /proc/x: cannot make the folder (")

@@ -106,3 +106,125 @@ def test_unwritable_output_is_a_user_error_and_nothing_written(tmp_path, option)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert f"gantrytau plan: {target}: cannot write (Is a directory)" in result.stderr
     assert list(tmp_path.iterdir()) == [target] and list(target.iterdir()) == []
+
+
+# --- hostile path programs (the planner's own refusals are tested in test_planner.py) ---------
+
+from gantrytau.api import IKResult
+from gantrytau.errors import UserError
+from gantrytau.path_program import BOUNDS, MAX_POINTS, PathProgramError, load_path_program
+from gantrytau.preflight import MAX_SAMPLES, sample_count
+
+HOME_MOVE = [0.6542, 0.7964, 1.0886, 0.0, 0.0, 0, 0]
+
+
+def _write_program(tmp_path, moves, extra=""):
+    path = tmp_path / "path.toml"
+    path.write_text(extra + "moves = [\n" + "".join(f"  {m},\n" for m in moves) + "]\n")
+    return path
+
+
+@pytest.mark.parametrize("moves, extra, message", [
+    # reproducer 10: "cannot convert float NaN to integer" before
+    ([HOME_MOVE, [1e300, 0.7964, 1.0886, 0.0, 0.0, 50, 0]], "", "moves[1].X: must be within -100 .. 100 m, got 1e+300"),
+    # reproducer 9: a time list of billions of samples before (6.5 GB, or a MemoryError)
+    ([HOME_MOVE, [1e154, 0.7964, 1.0886, 0.0, 0.0, 50, 0]], "", "moves[1].X: must be within -100 .. 100 m"),
+    ([HOME_MOVE, [1.6542, 0.7964, 1.0886, 0.0, 0.0, 1e-6, 0]], "", "moves[1].vel: must be within 0.001 .. 10000 mm/s"),
+    ([HOME_MOVE, [1.6542, 0.7964, 1.0886, 0.0, 0.0, 50, 0]], "max_accel = 1e-300\n",
+     "max_accel: must be within 0.001 .. 100 m/s^2, got 1e-300"),
+    ([HOME_MOVE, [1.6542, 0.7964, 1.0886, 0.0, 7.0, 50, 0]], "", "moves[1].gamma: must be within -6.28319 .. 6.28319 rad"),
+    ([HOME_MOVE, [1.6542, 0.7964, 1.0886, 0.0, 0.0, 50, 1000.5]], "", "moves[1].zone: must be within 0 .. 1000 mm"),
+    ([HOME_MOVE, [1.6542, 0.7964, 1.0886, 0.0, 0.0, 20000, 0]], "", "moves[1].vel: must be within 0.001 .. 10000 mm/s"),
+    ([HOME_MOVE, [1.6542, 0.7964, 1.0886, 0.0, 0.0, 50, 0]], "ori_speed = 1e9\n", "ori_speed: must be within"),
+    ([HOME_MOVE, [1.6542, 0.7964, 1.0886, 0.0, 0.0, 50, 0]], "ori_accel = 5000\n", "ori_accel: must be within"),
+])
+def test_values_out_of_range_are_refused_naming_move_and_field(tmp_path, moves, extra, message):
+    result = run("plan", _write_program(tmp_path, moves, extra))
+    assert result.returncode == 2 and "Traceback" not in result.stderr and "NaN" not in result.stderr
+    assert result.stderr.startswith("gantrytau plan: path.toml: ") and message in result.stderr, result.stderr
+
+
+def test_the_bounds_themselves_are_accepted():
+    top = [BOUNDS[c][1] for c in ("X", "Y", "Z", "alpha", "gamma", "vel", "zone")]
+    bottom = [BOUNDS[c][0] for c in ("X", "Y", "Z", "alpha", "gamma", "vel", "zone")]
+    options = {key: BOUNDS[key][1] for key in ("max_accel", "ori_speed", "ori_accel")}
+    program = path_program_from_dict({"moves": [bottom, top], **options})
+    assert program.moves == (tuple(bottom), tuple(top))
+    low = {key: BOUNDS[key][0] for key in ("max_accel", "ori_speed", "ori_accel")}
+    assert path_program_from_dict({"moves": [bottom, top], **low}).max_accel == 0.001
+
+
+def test_too_many_points_names_the_count_and_the_capacity_not_a_speed(tmp_path):
+    # 6 moves x 50 loops + the return: 301 points; the first move's vel 0 (fine for one loop)
+    # used to be named instead
+    moves = [HOME_MOVE] + [[0.7 + 0.05 * i, 0.8, 1.0, 0.0, 0.0, 50, 0] for i in range(5)]
+    loops = max(50, MAX_POINTS // 6 + 1)  # 50 at the capacity of 256 (tests/test_abi.py changes it)
+    result = run("plan", _write_program(tmp_path, moves, f"loops = {loops}\n"))
+    assert result.returncode == 2
+    assert (f"path.toml: moves: 6 moves x {loops} loops and the return to the first move make {6 * loops + 1} "
+            f"points, more than the planner's {MAX_POINTS} (its fixed capacity of points)") in result.stderr
+    with pytest.raises(PathProgramError, match="an integer of 302 digits or so loops"):
+        path_program_from_dict({"moves": [HOME_MOVE, HOME_MOVE], "loops": 10 ** 301})
+
+
+def test_a_path_needing_too_many_samples_is_refused_naming_its_duration_and_dt(tmp_path):
+    # 1 mm at 0.001 mm/s: 1000 s, 2,000,000 samples at 0.5 ms
+    moves = [HOME_MOVE, [0.6552, 0.7964, 1.0886, 0.0, 0.0, 0.001, 0]]
+    result = run("plan", _write_program(tmp_path, moves), "--dt", "0.0005", "--csv", tmp_path / "out.csv")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "gantrytau plan: the path takes 1000 s: at dt = 0.0005 s that is 2,000,0" in result.stderr
+    assert f"samples, more than the pre-flight's {MAX_SAMPLES:,}" in result.stderr
+    assert list(tmp_path.iterdir()) == [tmp_path / "path.toml"]
+    tiny = run("plan", PATHS / "short_path.toml", "--dt", "1e-300")
+    assert tiny.returncode == 2 and "the path takes 85.1 s: at dt = 1e-300 s that is 8.51e+301 samples" in tiny.stderr
+    assert sample_count(85.1, 85.1 / (MAX_SAMPLES - 1)) == MAX_SAMPLES
+    with pytest.raises(UserError, match="more than the pre-flight's"):
+        sample_count(85.1, 85.1 / MAX_SAMPLES)
+    with pytest.raises(UserError, match="the path's duration is nan s"):
+        sample_count(float("nan"), 0.01)
+
+
+class _FailingKinematics:
+    """The real IK, until its `fail_at`th call, which is unreachable."""
+
+    def __init__(self, fail_at):
+        self.real, self.calls, self.fail_at = Kinematics("c"), 0, fail_at
+
+    def ik(self, pose, mode="000", near_beta=None):
+        self.calls += 1
+        if self.calls >= self.fail_at:
+            return IKResult(pose=tuple(pose), status="unreachable", link="A")
+        return self.real.ik(pose, mode, near_beta=near_beta)
+
+    def jacobians_at(self, *args):
+        return self.real.jacobians_at(*args)
+
+
+def test_the_preflight_samples_lazily_in_constant_memory():
+    import tracemalloc
+
+    trajectory = plan(load_path_program(PATHS / "short_path.toml"))
+    kinematics = _FailingKinematics(fail_at=3)
+    tracemalloc.start()
+    try:
+        report = preflight(trajectory, kinematics, load_drive_train(), 1e-4)  # 851,001 samples
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert report.samples == 851_001 and not report.ok and kinematics.calls == 3
+    assert report.failure.startswith("t = 0.000 s (moves[0])") and "IK unreachable, link A" in report.failure
+    assert peak < 200_000, f"peak {peak} bytes"  # the list of 851,001 times alone was 27 MB
+    refused = _FailingKinematics(fail_at=1)
+    with pytest.raises(UserError, match="at dt = 1e-05 s that is 8,510,001 samples"):
+        preflight(trajectory, refused, load_drive_train(), 1e-5)
+    assert refused.calls == 0  # refused before any sample
+
+
+def test_the_streamed_csv_holds_exactly_the_checked_samples(tmp_path):
+    out, png = tmp_path / "short.csv", tmp_path / "short.png"
+    planned = plan_and_check(PATHS / "short_path.toml", dt=0.05, csv=out, plot=png)
+    with open(out, newline="") as handle:
+        rows = list(csv.reader(handle))
+    assert rows[0] == CSV_COLUMNS and len(rows) == 1 + planned.report.samples == 1 + len(planned.report.rows)
+    assert [tuple(map(float, row)) for row in rows[1:]] == planned.report.rows
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["short.csv", "short.png"]
