@@ -74,3 +74,21 @@ bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c benc
 	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \
 	  subprocess.run([sys.executable, '-m', 'gantrytau.cli', 'regenerate', '--output', tempfile.mkdtemp()], check=True, capture_output=True); \
 	  print(f'gantrytau regenerate: {time.perf_counter() - t:.2f} s')"
+
+## the C fuzz harnesses under ASan and UBSan, long (the suite runs both short): the library's
+## (tests/c/fuzz_kinematics.c) for FUZZ_SECONDS (300) or FUZZ_COUNT iterations, then the FMI
+## entry points of all four FMUs (tests/c/fuzz_fmi.c), FMU_FUZZ_SEQUENCES call sequences each;
+## FUZZ_SEED picks the sequences
+FUZZ_SECONDS ?= 300
+FUZZ_COUNT ?=
+FUZZ_SEED ?= 1
+FMU_FUZZ_SEQUENCES ?= 100000
+.PHONY: fuzz
+fuzz: $(STAMP) tests/c/fuzz_kinematics.c $(C_RUNTIME) $(C_HEADERS)
+	mkdir -p build
+	$(CC) -std=c99 -g -O1 -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all \
+	  -fno-omit-frame-pointer -Igenerated/c tests/c/fuzz_kinematics.c $(C_RUNTIME) -lm -o build/fuzz_kinematics
+	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ./build/fuzz_kinematics $(if $(FUZZ_COUNT),$(FUZZ_COUNT),--seconds $(FUZZ_SECONDS)) $(FUZZ_SEED)
+	FMU_FUZZ_SEQUENCES=$(FMU_FUZZ_SEQUENCES) FMU_FUZZ_SEED=$(FUZZ_SEED) \
+	  $(BIN)/pytest -q -s tests/test_hostile_fmu.py -k fuzz -p no:cacheprovider

@@ -18,6 +18,18 @@ FK_MAX_ITERATIONS = 30
 PATH_MAX_POINTS = 256            # the planner's points, after expanding the loops
 PATH_MAX_PIECES = 2 * PATH_MAX_POINTS + 1
 
+# ---------------------------------------------------------------- input range
+# The one range every input is held to, in C and Python alike: beyond it (or NaN, inf) an input
+# is GT_INVALID_INPUT, and no answer lies beyond it (a cart that would have to is that link's
+# failure), so every output can be passed back in. The machine spans about 2 m and its angles
+# stay within a turn, so the bounds are generous; within them no kernel can overflow, and the
+# IK's link equations hold to about 1e-12 m (rounding grows with X^2: 4e-13 m at X = 100 m,
+# 4e-11 at 1e3, 4e-9 at 1e4). An angle is wrapped with an error of ~2.4e-16 rad per turn.
+MAX_LENGTH = 100      # m: |X|, |Y|, |Z| of a pose, |q1..q5|, a path's X, Y, Z
+MAX_ANGLE = 100       # rad: |alpha|, |gamma| of a pose, |beta| given as an input, a path's alpha, gamma
+PATH_MAX_RATE = 1000000  # a path's vel (mm/s), zone (mm), options, seed_tstep: at most this;
+                         # where positive, at least 1 / PATH_MAX_RATE (tstep may be 0)
+
 
 @dataclass(frozen=True)
 class Constant:
@@ -31,10 +43,15 @@ CAPACITIES = {
         Constant("MAX_BETA_ROOTS", MAX_BETA_ROOTS, "real roots of the W polynomial"),
         Constant("MAX_SOLUTIONS", MAX_SOLUTIONS, "each beta root x 2 choices for cart 1 x 2 for cart 2"),
         Constant("FK_MAX_ITERATIONS", FK_MAX_ITERATIONS, "Newton iterations of forward kinematics"),
+        Constant("MAX_LENGTH", MAX_LENGTH, "m: |X|, |Y|, |Z| and |q_i| beyond this are GT_INVALID_INPUT"),
+        Constant("MAX_ANGLE", MAX_ANGLE, "rad: |alpha|, |gamma| and an input |beta| beyond this are "
+                 "GT_INVALID_INPUT (beta_previous: any finite value)"),
     ),
     "gantrytau_path.h": (
         Constant("PATH_MAX_POINTS", PATH_MAX_POINTS, "points of a path, after expanding the loops"),
         Constant("PATH_MAX_PIECES", PATH_MAX_PIECES, "2 * GT_PATH_MAX_POINTS + 1"),
+        Constant("PATH_MAX_RATE", PATH_MAX_RATE, "vel (mm/s), zone (mm), the options, seed_tstep: at most this, "
+                 "and where positive at least 1 / GT_PATH_MAX_RATE (seed_tstep: any in [0, this])"),
     ),
 }
 
@@ -154,7 +171,8 @@ FUNCTIONS = {
         Function("gt_ik_track", "gt_status",
                  (_pose(), Param("mode", "int"), Param("beta_previous", "double"),
                   Param("solution", "gt_solution", pointer=True), _LINK_OUT),
-                 "Tracking: the root nearest to beta_previous, by Newton from it; full solve if that fails."),
+                 "Tracking: the root nearest to beta_previous, by Newton from it; full solve if that fails. "
+                 "beta_previous may be any finite angle (it is wrapped into (-pi, pi] first)."),
         Function("gt_beta_roots", "gt_status",
                  (_pose(), Param("beta", "double", ("MAX_BETA_ROOTS",)), Param("q3", "double", ("MAX_BETA_ROOTS",)),
                   Param("count", "int", pointer=True)),
@@ -183,22 +201,32 @@ FUNCTIONS = {
                   Param("options", "gt_path_options", pointer=True, const=True),
                   Param("path", "gt_path", pointer=True)),
                  "Plan moves[n_moves][7] repeated `loops` times (then back to the first move when loops >= 2). "
-                 "GT_INVALID_INPUT for a non-finite value, a speed <= 0 where one is needed, a negative zone "
-                 "or option; GT_TOO_MANY_POINTS past GT_PATH_MAX_POINTS."),
+                 "GT_INVALID_INPUT for a NULL argument, fewer than 2 moves, loops < 1, a value out of range "
+                 "(X, Y, Z beyond GT_MAX_LENGTH, alpha, gamma beyond GT_MAX_ANGLE, vel, zone, options, "
+                 "seed_tstep outside GT_PATH_MAX_RATE's range, NaN, inf), a speed of 0 where one is needed, "
+                 "or a move too short to time (its duration, velocity or blend acceleration not finite and "
+                 "positive); GT_TOO_MANY_POINTS past GT_PATH_MAX_POINTS. On GT_OK every time, velocity and "
+                 "acceleration of the plan is finite."),
         Function("gt_path_evaluate", "gt_status",
                  (Param("path", "gt_path", pointer=True, const=True), Param("t", "double"),
                   Param("pose", "double", (5,)), Param("velocity", "double", (5,)),
                   Param("acceleration", "double", (5,)), Param("move", "int", pointer=True)),
                  "pose, velocity, acceleration (X, Y, Z, alpha, gamma; SI) at time t; any output may be NULL. "
-                 "*move (may be NULL) gets the index of the move being headed for."),
+                 "*move (may be NULL) gets the index of the move being headed for. GT_INVALID_INPUT (outputs "
+                 "zeroed) for a NULL path, a non-finite t, or a path not planned by gt_path_plan (counts out of "
+                 "range, or values that give a non-finite output)."),
     ),
 }
 
 HEADERS = {
     "gantrytau.h": """Gantry-Tau 5-DoF kinematics: inverse kinematics, Jacobians, forward kinematics.
 
-C99, no allocation, no global mutable state, no I/O, bounded loops. Every function returns
-a gt_status; outputs are never NaN (on failure they are zeroed). Geometry is compiled in.
+C99, no allocation, no global mutable state, no I/O, bounded loops. Geometry is compiled in.
+Every function returns a gt_status. Outputs are never NaN or inf (on failure they are
+zeroed), and GT_OK means they satisfy their equations (the IK: all six link equations, to
+better than 1e-9 m). GT_INVALID_INPUT: NaN or inf, a length (X, Y, Z, q) beyond
+GT_MAX_LENGTH m, an angle (alpha, gamma, an input beta) beyond GT_MAX_ANGLE rad, a mode
+outside 0..7, or NULL for a pointer that may not be NULL.
 
 Pose5 = (X, Y, Z, alpha, gamma) in m and rad; pose6 = (X, Y, Z, alpha, beta, gamma).
 R = Rx(alpha) Rz(gamma) Ry(beta); beta follows from links D and E.

@@ -2,6 +2,12 @@
 
 Poses are (X, Y, Z, alpha, gamma) in m and rad; beta is reported in (-pi, pi]. A mode is the
 seed's three flags "ba1 ba2 ba3" as a string, e.g. "010" (0 = right-hand, 1 = left-hand).
+
+Both backends keep one contract: every number returned is finite, or the status is not "ok";
+"ok" means the answer satisfies its equations (the IK: all six link equations to 1e-9 m). A
+length (X, Y, Z, q) beyond abi.MAX_LENGTH m, an angle (alpha, gamma, a given beta) beyond
+abi.MAX_ANGLE rad, NaN or inf is "invalid_input"; a previous beta (near_beta) may be any finite
+angle. A wrong number of values, or a value that is not a number, is a UserError.
 """
 from __future__ import annotations
 
@@ -14,6 +20,24 @@ from .errors import UserError
 STATUS_NAMES = abi.STATUS_NAMES   # status code -> name
 LINK_NAMES = abi.LINK_LABELS      # link code -> "A".."F", "D/E", or None
 BACKENDS = {"c": "gantrytau.c_backend", "python": "gantrytau.solver"}
+
+
+def _vector(values, size: int, what: str) -> tuple[float, ...]:
+    """values as `size` floats, or a UserError naming `what` (e.g. "a pose is (X, Y, Z, alpha, gamma)")."""
+    try:
+        vector = tuple(float(v) for v in values)
+    except (TypeError, ValueError, OverflowError) as error:
+        raise UserError(f"{what}, and each value a number ({error})") from None
+    if len(vector) != size:
+        raise UserError(f"{what}, got {len(vector)} values")
+    return vector
+
+
+def _scalar(value, what: str) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError, OverflowError) as error:
+        raise UserError(f"{what} must be a number ({error})") from None
 
 
 def mode_to_int(mode: str) -> int:
@@ -87,9 +111,7 @@ class Kinematics:
         return Solution(mode=mode_to_str(mode), beta=beta, q=tuple(q))
 
     def ik(self, pose, mode: str = "000", near_beta: float | None = None, all_solutions: bool = False) -> IKResult:
-        pose = tuple(float(v) for v in pose)
-        if len(pose) != 5:
-            raise UserError(f"a pose is (X, Y, Z, alpha, gamma), got {len(pose)} values")
+        pose = _vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)")
         if all_solutions:
             status, link, raw = self._impl.ik_all(pose)
             solutions = [self._solution(r) for r in raw]
@@ -98,12 +120,12 @@ class Kinematics:
             if near_beta is None:
                 status, link, raw = self._impl.ik(pose, m)
             else:
-                status, link, raw = self._impl.ik_track(pose, m, float(near_beta))
+                status, link, raw = self._impl.ik_track(pose, m, _scalar(near_beta, "near_beta"))
             solutions = [] if raw is None else [self._solution(raw)]
         return IKResult(pose=pose, status=STATUS_NAMES[status], link=LINK_NAMES[link], solutions=solutions)
 
     def beta_roots(self, pose):
-        status, roots = self._impl.beta_roots(tuple(float(v) for v in pose))
+        status, roots = self._impl.beta_roots(_vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)"))
         return STATUS_NAMES[status], roots
 
     def jacobian(self, pose, mode: str = "000", near_beta: float | None = None) -> JacobianResult:
@@ -116,20 +138,18 @@ class Kinematics:
         return JacobianResult(STATUS_NAMES[status], solution.beta, solution.q, j5, j6)
 
     def jacobians_at(self, pose, beta: float, q) -> tuple[str, list, list]:
-        status, j5, j6 = self._impl.jacobians(tuple(pose), float(beta), tuple(q))
+        status, j5, j6 = self._impl.jacobians(_vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)"),
+                                              _scalar(beta, "beta"), _vector(q, 5, "q is q1..q5"))
         return STATUS_NAMES[status], j5, j6
 
     def constraints(self, pose6, q):
-        status, phi, dpose, dq = self._impl.constraints(tuple(pose6), tuple(q))
+        status, phi, dpose, dq = self._impl.constraints(
+            _vector(pose6, 6, "a pose6 is (X, Y, Z, alpha, beta, gamma)"), _vector(q, 5, "q is q1..q5"))
         return STATUS_NAMES[status], phi, dpose, dq
 
     def fk(self, q, guess=None) -> FKResult:
-        q = tuple(float(v) for v in q)
-        if len(q) != 5:
-            raise UserError(f"forward kinematics takes q1..q5, got {len(q)} values")
+        q = _vector(q, 5, "forward kinematics takes q1..q5")
         if guess is not None:
-            guess = tuple(float(v) for v in guess)
-            if len(guess) != 6:
-                raise UserError(f"a guess is (X, Y, Z, alpha, beta, gamma), got {len(guess)} values")
+            guess = _vector(guess, 6, "a guess is (X, Y, Z, alpha, beta, gamma)")
         status, pose, iterations = self._impl.fk(q, guess)
         return FKResult(STATUS_NAMES[status], tuple(pose), iterations)

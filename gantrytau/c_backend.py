@@ -114,14 +114,31 @@ class CTrajectory:
 
     def __init__(self, program, seed_compatible=None, tstep=0.01):
         library = _library()
-        moves = ((ctypes.c_double * 7) * len(program.moves))(*[(ctypes.c_double * 7)(*m) for m in program.moves])
-        options = _PathOptions(program.ori_speed, program.ori_accel, program.max_accel,
-                               int(program.seed_compatible if seed_compatible is None else seed_compatible), tstep)
-        self._path = _Path()
-        status = library.gt_path_plan(moves, len(program.moves), program.loops, ctypes.byref(options),
-                                      ctypes.byref(self._path))
+        use_seed = program.seed_compatible if seed_compatible is None else seed_compatible
+        try:
+            if any(len(m) != 7 for m in program.moves):
+                raise ValueError("a move has 7 values")
+            moves = ((ctypes.c_double * 7) * len(program.moves))(*[(ctypes.c_double * 7)(*m) for m in program.moves])
+            options = _PathOptions(program.ori_speed, program.ori_accel, program.max_accel, int(use_seed), tstep)
+            loops = ctypes.c_int(program.loops).value
+            if loops != program.loops:
+                raise ValueError("loops beyond an int")
+        except (TypeError, ValueError, OverflowError):
+            status = abi.STATUS["invalid_input"]   # what C cannot even be given
+        else:
+            self._path = _Path()
+            status = library.gt_path_plan(moves, len(program.moves), loops, ctypes.byref(options),
+                                          ctypes.byref(self._path))
         if status != 0:
-            raise PathProgramError(f"{program.name}: the C planner refused the path ({abi.STATUS_NAMES[status]})")
+            # the Python planner checks the same in the same arithmetic, and names the move and field
+            from .planner import make_trajectory
+            reason = ""
+            try:
+                make_trajectory(program, use_seed, tstep)
+            except PathProgramError as error:
+                reason = ": " + str(error).removeprefix(f"{program.name}: ")
+            raise PathProgramError(f"{program.name}: the C planner refused the path "
+                                   f"({abi.STATUS_NAMES[status]}){reason}")
         self.total_time = self._path.total_time
         self.clipped_zones = self._path.clipped_zones
         self.slowed_moves = self._path.slowed_moves
@@ -129,8 +146,11 @@ class CTrajectory:
         self._move = ctypes.c_int()
 
     def evaluate(self, t):
-        _library().gt_path_evaluate(ctypes.byref(self._path), float(t), self._pose, self._velocity,
-                                    self._acceleration, ctypes.byref(self._move))
+        """(pose, velocity, acceleration) at t; a ValueError for a t that is not finite."""
+        status = _library().gt_path_evaluate(ctypes.byref(self._path), float(t), self._pose, self._velocity,
+                                             self._acceleration, ctypes.byref(self._move))
+        if status != 0:
+            raise ValueError(f"gt_path_evaluate at t = {t!r}: {abi.STATUS_NAMES[status]}")
         return tuple(self._pose), tuple(self._velocity), tuple(self._acceleration)
 
     def move_at(self, t):

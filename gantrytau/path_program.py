@@ -33,7 +33,7 @@ import reprlib
 from dataclasses import dataclass
 from pathlib import Path
 
-from .abi import PATH_MAX_POINTS
+from .abi import MAX_LENGTH, PATH_MAX_POINTS
 from .errors import UserError
 from .toml_files import read_toml
 
@@ -42,7 +42,7 @@ COLUMNS = ("X", "Y", "Z", "alpha", "gamma", "vel", "zone")
 OPTIONS = {"ori_speed": 0.5, "ori_accel": 1.0, "max_accel": 0.5}
 # field: (lowest, highest, unit) of an accepted value; see the module docstring
 BOUNDS = {
-    "X": (-100.0, 100.0, "m"), "Y": (-100.0, 100.0, "m"), "Z": (-100.0, 100.0, "m"),
+    "X": (-MAX_LENGTH, MAX_LENGTH, "m"), "Y": (-MAX_LENGTH, MAX_LENGTH, "m"), "Z": (-MAX_LENGTH, MAX_LENGTH, "m"),
     "alpha": (-2.0 * math.pi, 2.0 * math.pi, "rad"), "gamma": (-2.0 * math.pi, 2.0 * math.pi, "rad"),
     "vel": (0.001, 10000.0, "mm/s"), "zone": (0.0, 1000.0, "mm"),
     "max_accel": (0.001, 100.0, "m/s^2"), "ori_speed": (0.001, 100.0, "rad/s"), "ori_accel": (0.001, 1000.0, "rad/s^2"),

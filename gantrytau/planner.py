@@ -16,8 +16,15 @@ Two planners share one interface (`evaluate(t) -> (pose, velocity, acceleration)
   instant speed steps at start and stop, orientation linear per segment without blends,
   unclipped zones, and the blend starting one Tstep late.
 
-The C planner (generated/c/gantrytau_path.c) builds and evaluates `Trajectory` with the same
+The C planner (runtime/c/gantrytau_path.c) builds and evaluates `Trajectory` with the same
 arithmetic; the tests hold the two to 1e-12.
+
+Both planners hold a program to the range of gantrytau_path.h (`check_program`): X, Y, Z within
+MAX_LENGTH m, alpha, gamma within MAX_ANGLE rad, vel, zone and the options 0 (where allowed) or
+within [1 / PATH_MAX_RATE, PATH_MAX_RATE], and after planning every duration, velocity and blend
+acceleration finite (a move a few ulps long passes the range and would still divide by about
+zero). What C refuses with GT_INVALID_INPUT or GT_TOO_MANY_POINTS, they refuse with a
+PathProgramError naming the move and the field; so no sample of an accepted plan is NaN or inf.
 """
 from __future__ import annotations
 
@@ -25,7 +32,8 @@ import bisect
 import math
 from dataclasses import dataclass, field
 
-from .path_program import PathProgram, PathProgramError
+from .abi import MAX_ANGLE, MAX_LENGTH, PATH_MAX_POINTS, PATH_MAX_RATE
+from .path_program import COLUMNS, OPTIONS, PathProgram, PathProgramError
 
 Vector = tuple[float, float, float, float, float]
 ZERO: Vector = (0.0, 0.0, 0.0, 0.0, 0.0)
@@ -66,7 +74,10 @@ class Trajectory:
         return self.pieces[self.piece_index(t)].move
 
     def evaluate(self, t: float):
-        """(pose, velocity, acceleration) at time t, each X, Y, Z, alpha, gamma (SI units)."""
+        """(pose, velocity, acceleration) at time t, each X, Y, Z, alpha, gamma (SI units); a
+        ValueError for a t that is not finite (C: GT_INVALID_INPUT)."""
+        if not math.isfinite(t):
+            raise ValueError(f"evaluate: t must be finite, got {t!r}")
         first, last = self.pieces[0], self.pieces[-1]
         if t <= 0.0:
             return first.start, ZERO, ZERO
@@ -93,6 +104,94 @@ class Trajectory:
         return position, velocity, _scale(change, 1.0 / (2.0 * h))
 
 
+MIN_RATE = 1.0 / PATH_MAX_RATE
+
+
+def _rate_ok(value, zero_allowed: bool) -> bool:
+    """As C's gt_path_rate: 0 when allowed, else within [1 / PATH_MAX_RATE, PATH_MAX_RATE]."""
+    if value == 0.0:
+        return zero_allowed
+    return MIN_RATE <= value <= PATH_MAX_RATE
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise PathProgramError(f"{where}: expected a number, got {value!r}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise PathProgramError(f"{where}: out of range, got {value!r}") from None
+
+
+def check_program(program: PathProgram) -> None:
+    """The planner's range (gantrytau_path.h's gt_path_plan), as C checks it: a PathProgramError
+    naming the move and the field for what C refuses before planning."""
+    def fail(message):
+        raise PathProgramError(f"{program.name}: {message}")
+
+    rate_range = f"[{MIN_RATE!r}, {PATH_MAX_RATE}]"
+    loops = program.loops
+    if isinstance(loops, bool) or not isinstance(loops, int) or loops < 1:
+        fail(f"loops: expected a whole number >= 1, got {loops!r}")
+    if len(program.moves) < 2:
+        fail("moves: expected a list of at least 2 moves [X, Y, Z, alpha, gamma, vel, zone]")
+    for key in OPTIONS:
+        value = _number(getattr(program, key), f"{program.name}: {key}")
+        if not _rate_ok(value, False):
+            fail(f"{key}: must be within {rate_range}, got {value!r}")
+    count = len(program.moves) * loops + (1 if loops >= 2 else 0)
+    if len(program.moves) > PATH_MAX_POINTS or count > PATH_MAX_POINTS:
+        fail(f"moves: {len(program.moves)} moves x {loops} loops make {count} points, "
+             f"more than the planner's {PATH_MAX_POINTS}")
+    for index, move in enumerate(program.moves):
+        where = f"moves[{index}]"
+        if len(move) != len(COLUMNS):
+            fail(f"{where}: expected 7 values [X, Y, Z, alpha, gamma, vel, zone], got {len(move)}")
+        values = [_number(v, f"{program.name}: {where}.{column}") for v, column in zip(move, COLUMNS)]
+        for column, value, limit, unit in zip(COLUMNS[:5], values, (MAX_LENGTH,) * 3 + (MAX_ANGLE,) * 2,
+                                              ("m",) * 3 + ("rad",) * 2):
+            if not abs(value) <= limit:
+                fail(f"{where}.{column}: must be within +-{limit} {unit} (the planner's range), got {value!r}")
+        vel, zone = values[5], values[6]
+        needs_speed = index > 0 or loops >= 2
+        if needs_speed and vel == 0.0:
+            fail(f"{where}.vel: the speed into this move must be positive (mm/s), got {vel!r}")
+        if not _rate_ok(vel, not needs_speed):
+            fail(f"{where}.vel: must be {'' if needs_speed else '0 or '}within {rate_range} mm/s, got {vel!r}")
+        if not _rate_ok(zone, True):
+            fail(f"{where}.zone: must be 0 or within {rate_range} mm, got {zone!r}")
+
+
+def _finite(values) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+def _quotient(a: float, b: float) -> float:
+    """a / b as C divides: inf or NaN where b is 0 (then the checks refuse the plan), not a
+    ZeroDivisionError; otherwise exactly a / b."""
+    if b == 0.0:
+        return math.nan if a == 0.0 or math.isnan(a) else math.copysign(math.inf, a) * math.copysign(1.0, b)
+    return a / b
+
+
+def _check_trajectory(program: PathProgram, pieces, blends, total_time) -> None:
+    """As C's gt_path_check: every piece lasts, and every velocity and blend acceleration is
+    finite, computed as evaluate computes them."""
+    for j, piece in enumerate(pieces):
+        if not (piece.duration > 0.0 and math.isfinite(piece.duration)) or not _finite(piece.velocity):
+            # the start's ramp is timed by the first move; every other piece by the move it heads for
+            move = pieces[1].move if j == 0 and len(pieces) > 1 else piece.move
+            raise PathProgramError(f"{program.name}: moves[{move}]: too short a move to time (duration "
+                                   f"{piece.duration!r} s, speed {max(map(abs, piece.velocity))!r})")
+        if j + 1 < len(pieces) and blends[j] > 0.0:
+            b = pieces[j + 1]
+            if not _finite((vb - va) * (1.0 / (2.0 * blends[j])) for va, vb in zip(piece.velocity, b.velocity)):
+                raise PathProgramError(f"{program.name}: moves[{piece.move}]: the blend there is too short for its "
+                                       f"change of velocity (acceleration not finite; blend {blends[j]!r} s)")
+    if not math.isfinite(total_time):
+        raise PathProgramError(f"{program.name}: moves: the path's total time is not finite")
+
+
 def _norm3(d) -> float:
     return math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
@@ -103,6 +202,7 @@ def _turn(d) -> float:
 
 def plan(program: PathProgram) -> Trajectory:
     """The improved planner (see the module docstring)."""
+    check_program(program)
     n_moves = len(program.moves)
     warnings = []
     points, vel, zone, move_of = [], [], [], []
@@ -135,8 +235,8 @@ def plan(program: PathProgram) -> Trajectory:
             warnings.append(f"moves[{move_of[k + 1]}]: slowed to {time:.3f} s for the move, to start or stop "
                             "within max_accel and ori_accel")
         duration.append(time)
-        velocity.append(_scale(d, 1.0 / time))
-        stop_blend.append(c / time)
+        velocity.append(_scale(d, _quotient(1.0, time)))   # time 0: a turn of ~1e-320 rad
+        stop_blend.append(_quotient(c, time))
 
     pieces, blends = [], []
     t = 0.0
@@ -165,6 +265,7 @@ def plan(program: PathProgram) -> Trajectory:
         add(duration[k], points[k], velocity[k], move_of[k + 1])
     blends.append(stop_blend[-1])
     add(stop_blend[-1], points[-1], ZERO, move_of[-1])
+    _check_trajectory(program, pieces, blends, t)
     return Trajectory(pieces=pieces, blends=blends, total_time=t, warnings=warnings)
 
 
@@ -173,6 +274,9 @@ class SeedTrajectory:
     conditions use (it must equal the sampling period)."""
 
     def __init__(self, program: PathProgram, tstep: float = 0.01):
+        check_program(program)
+        if not 0.0 <= tstep <= PATH_MAX_RATE:
+            raise PathProgramError(f"{program.name}: tstep: must be within [0, {PATH_MAX_RATE}] s, got {tstep!r}")
         pts = program.points()
         self.tcp = [tuple(p[:5]) for p in pts]
         self.tstep = tstep
@@ -190,12 +294,34 @@ class SeedTrajectory:
         self.total_time = self.tpoint[-1]
         self.warnings: list[str] = []
         self._move_count = len(program.moves)
+        self._check(program)
+
+    def _check(self, program: PathProgram) -> None:
+        """As C's gt_path_check: each segment lasts, its velocity and each blend's acceleration
+        are finite, computed as evaluate computes them."""
+        tp, tz, tcp = self.tpoint, self.tzone, self.tcp
+        n = len(tcp)
+        for k in range(n - 1):
+            where = f"{program.name}: moves[{(k + 1) % self._move_count}]"
+            span = tp[k + 1] - tp[k]
+            if not span > 0.0 or not _finite((tcp[k + 1][i] - tcp[k][i]) / span for i in range(5)):
+                raise PathProgramError(f"{where}: too short a move to time (duration {span!r} s)")
+            if k < n - 2 and tz[k + 1] > 0.0:
+                z, s0, s1 = tz[k + 1], span, tp[k + 2] - tp[k + 1]
+                if not _finite(_quotient(-(tcp[k + 1][i] - tcp[k][i]), 2 * z * s0)
+                               + _quotient(tcp[k + 2][i] - tcp[k + 1][i], 2 * z * s1) for i in range(3)):
+                    raise PathProgramError(f"{where}: the zone's blend is too short for its change of velocity "
+                                           f"(acceleration not finite; zone {z!r} s)")
+        if not math.isfinite(self.total_time):
+            raise PathProgramError(f"{program.name}: moves: the path's total time is not finite")
 
     def move_at(self, t: float) -> int:
         k = max(1, min(len(self.tpoint) - 1, bisect.bisect_left(self.tpoint, t)))
         return k % self._move_count
 
     def evaluate(self, t: float):
+        if not math.isfinite(t):
+            raise ValueError(f"evaluate: t must be finite, got {t!r}")
         tp, tz, tcp, step = self.tpoint, self.tzone, self.tcp, self.tstep
         n = len(tcp)
         if t >= tp[-1]:

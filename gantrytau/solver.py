@@ -9,14 +9,14 @@ Pose5 = (X, Y, Z, alpha, gamma); mode = ba1*4 + ba2*2 + ba3.
 import math
 from typing import NamedTuple
 
-from .abi import FK_MAX_ITERATIONS, LINK, MAX_BETA_ROOTS, SETTING, STATUS
+from .abi import FK_MAX_ITERATIONS, LINK, MAX_ANGLE, MAX_BETA_ROOTS, MAX_LENGTH, SETTING, STATUS
 from .generated import kernels
 from .generated.kernels import POSE_CB, POSE_SB
 
 OK, UNREACHABLE, NO_SOLUTION_FOR_MODE, SINGULAR, INVALID_INPUT, NOT_CONVERGED = (
     STATUS[name] for name in ("ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input",
                               "not_converged"))
-LINK_NONE, LINK_A, LINK_B, LINK_ARM3 = (LINK[name] for name in ("none", "a", "b", "arm3"))
+LINK_NONE, LINK_A, LINK_B, LINK_C, LINK_F, LINK_ARM3 = (LINK[name] for name in ("none", "a", "b", "c", "f", "arm3"))
 
 ROOT_MAX_ITERATIONS = SETTING["ROOT_MAX_ITERATIONS"]
 POLISH_MAX_ITERATIONS = SETTING["POLISH_MAX_ITERATIONS"]
@@ -38,6 +38,23 @@ DOUBLE_MIN = 2.2250738585072014e-308
 
 def _finite(values):
     return all(math.isfinite(v) for v in values)
+
+
+def _in_range(values, limit):
+    """The one range check of every input, as C's gt_in_range: |v| <= limit (False for NaN, inf)."""
+    return all(abs(v) <= limit for v in values)
+
+
+def _valid_pose5(pose5):
+    return len(pose5) == 5 and _in_range(pose5[:3], MAX_LENGTH) and _in_range(pose5[3:], MAX_ANGLE)
+
+
+def _valid_pose6(pose6):
+    return len(pose6) == 6 and _in_range(pose6[:3], MAX_LENGTH) and _in_range(pose6[3:], MAX_ANGLE)
+
+
+def _valid_q(q):
+    return len(q) == 5 and _in_range(q, MAX_LENGTH)
 
 
 def wrap_angle(angle):
@@ -262,8 +279,9 @@ def _polish_arm3(trig, k, root):
     root.x_d = k.x_d
     root.beta = wrap_angle(root.beta)
     root.cb, root.sb = trig[POSE_CB], trig[POSE_SB]
+    # a cart beyond MAX_LENGTH is outside the model's range: no root
     return (abs(r.phi_d) <= 2.0 * kernels.LINK_LENGTH_D * LENGTH_TOLERANCE
-            and abs(r.phi_e) <= 2.0 * kernels.LINK_LENGTH_E * LENGTH_TOLERANCE)
+            and abs(r.phi_e) <= 2.0 * kernels.LINK_LENGTH_E * LENGTH_TOLERANCE and abs(root.q3) <= MAX_LENGTH)
 
 
 def _q3_estimate(k, side):
@@ -326,12 +344,16 @@ def _fill_solution(pose_trig, root, mode):
         return None, LINK_A
     if out.radicand_b < 0.0:
         return None, LINK_B
+    # every output within the input range, so it can be passed back in (and so finite)
+    for value, link in ((out.q1, LINK_A), (out.q2, LINK_B), (out.q4, LINK_C), (out.q5, LINK_F)):
+        if not abs(value) <= MAX_LENGTH:
+            return None, link
     return (root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
 
 
 def beta_roots(pose5):
     """(status, [(beta, q3), ...])"""
-    if not _finite(pose5):
+    if not _valid_pose5(pose5):
         return INVALID_INPUT, []
     roots = arm3_roots(_trig_pose(pose5, 0.0))
     return (OK if roots else UNREACHABLE), [(r.beta, r.q3) for r in roots]
@@ -339,7 +361,7 @@ def beta_roots(pose5):
 
 def ik_all(pose5):
     """(status, link, [solution, ...]) with every real solution."""
-    if not _finite(pose5):
+    if not _valid_pose5(pose5):
         return INVALID_INPUT, LINK_NONE, []
     trig = _trig_pose(pose5, 0.0)
     roots = arm3_roots(trig)
@@ -392,15 +414,18 @@ def _select(trig, mode, beta_previous):
 
 def ik(pose5, mode=0):
     """Principal branch: (status, link, solution or None)."""
-    if not _finite(pose5) or not 0 <= mode <= 7:
+    if not _valid_pose5(pose5) or not 0 <= mode <= 7:
         return INVALID_INPUT, LINK_NONE, None
     return _select(_trig_pose(pose5, 0.0), mode, None)
 
 
 def ik_track(pose5, mode, beta_previous):
     """Tracking: Newton from beta_previous, full solve (nearest root) if that fails."""
-    if not _finite(pose5) or not math.isfinite(beta_previous) or not 0 <= mode <= 7:
+    if not _valid_pose5(pose5) or not math.isfinite(beta_previous) or not 0 <= mode <= 7:
         return INVALID_INPUT, LINK_NONE, None
+    # Newton starts from the angle itself, in (-pi, pi]: far from 0 its steps would vanish in
+    # its rounding, and beta would no longer be the angle of the cosine and sine used
+    beta_previous = wrap_angle(beta_previous)
     trig = _trig_pose(pose5, beta_previous)
     k = kernels.arm3_equations(trig)
     q3 = _q3_estimate(k, 1 if mode & 1 else -1)
@@ -409,32 +434,36 @@ def ik_track(pose5, mode, beta_previous):
         if (_polish_arm3(trig, k, root) and _arm3_side(root) == (mode & 1)
                 and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
             return _finish(trig, root, mode)
-    return _select(trig, mode, wrap_angle(beta_previous))
+    return _select(trig, mode, beta_previous)
 
 
 def jacobians(pose5, beta, q):
     """(status, J5x5 rows, J5x6 rows); zeros unless ok."""
     zeros5 = [[0.0] * 5 for _ in range(5)]
     zeros6 = [[0.0] * 6 for _ in range(5)]
-    if not _finite(pose5) or not math.isfinite(beta) or not _finite(q):
+    if not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q):
         return INVALID_INPUT, zeros5, zeros6
     out = kernels.jacobians(_trig_pose(pose5, beta), list(q))
     j6, j5 = out.j5x6, out.j5x5
     pivots = (out.pivot_a, out.pivot_b, out.pivot_d, out.pivot_c, out.pivot_f)  # of q1..q5
     if any(abs(p) <= 2.0 * SINGULAR_PIVOT for p in pivots) or abs(out.arm3_determinant) <= SINGULAR_DETERMINANT:
         return SINGULAR, zeros5, zeros6
+    # past these checks no entry can overflow within the input range (see the C)
     return OK, [j5[5 * r:5 * r + 5] for r in range(5)], [j6[6 * r:6 * r + 6] for r in range(5)]
 
 
 def constraints(pose6, q):
     """(status, phi[6], dphi_dpose 6x6 rows, dphi_dq 6x5 rows)."""
-    if not _finite(pose6) or not _finite(q):
-        return INVALID_INPUT, [0.0] * 6, [[0.0] * 6 for _ in range(6)], [[0.0] * 5 for _ in range(6)]
+    zeros = [0.0] * 6, [[0.0] * 6 for _ in range(6)], [[0.0] * 5 for _ in range(6)]
+    if not _valid_pose6(pose6) or not _valid_q(q):
+        return (INVALID_INPUT, *zeros)
     pose5 = [pose6[0], pose6[1], pose6[2], pose6[3], pose6[5]]
     trig = _trig_pose(pose5, pose6[4])
     out = kernels.constraints(trig, list(q))
     phi, dphi = out.phi, out.dphi_dpose
     dq = kernels.constraints_dq(trig, list(q)).dphi_dq
+    if not _finite(phi) or not _finite(dphi) or not _finite(dq):  # bounded in range; the guarantee
+        return (INVALID_INPUT, *zeros)
     return OK, list(phi), [dphi[6 * r:6 * r + 6] for r in range(6)], [dq[5 * r:5 * r + 5] for r in range(6)]
 
 
@@ -470,7 +499,7 @@ def _solve6(a, b):
 def fk(q, guess6=None):
     """(status, pose6, iterations) by Newton on the six constraints."""
     zeros = [0.0] * 6
-    if not _finite(q) or (guess6 is not None and not _finite(guess6)):
+    if not _valid_q(q) or (guess6 is not None and not _valid_pose6(guess6)):
         return INVALID_INPUT, zeros, 0
     if guess6 is not None:
         x = list(guess6)
@@ -485,6 +514,8 @@ def fk(q, guess6=None):
         out = kernels.constraints(trig, list(q))
         phi, dphi = out.phi, out.dphi_dpose
         if max(abs(v) for v in phi) <= FK_RESIDUAL_TOLERANCE:
+            if not _in_range(x[:3], MAX_LENGTH):  # beyond the model's range
+                break
             return OK, [v if i < 3 else wrap_angle(v) for i, v in enumerate(x)], it
         if it == FK_MAX_ITERATIONS:
             break

@@ -225,3 +225,18 @@ def test_c_planner_equals_python_at_full_capacity():
     for t in np.linspace(0.0, python.total_time, 5001):
         for a, b in zip(python.evaluate(t), c.evaluate(t)):
             assert max(abs(x - y) for x, y in zip(a, b)) <= 1e-12
+
+
+def test_path_file_bounds_lie_within_the_planners_range():
+    """A path file accepted by path_program is inside what both planners take (gantrytau/abi.py),
+    so the file's messages come first and the planners' range checks are a second line."""
+    from gantrytau import abi
+    from gantrytau.path_program import BOUNDS
+
+    for column in ("X", "Y", "Z"):
+        assert -abi.MAX_LENGTH <= BOUNDS[column][0] and BOUNDS[column][1] <= abi.MAX_LENGTH
+    for column in ("alpha", "gamma"):
+        assert -abi.MAX_ANGLE <= BOUNDS[column][0] and BOUNDS[column][1] <= abi.MAX_ANGLE
+    for key in ("vel", "max_accel", "ori_speed", "ori_accel"):
+        assert 1.0 / abi.PATH_MAX_RATE <= BOUNDS[key][0] and BOUNDS[key][1] <= abi.PATH_MAX_RATE
+    assert BOUNDS["zone"][1] <= abi.PATH_MAX_RATE

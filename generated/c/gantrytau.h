@@ -5,8 +5,12 @@
 /*
  * Gantry-Tau 5-DoF kinematics: inverse kinematics, Jacobians, forward kinematics.
  *
- * C99, no allocation, no global mutable state, no I/O, bounded loops. Every function returns
- * a gt_status; outputs are never NaN (on failure they are zeroed). Geometry is compiled in.
+ * C99, no allocation, no global mutable state, no I/O, bounded loops. Geometry is compiled in.
+ * Every function returns a gt_status. Outputs are never NaN or inf (on failure they are
+ * zeroed), and GT_OK means they satisfy their equations (the IK: all six link equations, to
+ * better than 1e-9 m). GT_INVALID_INPUT: NaN or inf, a length (X, Y, Z, q) beyond
+ * GT_MAX_LENGTH m, an angle (alpha, gamma, an input beta) beyond GT_MAX_ANGLE rad, a mode
+ * outside 0..7, or NULL for a pointer that may not be NULL.
  *
  * Pose5 = (X, Y, Z, alpha, gamma) in m and rad; pose6 = (X, Y, Z, alpha, beta, gamma).
  * R = Rx(alpha) Rz(gamma) Ry(beta); beta follows from links D and E.
@@ -23,6 +27,8 @@ extern "C" {
 #define GT_MAX_BETA_ROOTS 8  /* real roots of the W polynomial */
 #define GT_MAX_SOLUTIONS 32  /* each beta root x 2 choices for cart 1 x 2 for cart 2 */
 #define GT_FK_MAX_ITERATIONS 30  /* Newton iterations of forward kinematics */
+#define GT_MAX_LENGTH 100  /* m: |X|, |Y|, |Z| and |q_i| beyond this are GT_INVALID_INPUT */
+#define GT_MAX_ANGLE 100  /* rad: |alpha|, |gamma| and an input |beta| beyond this are GT_INVALID_INPUT (beta_previous: any finite value) */
 
 typedef enum {
     GT_OK = 0,
@@ -60,7 +66,10 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
 /* Principal branch: among the roots with the requested arm-3 side, smallest |beta| < pi/2. */
 gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *link);
 
-/* Tracking: the root nearest to beta_previous, by Newton from it; full solve if that fails. */
+/*
+ * Tracking: the root nearest to beta_previous, by Newton from it; full solve if that fails.
+ * beta_previous may be any finite angle (it is wrapped into (-pi, pi] first).
+ */
 gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link);
 
 /* The real beta roots (rad, sorted) with q3 of each, polished on the D and E equations. */

@@ -23,6 +23,7 @@ extern "C" {
 
 #define GT_PATH_MAX_POINTS 256  /* points of a path, after expanding the loops */
 #define GT_PATH_MAX_PIECES 513  /* 2 * GT_PATH_MAX_POINTS + 1 */
+#define GT_PATH_MAX_RATE 1000000  /* vel (mm/s), zone (mm), the options, seed_tstep: at most this, and where positive at least 1 / GT_PATH_MAX_RATE (seed_tstep: any in [0, this]) */
 
 typedef struct {
     double ori_speed;  /* rad/s, times moves that only turn */
@@ -56,14 +57,19 @@ typedef struct {
 
 /*
  * Plan moves[n_moves][7] repeated `loops` times (then back to the first move when loops >= 2).
- * GT_INVALID_INPUT for a non-finite value, a speed <= 0 where one is needed, a negative zone or
- * option; GT_TOO_MANY_POINTS past GT_PATH_MAX_POINTS.
+ * GT_INVALID_INPUT for a NULL argument, fewer than 2 moves, loops < 1, a value out of range (X, Y,
+ * Z beyond GT_MAX_LENGTH, alpha, gamma beyond GT_MAX_ANGLE, vel, zone, options, seed_tstep outside
+ * GT_PATH_MAX_RATE's range, NaN, inf), a speed of 0 where one is needed, or a move too short to
+ * time (its duration, velocity or blend acceleration not finite and positive); GT_TOO_MANY_POINTS
+ * past GT_PATH_MAX_POINTS. On GT_OK every time, velocity and acceleration of the plan is finite.
  */
 gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt_path_options *options, gt_path *path);
 
 /*
  * pose, velocity, acceleration (X, Y, Z, alpha, gamma; SI) at time t; any output may be NULL.
- * *move (may be NULL) gets the index of the move being headed for.
+ * *move (may be NULL) gets the index of the move being headed for. GT_INVALID_INPUT (outputs
+ * zeroed) for a NULL path, a non-finite t, or a path not planned by gt_path_plan (counts out of
+ * range, or values that give a non-finite output).
  */
 gt_status gt_path_evaluate(const gt_path *path, double t, double pose[5], double velocity[5], double acceleration[5], int *move);
 

@@ -24,6 +24,32 @@ static int gt_all_finite(const double *x, int n)
     return 1;
 }
 
+/* The one range check of every input: |x_i| <= limit, false for NaN and inf as well. Within
+ * GT_MAX_LENGTH and GT_MAX_ANGLE no kernel can overflow and the IK keeps its accuracy. */
+static int gt_in_range(const double *x, int n, double limit)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!(fabs(x[i]) <= limit)) return 0;
+    }
+    return 1;
+}
+
+/* X, Y, Z within GT_MAX_LENGTH, alpha, gamma within GT_MAX_ANGLE (NULL: invalid). */
+static int gt_valid_pose5(const double pose5[5])
+{
+    return pose5 != NULL && gt_in_range(pose5, 3, GT_MAX_LENGTH) && gt_in_range(pose5 + 3, 2, GT_MAX_ANGLE);
+}
+
+/* X, Y, Z within GT_MAX_LENGTH, alpha, beta, gamma within GT_MAX_ANGLE (NULL: invalid). */
+static int gt_valid_pose6(const double pose6[6])
+{
+    return pose6 != NULL && gt_in_range(pose6, 3, GT_MAX_LENGTH) && gt_in_range(pose6 + 3, 3, GT_MAX_ANGLE);
+}
+
+/* q1..q5 within GT_MAX_LENGTH (NULL: invalid). */
+static int gt_valid_q(const double q[5]) { return q != NULL && gt_in_range(q, 5, GT_MAX_LENGTH); }
+
 static void gt_zero(double *x, int n)
 {
     int i;
@@ -303,7 +329,8 @@ static gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE]
 
 /* Newton on the length equations of D and E in (beta, q3), from root->beta (its cosine and
  * sine in trig; k the arm-3 kernel there) and root->q3. Returns 1 when the result satisfies
- * both to GT_LENGTH_TOLERANCE; trig then holds the result's cosine and sine. */
+ * both to GT_LENGTH_TOLERANCE with q3 within GT_MAX_LENGTH; trig then holds the result's
+ * cosine and sine. */
 static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS_SIZE], gt_arm3_root *root)
 {
     double k[GT_ARM3_EQUATIONS_SIZE];
@@ -334,8 +361,9 @@ static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS
     root->beta = gt_wrap_angle(root->beta);
     root->cb = trig[GT_POSE_CB];
     root->sb = trig[GT_POSE_SB];
+    /* a cart beyond GT_MAX_LENGTH is outside the model's range: no root */
     return fabs(r.phi_d) <= 2.0 * GT_LINK_LENGTH_D * GT_LENGTH_TOLERANCE
-        && fabs(r.phi_e) <= 2.0 * GT_LINK_LENGTH_E * GT_LENGTH_TOLERANCE;
+        && fabs(r.phi_e) <= 2.0 * GT_LINK_LENGTH_E * GT_LENGTH_TOLERANCE && fabs(root->q3) <= GT_MAX_LENGTH;
 }
 
 /* q3 for a beta estimate, from the arm-3 kernel there (k): eq. 2.41 (Phi_D = Phi_E, linear in
@@ -438,6 +466,20 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
         *link = GT_LINK_B;
         return 0;
     }
+    /* every output within the input range (GT_MAX_LENGTH), so it can be passed back in: a cart
+     * or a telescopic length beyond it is that link's failure (this is the finiteness check
+     * too; within the range of the pose none can overflow) */
+    {
+        static const int index[4] = { GT_ACTUATORS_Q1, GT_ACTUATORS_Q2, GT_ACTUATORS_Q4, GT_ACTUATORS_Q5 };
+        static const int links[4] = { GT_LINK_A, GT_LINK_B, GT_LINK_C, GT_LINK_F };
+        int i;
+        for (i = 0; i < 4; ++i) {
+            if (!(fabs(out[index[i]]) <= GT_MAX_LENGTH)) {
+                *link = links[i];
+                return 0;
+            }
+        }
+    }
     solution->beta = root->beta;
     solution->q[0] = out[GT_ACTUATORS_Q1];
     solution->q[1] = out[GT_ACTUATORS_Q2];
@@ -467,10 +509,11 @@ gt_status gt_beta_roots(const double pose5[5], double beta[GT_MAX_BETA_ROOTS], d
     double trig[9];
     gt_arm3_root roots[GT_MAX_BETA_ROOTS];
     int n, i;
+    if (beta == NULL || q3 == NULL || count == NULL) return GT_INVALID_INPUT;
     *count = 0;
     gt_zero(beta, GT_MAX_BETA_ROOTS);
     gt_zero(q3, GT_MAX_BETA_ROOTS);
-    if (!gt_all_finite(pose5, 5)) return GT_INVALID_INPUT;
+    if (!gt_valid_pose5(pose5)) return GT_INVALID_INPUT;
     gt_trig_pose(pose5, 0.0, trig);
     n = gt_arm3_roots(trig, roots);
     for (i = 0; i < n; ++i) {
@@ -486,10 +529,11 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
     double trig[9];
     gt_arm3_root roots[GT_MAX_BETA_ROOTS];
     int n_roots, i, cart1, cart2, n = 0, failed_link = GT_LINK_NONE;
-    *count = 0;
     gt_set_link(link, GT_LINK_NONE);
+    if (solutions == NULL || count == NULL) return GT_INVALID_INPUT;
+    *count = 0;
     for (i = 0; i < GT_MAX_SOLUTIONS; ++i) gt_clear_solution(&solutions[i]);
-    if (!gt_all_finite(pose5, 5)) return GT_INVALID_INPUT;
+    if (!gt_valid_pose5(pose5)) return GT_INVALID_INPUT;
     gt_trig_pose(pose5, 0.0, trig);
     n_roots = gt_arm3_roots(trig, roots);
     if (n_roots == 0) {
@@ -566,9 +610,10 @@ static gt_status gt_select(const double trig[9], int mode, double beta_previous,
 gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *link)
 {
     double trig[9];
-    gt_clear_solution(solution);
     gt_set_link(link, GT_LINK_NONE);
-    if (!gt_all_finite(pose5, 5) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
+    if (solution == NULL) return GT_INVALID_INPUT;
+    gt_clear_solution(solution);
+    if (!gt_valid_pose5(pose5) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
     gt_trig_pose(pose5, 0.0, trig);
     return gt_select(trig, mode, NAN, solution, link);
 }
@@ -578,9 +623,14 @@ gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_
     double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
     gt_arm3_root root;
     const int side = (mode & 1) ? 1 : -1;
-    gt_clear_solution(solution);
     gt_set_link(link, GT_LINK_NONE);
-    if (!gt_all_finite(pose5, 5) || !isfinite(beta_previous) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
+    if (solution == NULL) return GT_INVALID_INPUT;
+    gt_clear_solution(solution);
+    if (!gt_valid_pose5(pose5) || !isfinite(beta_previous) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
+    /* Newton starts from the angle itself, in (-pi, pi]: far from 0 (say 1e30) a few steps
+     * would vanish in its rounding, and beta would no longer be the angle of the cosine and
+     * sine the solution was computed with */
+    beta_previous = gt_wrap_angle(beta_previous);
     gt_trig_pose(pose5, beta_previous, trig);
     root.beta = beta_previous;
     gt_kernel_arm3_equations(trig, k3);
@@ -588,7 +638,7 @@ gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_
         && fabs(gt_wrap_angle(root.beta - beta_previous)) <= GT_TRACK_MAX_JUMP) {
         return gt_finish(trig, &root, mode, solution, link);
     }
-    return gt_select(trig, mode, gt_wrap_angle(beta_previous), solution, link);
+    return gt_select(trig, mode, beta_previous, solution, link);
 }
 
 gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, double j5x5[25], double j5x6[30])
@@ -600,7 +650,8 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
     int i;
     if (j5x5 != NULL) gt_zero(j5x5, GT_JACOBIANS_J5X5_SIZE);
     if (j5x6 != NULL) gt_zero(j5x6, GT_JACOBIANS_J5X6_SIZE);
-    if (!gt_all_finite(pose5, 5) || !isfinite(solution->beta) || !gt_all_finite(solution->q, 5)) {
+    if (!gt_valid_pose5(pose5) || solution == NULL || !(fabs(solution->beta) <= GT_MAX_ANGLE)
+        || !gt_valid_q(solution->q)) {
         return GT_INVALID_INPUT;
     }
     gt_trig_pose(pose5, solution->beta, trig);
@@ -609,6 +660,9 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
         if (fabs(out[pivots[i]]) <= 2.0 * GT_SINGULAR_PIVOT) return GT_SINGULAR;
     }
     if (fabs(out[GT_JACOBIANS_ARM3_DETERMINANT]) <= GT_SINGULAR_DETERMINANT) return GT_SINGULAR;
+    /* Past these checks no entry can overflow: within the input range |Kp - Kb| < 400 m, so a
+     * derivative of a constraint is below ~1e4, a 5x6 entry below 1e4 / 2e-6 and a 5x5 one
+     * below ~1e30 (no check of the outputs needed; it would cost a fifth of this function) */
     for (i = 0; i < GT_JACOBIANS_J5X5_SIZE && j5x5 != NULL; ++i) j5x5[i] = out[GT_JACOBIANS_J5X5 + i];
     for (i = 0; i < GT_JACOBIANS_J5X6_SIZE && j5x6 != NULL; ++i) j5x6[i] = out[GT_JACOBIANS_J5X6 + i];
     return GT_OK;
@@ -617,15 +671,24 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
 gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6], double dphi_dpose[36], double dphi_dq[30])
 {
     double trig[9], out[GT_CONSTRAINTS_SIZE], out_q[GT_CONSTRAINTS_DQ_SIZE];
-    const double pose5[5] = { pose6[0], pose6[1], pose6[2], pose6[3], pose6[5] };
+    double pose5[5];
     int i;
     if (phi != NULL) gt_zero(phi, GT_CONSTRAINTS_PHI_SIZE);
     if (dphi_dpose != NULL) gt_zero(dphi_dpose, GT_CONSTRAINTS_DPHI_DPOSE_SIZE);
     if (dphi_dq != NULL) gt_zero(dphi_dq, GT_CONSTRAINTS_DQ_DPHI_DQ_SIZE);
-    if (!gt_all_finite(pose6, 6) || !gt_all_finite(q, 5)) return GT_INVALID_INPUT;
+    if (!gt_valid_pose6(pose6) || !gt_valid_q(q)) return GT_INVALID_INPUT;
+    pose5[0] = pose6[0];
+    pose5[1] = pose6[1];
+    pose5[2] = pose6[2];
+    pose5[3] = pose6[3];
+    pose5[4] = pose6[5];
     gt_trig_pose(pose5, pose6[4], trig);
     gt_kernel_constraints(trig, q, out);
     gt_kernel_constraints_dq(trig, q, out_q);
+    /* bounded within the input range (|Kp - Kb| < 400 m); this is the guarantee */
+    if (!gt_all_finite(out, GT_CONSTRAINTS_SIZE) || !gt_all_finite(out_q, GT_CONSTRAINTS_DQ_SIZE)) {
+        return GT_INVALID_INPUT;
+    }
     for (i = 0; i < GT_CONSTRAINTS_PHI_SIZE && phi != NULL; ++i) phi[i] = out[GT_CONSTRAINTS_PHI + i];
     for (i = 0; i < GT_CONSTRAINTS_DPHI_DPOSE_SIZE && dphi_dpose != NULL; ++i) {
         dphi_dpose[i] = out[GT_CONSTRAINTS_DPHI_DPOSE + i];
@@ -677,9 +740,10 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
     double x[6], trig[9], out[GT_CONSTRAINTS_SIZE], step[6];
     double *const phi = out + GT_CONSTRAINTS_PHI, *const jacobian = out + GT_CONSTRAINTS_DPHI_DPOSE;
     int it, i;
-    gt_zero(pose6, 6);
     if (iterations != NULL) *iterations = 0;
-    if (!gt_all_finite(q, 5) || (guess6 != NULL && !gt_all_finite(guess6, 6))) return GT_INVALID_INPUT;
+    if (pose6 == NULL) return GT_INVALID_INPUT;
+    gt_zero(pose6, 6);
+    if (!gt_valid_q(q) || (guess6 != NULL && !gt_valid_pose6(guess6))) return GT_INVALID_INPUT;
     if (guess6 != NULL) {
         for (i = 0; i < 6; ++i) x[i] = guess6[i];
     } else {
@@ -700,6 +764,8 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
         gt_kernel_constraints(trig, q, out);
         for (i = 0; i < 6; ++i) residual = fmax(residual, fabs(phi[i]));
         if (residual <= GT_FK_RESIDUAL_TOLERANCE) {
+            /* a pose beyond GT_MAX_LENGTH is outside the model's range */
+            if (!gt_in_range(x, 3, GT_MAX_LENGTH)) break;
             for (i = 0; i < 6; ++i) pose6[i] = (i >= 3) ? gt_wrap_angle(x[i]) : x[i];
             if (iterations != NULL) *iterations = it;
             return GT_OK;

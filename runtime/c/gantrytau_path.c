@@ -14,6 +14,79 @@ static int gt_path_finite(const double *x, int n)
     return 1;
 }
 
+/* A rate or size of the planner (vel, zone, an option): 0 when zero_allowed, else within
+ * [1 / GT_PATH_MAX_RATE, GT_PATH_MAX_RATE]; false for NaN and inf. */
+static int gt_path_rate(double x, int zero_allowed)
+{
+    if (x == 0.0) return zero_allowed;
+    return x >= 1.0 / GT_PATH_MAX_RATE && x <= GT_PATH_MAX_RATE;
+}
+
+/* A move within the planner's range (gantrytau_path.h): X, Y, Z within GT_MAX_LENGTH, alpha,
+ * gamma within GT_MAX_ANGLE, vel and zone 0 or within GT_PATH_MAX_RATE's range. Within it no
+ * time or velocity of the plan can overflow; gt_path_check catches what rounding still can. */
+static int gt_path_valid_move(const double move[7], int needs_speed)
+{
+    int c;
+    for (c = 0; c < 3; ++c) {
+        if (!(fabs(move[c]) <= GT_MAX_LENGTH)) return 0;
+    }
+    for (c = 3; c < 5; ++c) {
+        if (!(fabs(move[c]) <= GT_MAX_ANGLE)) return 0;
+    }
+    return gt_path_rate(move[5], !needs_speed) && gt_path_rate(move[6], 1);
+}
+
+/* (b - a) * (1 / (2 h)) for each coordinate finite: the blend's acceleration, as evaluated. */
+static int gt_path_blend_finite(const double a[5], const double b[5], double h)
+{
+    int i;
+    for (i = 0; i < 5; ++i) {
+        if (!isfinite((b[i] - a[i]) * (1.0 / (2.0 * h)))) return 0;
+    }
+    return 1;
+}
+
+/* Every number gt_path_evaluate computes from is finite, every piece lasts (the default
+ * planner), and so is every velocity and acceleration (the seed's): a move a few ulps long, or
+ * a turn of 1e-320 rad, passes the range checks and would still divide by (about) zero. */
+static int gt_path_check(const gt_path *path)
+{
+    int j, k;
+    if (!isfinite(path->total_time)) return 0;
+    if (path->seed_compatible) {
+        const double *tp = path->tpoint, *tz = path->tzone;
+        const int n = path->n_points;
+        for (k = 0; k + 1 < n; ++k) {
+            const double span = tp[k + 1] - tp[k];
+            int i;
+            if (!(span > 0.0)) return 0;
+            for (i = 0; i < 5; ++i) {
+                if (!isfinite((path->tcp[k + 1][i] - path->tcp[k][i]) / span)) return 0;
+            }
+            if (k < n - 2 && tz[k + 1] > 0.0) {
+                const double z = tz[k + 1], s0 = span, s1 = tp[k + 2] - tp[k + 1];
+                for (i = 0; i < 3; ++i) {
+                    const double d0 = path->tcp[k + 1][i] - path->tcp[k][i];
+                    const double d1 = path->tcp[k + 2][i] - path->tcp[k + 1][i];
+                    if (!isfinite(-d0 / (2 * z * s0) + d1 / (2 * z * s1))) return 0;
+                }
+            }
+        }
+        return 1;
+    }
+    for (j = 0; j < path->n_pieces; ++j) {
+        if (!(path->duration[j] > 0.0) || !isfinite(path->duration[j]) || !gt_path_finite(path->velocity[j], 5)) {
+            return 0;
+        }
+        if (j + 1 < path->n_pieces && path->blend[j] > 0.0
+            && !gt_path_blend_finite(path->velocity[j], path->velocity[j + 1], path->blend[j])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 static double gt_path_length(const double *a, const double *b)
 {
     const double dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
@@ -46,6 +119,16 @@ static void gt_path_add(gt_path *path, double *t, double duration, const double 
     *t += duration;
 }
 
+/* A plan refused after it was built: no piece or point of it can be evaluated. */
+static gt_status gt_path_fail(gt_path *path)
+{
+    path->n_pieces = 0;
+    path->n_points = 0;
+    path->seed_compatible = 0;
+    path->total_time = 0.0;
+    return GT_INVALID_INPUT;
+}
+
 gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt_path_options *options, gt_path *path)
 {
     static const double rest[5] = { 0.0, 0.0, 0.0, 0.0, 0.0 };
@@ -56,30 +139,33 @@ gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt
     int n_points, n = 0, i, k, c;
     double t = 0.0;
 
+    if (path == NULL) return GT_INVALID_INPUT;
     path->n_pieces = 0;
     path->total_time = 0.0;
     path->clipped_zones = path->slowed_moves = path->skipped_moves = 0;
     path->n_points = 0;
-    path->n_moves = n_moves;
+    path->n_moves = 0;
     path->seed_compatible = 0;
     path->seed_tstep = 0.0;
     if (moves == NULL || options == NULL || n_moves < 2 || loops < 1) return GT_INVALID_INPUT;
-    if (!(options->ori_speed > 0.0) || !(options->ori_accel > 0.0) || !(options->max_accel > 0.0)
-        || !isfinite(options->ori_speed) || !isfinite(options->ori_accel) || !isfinite(options->max_accel)) {
+    if (!gt_path_rate(options->ori_speed, 0) || !gt_path_rate(options->ori_accel, 0)
+        || !gt_path_rate(options->max_accel, 0)) {
         return GT_INVALID_INPUT;
     }
-    if (n_moves > GT_PATH_MAX_POINTS || (long)n_moves * loops + (loops >= 2 ? 1 : 0) > GT_PATH_MAX_POINTS) {
+    /* each factor first, so the product cannot overflow an int */
+    if (n_moves > GT_PATH_MAX_POINTS || loops > GT_PATH_MAX_POINTS
+        || n_moves * loops + (loops >= 2 ? 1 : 0) > GT_PATH_MAX_POINTS) {
         return GT_TOO_MANY_POINTS;
     }
     n_points = n_moves * loops + (loops >= 2 ? 1 : 0);
     for (i = 0; i < n_moves; ++i) {
-        if (!gt_path_finite(moves[i], 7) || moves[i][6] < 0.0 || moves[i][5] < 0.0) return GT_INVALID_INPUT;
-        if ((i > 0 || loops >= 2) && !(moves[i][5] > 0.0)) return GT_INVALID_INPUT;
+        if (!gt_path_valid_move(moves[i], i > 0 || loops >= 2)) return GT_INVALID_INPUT;
     }
+    path->n_moves = n_moves;
 
     if (options->seed_compatible) {
         /* Appendix C's Tpoint and Tzone */
-        if (!(options->seed_tstep >= 0.0) || !isfinite(options->seed_tstep)) return GT_INVALID_INPUT;
+        if (!(options->seed_tstep >= 0.0 && options->seed_tstep <= GT_PATH_MAX_RATE)) return GT_INVALID_INPUT;
         path->seed_compatible = 1;
         path->seed_tstep = options->seed_tstep;
         path->n_points = n_points;
@@ -97,7 +183,7 @@ gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt
             path->tzone[k + 1] = (k + 1 < n_points - 1) ? p[6] / p[5] : 0.0;
         }
         path->total_time = path->tpoint[n_points - 1];
-        return GT_OK;
+        return gt_path_check(path) ? GT_OK : gt_path_fail(path);
     }
 
     for (k = 0; k < n_points; ++k) {
@@ -154,7 +240,7 @@ gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt
     gt_path_add(path, &t, stop_blend[n - 2], points[n - 1], rest, move_of[n - 1]);
     path->blend[path->n_pieces - 1] = 0.0;
     path->total_time = t;
-    return GT_OK;
+    return gt_path_check(path) ? GT_OK : gt_path_fail(path);
 }
 
 static void gt_path_store(double *out, const double *value, int n)
@@ -162,6 +248,17 @@ static void gt_path_store(double *out, const double *value, int n)
     int i;
     if (out == NULL) return;
     for (i = 0; i < n; ++i) out[i] = value[i];
+}
+
+/* Zero outputs with GT_INVALID_INPUT. */
+static gt_status gt_path_refuse(double pose[5], double velocity[5], double acceleration[5], int *move)
+{
+    static const double zero[5] = { 0.0, 0.0, 0.0, 0.0, 0.0 };
+    gt_path_store(pose, zero, 5);
+    gt_path_store(velocity, zero, 5);
+    gt_path_store(acceleration, zero, 5);
+    if (move != NULL) *move = 0;
+    return GT_INVALID_INPUT;
 }
 
 /* Appendix C, line by line: a later match overwrites an earlier one, as in the seed. */
@@ -221,53 +318,64 @@ static void gt_path_evaluate_seed(const gt_path *path, double t, double pose[5],
 gt_status gt_path_evaluate(const gt_path *path, double t, double pose[5], double velocity[5], double acceleration[5],
                            int *move)
 {
-    static const double rest[5] = { 0.0, 0.0, 0.0, 0.0, 0.0 };
     double p[5], v[5], a[5];
-    int lo, hi, j, knot = -1, i;
-    if (path == NULL || !isfinite(t) || (!path->seed_compatible && path->n_pieces < 1)) return GT_INVALID_INPUT;
+    int lo, hi, j, knot = -1, i, current;
+    /* a path gt_path_plan made has its counts in range; anything else is not read at all */
+    if (path == NULL || !isfinite(t)
+        || (path->seed_compatible ? (path->n_points < 2 || path->n_points > GT_PATH_MAX_POINTS || path->n_moves < 1)
+                                  : (path->n_pieces < 1 || path->n_pieces > GT_PATH_MAX_PIECES))) {
+        return gt_path_refuse(pose, velocity, acceleration, move);
+    }
     if (path->seed_compatible) {
-        gt_path_evaluate_seed(path, t, pose, velocity, acceleration, move);
-        return GT_OK;
-    }
-    if (t <= 0.0 || t >= path->total_time) {
+        gt_path_evaluate_seed(path, t, p, v, a, &current);
+    } else if (t <= 0.0 || t >= path->total_time) {
         const int end = t <= 0.0 ? 0 : path->n_pieces - 1;
-        gt_path_store(pose, path->start[end], 5);
-        gt_path_store(velocity, rest, 5);
-        gt_path_store(acceleration, rest, 5);
-        if (move != NULL) *move = path->move[end];
-        return GT_OK;
-    }
-    /* the last piece starting at or before t */
-    lo = 0;
-    hi = path->n_pieces - 1;
-    while (lo < hi) {
-        const int mid = (lo + hi + 1) / 2;
-        if (path->start_time[mid] <= t) lo = mid;
-        else hi = mid - 1;
-    }
-    j = lo;
-    if (j > 0 && t < path->start_time[j] + path->blend[j - 1]) knot = j - 1;
-    else if (j + 1 < path->n_pieces && t > path->start_time[j + 1] - path->blend[j]) knot = j;
-    if (knot >= 0) {
-        const int b = knot + 1;
-        const double h = path->blend[knot], tau = path->start_time[b], u = t - tau + h;
         for (i = 0; i < 5; ++i) {
-            const double change = path->velocity[b][i] - path->velocity[knot][i];
-            p[i] = path->start[b][i] + path->velocity[knot][i] * (t - tau) + change * u * u / (4.0 * h);
-            v[i] = path->velocity[knot][i] + change * u / (2.0 * h);
-            a[i] = change * (1.0 / (2.0 * h));
+            p[i] = path->start[end][i];
+            v[i] = a[i] = 0.0;
         }
+        current = path->move[end];
     } else {
-        const double dt = t - path->start_time[j];
-        for (i = 0; i < 5; ++i) {
-            p[i] = path->start[j][i] + path->velocity[j][i] * dt;
-            v[i] = path->velocity[j][i];
-            a[i] = 0.0;
+        /* the last piece starting at or before t */
+        lo = 0;
+        hi = path->n_pieces - 1;
+        while (lo < hi) {
+            const int mid = (lo + hi + 1) / 2;
+            if (path->start_time[mid] <= t) lo = mid;
+            else hi = mid - 1;
         }
+        j = lo;
+        if (j > 0 && t < path->start_time[j] + path->blend[j - 1]) knot = j - 1;
+        else if (j + 1 < path->n_pieces && t > path->start_time[j + 1] - path->blend[j]) knot = j;
+        if (knot >= 0) {
+            const int b = knot + 1;
+            const double h = path->blend[knot], tau = path->start_time[b], u = t - tau + h;
+            for (i = 0; i < 5; ++i) {
+                const double change = path->velocity[b][i] - path->velocity[knot][i];
+                p[i] = path->start[b][i] + path->velocity[knot][i] * (t - tau) + change * u * u / (4.0 * h);
+                v[i] = path->velocity[knot][i] + change * u / (2.0 * h);
+                a[i] = change * (1.0 / (2.0 * h));
+            }
+        } else {
+            const double dt = t - path->start_time[j];
+            for (i = 0; i < 5; ++i) {
+                p[i] = path->start[j][i] + path->velocity[j][i] * dt;
+                v[i] = path->velocity[j][i];
+                a[i] = 0.0;
+            }
+        }
+        current = path->move[j];
+    }
+    {
+        /* always finite for a path gt_path_plan made (gt_path_check); for any other, refused:
+         * (p + v + a) * 0 is 0 unless one of them is NaN or inf (or their sum overflows) */
+        double zero = 0.0;
+        for (i = 0; i < 5; ++i) zero += (p[i] + v[i] + a[i]) * 0.0;
+        if (zero != 0.0) return gt_path_refuse(pose, velocity, acceleration, move);
     }
     gt_path_store(pose, p, 5);
     gt_path_store(velocity, v, 5);
     gt_path_store(acceleration, a, 5);
-    if (move != NULL) *move = path->move[j];
+    if (move != NULL) *move = current;
     return GT_OK;
 }

@@ -1,6 +1,7 @@
 /* Exercises every entry point of the generated C over a deterministic grid of poses, edge
  * cases and bad input; built with -fsanitize=address,undefined by tests/test_generated.py.
- * Fails (exit 1) on any NaN or inf in an output. */
+ * Fails (exit 1) on any NaN or inf in an output, or on a regression of the three reproduced
+ * defects (tests/c/fuzz_kinematics.c searches at random). */
 #include <math.h>
 #include <stdio.h>
 
@@ -86,6 +87,32 @@ int main(void)
         options.max_accel = 0.5;
         bad |= gt_path_plan(moves, 10, 100, &options, &path) != GT_TOO_MANY_POINTS;
         bad |= gt_path_evaluate(&path, NAN, NULL, NULL, NULL, NULL) != GT_INVALID_INPUT;
+    }
+    {
+        /* the three reproduced defects: tracking from beta = 1e30 gave the beta of one root with
+         * the q of another; constraints at X = 1e200 and Jacobians at X = -1e213 gave ok with
+         * inf and NaN; a move to X = 1e300 was planned with total_time NaN */
+        static const double home[5] = { 0.6542, 0.7964, 1.0886, 0.0, 0.0 };
+        static const double far_moves[2][7] = { { 0.6542, 0.7964, 1.0886, 0, 0, 0, 0 },
+                                                { 1e300, 0.7964, 1.0886, 0, 0, 50, 0 } };
+        const double far6[6] = { 1e200, 0.8, 1.0, 0.0, 0.6, 0.0 }, q_far[5] = { 0.0, 0.0, 0.0, 1.09, 1.25 };
+        const double far5[5] = { -1e213, 0.7964, 1.0886, 0.0, 0.0 };
+        gt_path_options options = { 0.5, 1.0, 0.5, 0, 0.01 };
+        static gt_path path;
+        gt_solution one;
+        double phi[6], j5[25], p5[5];
+        int k;
+        bad |= gt_ik_track(home, 0, 1e30, &one, &link) != GT_OK;
+        {
+            const double pose6[6] = { home[0], home[1], home[2], home[3], one.beta, home[4] };
+            bad |= gt_constraints(pose6, one.q, phi, NULL, NULL) != GT_OK;
+            for (k = 0; k < 6; ++k) bad |= !(fabs(phi[k]) <= 1e-9);
+        }
+        bad |= gt_constraints(far6, q_far, phi, NULL, NULL) != GT_INVALID_INPUT || !finite_all(phi, 6);
+        bad |= gt_ik(home, 0, &one, &link) != GT_OK;
+        bad |= gt_jacobians(far5, &one, j5, NULL) != GT_INVALID_INPUT || !finite_all(j5, 25);
+        bad |= gt_path_plan(far_moves, 2, 1, &options, &path) != GT_INVALID_INPUT;
+        bad |= gt_path_evaluate(&path, 1.0, p5, NULL, NULL, NULL) != GT_INVALID_INPUT || !finite_all(p5, 5);
     }
     printf(bad ? "non-finite output\n" : "all outputs finite\n");
     return bad ? 1 : 0;
