@@ -70,6 +70,7 @@ bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c benc
 	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibuild -Ibench bench/bench_path.c build/lib/libgantrytau.a -lm -o build/bench_path
 	./build/bench_path
 	$(BIN)/python bench/op_counts.py
+	$(BIN)/python bench/geometry_check_time.py
 	$(BIN)/python bench/run_fmu_bench.py
 	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \
 	  subprocess.run([sys.executable, '-m', 'gantrytau.cli', 'regenerate', '--output', tempfile.mkdtemp()], check=True, capture_output=True); \

@@ -207,16 +207,6 @@ def test_default_geometry_passes_with_the_documented_numbers(geometry, c_kinemat
     assert home.q == pytest.approx(reference.solutions[0].q, abs=1e-12)
 
 
-def test_model_check_is_fast(geometry):
-    import time
-
-    check_geometry_model(geometry)  # imports and warms CasADi
-    start = time.perf_counter()
-    for _ in range(5):
-        check_geometry_model(geometry)
-    assert (time.perf_counter() - start) / 5 < 0.5
-
-
 @pytest.mark.parametrize("value", [float("inf"), float("-inf"), float("nan"), 1e308 * 10])
 def test_float_literal_refuses_non_finite(value):
     with pytest.raises(NonFiniteLiteral, match="cannot print"):
