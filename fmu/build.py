@@ -12,14 +12,13 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
-import subprocess
 import tempfile
 import zipfile
 from pathlib import Path
 
 from gantrytau.c_backend import RUNTIME_C
 from gantrytau.codegen.printers import float_literal
+from gantrytau.compiler import run_compiler
 from gantrytau.codegen.render import GENERATED, environment
 from gantrytau.drive_train import DriveTrain, load_drive_train
 from gantrytau.files import write_atomically
@@ -188,11 +187,11 @@ def compile_binary(model: Model, fmi: int, files: dict[str, bytes], work: Path) 
         if name.startswith("sources/"):
             (sources / name[len("sources/"):]).write_bytes(data)
     output = work / f"{model.name}.so"
-    command = [os.environ.get("CC", "gcc"), *CFLAGS, "-I", str(sources), "-I", str(fmi_headers()),
-               *sorted(str(p) for p in sources.glob("*.c")), "-lm", "-o", str(output)]
-    result = subprocess.run(command, capture_output=True, text=True, cwd=work)
+    arguments = [*CFLAGS, "-I", str(sources), "-I", str(fmi_headers()),
+                 *sorted(str(p) for p in sources.glob("*.c")), "-lm", "-o", str(output)]
+    result = run_compiler(arguments, f"building the {model.name} FMU", cwd=work)
     if result.returncode != 0:
-        raise RuntimeError(f"compiling {model.name} (FMI {fmi}) failed:\n{' '.join(command)}\n{result.stderr}")
+        raise RuntimeError(f"compiling {model.name} (FMI {fmi}) failed:\n{' '.join(result.args)}\n{result.stderr}")
     return output.read_bytes()
 
 

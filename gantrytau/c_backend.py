@@ -13,12 +13,12 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
-import subprocess
 import tempfile
 from functools import lru_cache
 from pathlib import Path
 
 from . import abi
+from .compiler import run_compiler
 from .path_program import PathProgram, PathProgramError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -85,12 +85,11 @@ def build_library() -> Path:
     BUILD.mkdir(parents=True, exist_ok=True)
     fd, temporary = tempfile.mkstemp(dir=BUILD, suffix=".so")
     os.close(fd)
-    compiler = os.environ.get("CC", "gcc")
-    command = [compiler, *CFLAGS, "-I", str(GENERATED_C), *map(str, C_SOURCES), "-o", temporary, "-lm"]
+    arguments = [*CFLAGS, "-I", str(GENERATED_C), *map(str, C_SOURCES), "-o", temporary, "-lm"]
     try:
-        result = subprocess.run(command, capture_output=True, text=True)
+        result = run_compiler(arguments, "the C backend")
         if result.returncode != 0:
-            raise CBackendError(f"building the C backend failed:\n{' '.join(command)}\n{result.stderr}")
+            raise CBackendError(f"building the C backend failed:\n{' '.join(result.args)}\n{result.stderr}")
         os.replace(temporary, target)
     finally:
         if os.path.exists(temporary):

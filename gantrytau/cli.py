@@ -525,7 +525,10 @@ def cmd_demo(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from gantrytau import __version__
+
     parser = argparse.ArgumentParser(prog="gantrytau", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"gantrytau {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     def backend(p):

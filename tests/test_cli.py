@@ -192,3 +192,21 @@ def test_demo_output_that_is_no_folder_is_a_user_error(tmp_path):
     result = run("demo", "--output", "/proc/x", check=False)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert result.stderr.startswith("gantrytau demo: --output /proc/x: cannot make the folder (")
+
+
+def test_version():
+    from gantrytau import __version__
+
+    result = run("--version")
+    assert result.stdout.strip() == f"gantrytau {__version__}" and __version__[0].isdigit()
+
+
+def test_a_missing_compiler_is_a_user_error_that_says_what_to_install(tmp_path, monkeypatch):
+    from gantrytau import c_backend
+    from gantrytau.compiler import CompilerMissing
+
+    monkeypatch.setattr(c_backend, "BUILD", tmp_path / "lib")  # no cached library to fall back on
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
+    with pytest.raises(CompilerMissing, match="needs a C99 compiler.*install gcc.*--backend python"):
+        c_backend.build_library()
+    assert not any((tmp_path / "lib").iterdir())  # not even a temporary left behind
