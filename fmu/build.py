@@ -22,7 +22,8 @@ from gantrytau.compiler import run_compiler
 from gantrytau.codegen.render import GENERATED, environment
 from gantrytau.drive_train import DriveTrain, load_drive_train
 from gantrytau.files import write_atomically
-from gantrytau.geometry import Geometry, load_geometry
+from gantrytau.geometry import Geometry
+from gantrytau.machine import generated_geometry
 from gantrytau.path_program import PATHS, load_path_program
 
 from .variables import UNITS, Model, Variable, controller_model, plant_model
@@ -229,7 +230,7 @@ def _current(target: Path, files: dict[str, bytes]) -> bool:
 def build_all(folder: Path = BUILD, versions=(2, 3), only_if_stale: bool = False) -> list[Path]:
     """Build every FMU; with only_if_stale, keep those whose inputs have not changed (the
     token in the model description is a hash of all of them)."""
-    geometry, drive = load_geometry(), load_drive_train()
+    geometry, drive = generated_geometry(), load_drive_train()  # the geometry the C was generated from
     written = []
     for model in models(geometry, drive):
         for fmi in versions:

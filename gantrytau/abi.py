@@ -192,6 +192,8 @@ FUNCTIONS = {
                   Param("dphi_dpose", "double", (36,)), Param("dphi_dq", "double", (30,))),
                  "Constraint residuals and Jacobians at (pose6, q): Phi (A..F), dPhi/dpose6 (6x6), dPhi/dq "
                  "(6x5), row-major. Any output may be NULL."),
+        Function("gt_geometry_hash", "const char *", (),
+                 "GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use."),
         Function("gt_status_name", "const char *", (Param("status", "gt_status"),), "The status's name, e.g. \"ok\"."),
         Function("gt_link_name", "const char *", (Param("link", "int"),), "\"A\"..\"F\", \"D/E\", or \"\"."),
     ),
@@ -241,6 +243,7 @@ evaluates Appendix C literally. gantrytau/planner.py is the same algorithm in Py
 
 Moves: X, Y, Z (m), alpha, gamma (rad), vel (mm/s), zone (mm), as the seed's moveL.""",
 }
+GEOMETRY_HEADER = "gantrytau.h"  # the header that records the geometry's hash
 ENUMS = {"gantrytau.h": (("gt_status", "", STATUSES), ("gt_link", "LINK_", LINKS))}
 INCLUDES = {"gantrytau.h": (), "gantrytau_path.h": ("gantrytau.h",)}
 

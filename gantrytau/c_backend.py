@@ -19,6 +19,7 @@ from pathlib import Path
 
 from . import abi
 from .compiler import run_compiler
+from .machine import check_same_geometry
 from .path_program import PathProgram, PathProgramError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -99,12 +100,14 @@ def build_library() -> Path:
 
 @lru_cache(maxsize=1)
 def _library() -> ctypes.CDLL:
-    library = ctypes.CDLL(str(build_library()))
+    path = build_library()
+    library = ctypes.CDLL(str(path))
     for functions in abi.FUNCTIONS.values():
         for declared in functions:
             function = getattr(library, declared.name)
             function.argtypes = [_argument_type(p) for p in declared.params]
             function.restype = ctypes.c_char_p if declared.returns == "const char *" else ctypes.c_int
+    check_same_geometry(library.gt_geometry_hash().decode(), f"the C library {path.name} (generated/c/gantrytau.h)")
     return library
 
 

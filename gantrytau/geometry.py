@@ -12,8 +12,10 @@ runs before it writes anything.
 """
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
@@ -65,6 +67,7 @@ class Geometry:
     links: tuple[Link, ...]
     home_pose: tuple[Fraction, ...]  # X, Y, Z, alpha, gamma
     source_file: str
+    source_text: str = field(default="", compare=False)  # the file as read, for the copy in generated/
 
     def link(self, name: str) -> Link:
         return self.links[LINK_NAMES.index(name)]
@@ -79,6 +82,11 @@ class Geometry:
             )
         rows.append(f"home={list(map(str, self.home_pose))}")
         return "\n".join(rows) + "\n"
+
+    def content_hash(self) -> str:
+        """A hash of the values (not of comments or layout): generated code records it, and
+        every consumer checks that it uses the geometry the code was generated from."""
+        return hashlib.sha256(self.canonical_text().encode()).hexdigest()[:16]
 
 
 _LINK_KEYS_FIXED = {"cart", "platform_offset", "base_offset", "length", "source"}
@@ -244,4 +252,6 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
 
 def load_geometry(path: str | Path = DEFAULT_GEOMETRY_FILE) -> Geometry:
     path = Path(path)
-    return geometry_from_dict(read_toml(path, GeometryError, "geometry file"), source_file=path.name)
+    data = read_toml(path, GeometryError, "geometry file")
+    geometry = geometry_from_dict(data, source_file=path.name)
+    return dataclasses.replace(geometry, source_text=path.read_text(encoding="utf-8"))

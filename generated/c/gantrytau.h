@@ -29,6 +29,8 @@ extern "C" {
 #define GT_FK_MAX_ITERATIONS 30  /* Newton iterations of forward kinematics */
 #define GT_MAX_LENGTH 100  /* m: |X|, |Y|, |Z| and |q_i| beyond this are GT_INVALID_INPUT */
 #define GT_MAX_ANGLE 100  /* rad: |alpha|, |gamma| and an input |beta| beyond this are GT_INVALID_INPUT (beta_previous: any finite value) */
+/* the geometry compiled in: gantry_tau_default.toml; a hash of its values (gantrytau/geometry.py) */
+#define GT_GEOMETRY_HASH "4f5a995d7fd22b5b"
 
 typedef enum {
     GT_OK = 0,
@@ -92,6 +94,9 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
  * row-major. Any output may be NULL.
  */
 gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6], double dphi_dpose[36], double dphi_dq[30]);
+
+/* GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use. */
+const char *gt_geometry_hash(void);
 
 /* The status's name, e.g. "ok". */
 const char *gt_status_name(gt_status status);

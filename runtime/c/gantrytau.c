@@ -786,6 +786,8 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
     return GT_NOT_CONVERGED;
 }
 
+const char *gt_geometry_hash(void) { return GT_GEOMETRY_HASH; }
+
 const char *gt_status_name(gt_status status)
 {
     const int count = (int)(sizeof gt_status_names / sizeof gt_status_names[0]);
