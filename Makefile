@@ -71,6 +71,7 @@ bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c benc
 	./build/bench_path
 	$(BIN)/python bench/op_counts.py
 	$(BIN)/python bench/geometry_check_time.py
+	$(BIN)/python bench/stack_usage.py
 	$(BIN)/python bench/run_fmu_bench.py
 	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \
 	  subprocess.run([sys.executable, '-m', 'gantrytau.cli', 'regenerate', '--output', tempfile.mkdtemp()], check=True, capture_output=True); \
