@@ -524,6 +524,16 @@ def cmd_demo(args) -> int:
     return status
 
 
+def cmd_generate(args) -> int:
+    from gantrytau.drive_train import DEFAULT_DRIVE_TRAIN_FILE
+    from gantrytau.machine_folder import generate_machine
+
+    manifest = generate_machine(args.geometry, args.out, args.drive_train or DEFAULT_DRIVE_TRAIN_FILE)
+    print(f"wrote {args.out}: geometry {manifest['geometry_file']} ({manifest['geometry_hash']}), "
+          f"{len(manifest['files'])} files, built with {manifest['toolchain']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from gantrytau import __version__
 
@@ -565,6 +575,13 @@ def build_parser() -> argparse.ArgumentParser:
     regen.add_argument("--geometry", metavar="FILE", help="geometry TOML (default geometry/gantry_tau_default.toml)")
     regen.add_argument("--output", metavar="DIR", help="write here instead of generated/")
     regen.set_defaults(run=cmd_regenerate)
+
+    generate = sub.add_parser("generate", help="a self-contained folder for your own machine: C sources, CMake "
+                                               "package, pkg-config file, compiled library, manifest")
+    generate.add_argument("--geometry", metavar="FILE", required=True, help="geometry TOML")
+    generate.add_argument("--drive-train", metavar="FILE", help="drive train TOML (default geometry/drive_train.toml)")
+    generate.add_argument("--out", metavar="DIR", required=True, help="the machine folder (new, empty or a previous one)")
+    generate.set_defaults(run=cmd_generate)
 
     plan_parser = sub.add_parser("plan", help="plan a path program, check it through the IK, write CSV / plot")
     plan_parser.add_argument("pathfile", metavar="PATHFILE")
