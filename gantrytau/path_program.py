@@ -102,7 +102,8 @@ def _show(value) -> str:
     return _SHOW.repr(value)
 
 
-def _number(value, field: str) -> float:
+def parse_number(value, field: str) -> float:
+    """A finite number from a TOML or Python value, else a PathProgramError naming the field."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise PathProgramError(f"{field}: expected a number, got {_show(value)}")
     try:
@@ -137,7 +138,7 @@ def path_program_from_dict(data, name: str = "<dict>") -> PathProgram:
             raise PathProgramError(f"seed_compatible: expected true or false, got {_show(seed_compatible)}")
         options = {}
         for key, default in OPTIONS.items():
-            value = _number(data.get(key, default), key)
+            value = parse_number(data.get(key, default), key)
             if value <= 0.0:
                 raise PathProgramError(f"{key}: must be positive, got {_show(value)}")
             options[key] = _within(value, key, key)
@@ -156,7 +157,7 @@ def path_program_from_dict(data, name: str = "<dict>") -> PathProgram:
             if not isinstance(move, list) or len(move) != len(COLUMNS):
                 count = len(move) if isinstance(move, list) else "not a list"
                 raise PathProgramError(f"{where}: expected 7 values [X, Y, Z, alpha, gamma, vel, zone], got {count}")
-            values = tuple(_number(v, f"{where}.{column}") for v, column in zip(move, COLUMNS))
+            values = tuple(parse_number(v, f"{where}.{column}") for v, column in zip(move, COLUMNS))
             vel, zone = values[5], values[6]
             # the first move's vel times the return from the last move, so it matters with loops >= 2
             if (index > 0 or loops >= 2) and vel <= 0.0:

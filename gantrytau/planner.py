@@ -33,7 +33,7 @@ import math
 from dataclasses import dataclass, field
 
 from .abi import MAX_ANGLE, MAX_LENGTH, PATH_MAX_POINTS, PATH_MAX_RATE
-from .path_program import COLUMNS, OPTIONS, PathProgram, PathProgramError
+from .path_program import COLUMNS, OPTIONS, PathProgram, PathProgramError, parse_number
 
 Vector = tuple[float, float, float, float, float]
 ZERO: Vector = (0.0, 0.0, 0.0, 0.0, 0.0)
@@ -114,15 +114,6 @@ def _rate_ok(value, zero_allowed: bool) -> bool:
     return MIN_RATE <= value <= PATH_MAX_RATE
 
 
-def _number(value, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise PathProgramError(f"{where}: expected a number, got {value!r}")
-    try:
-        return float(value)
-    except OverflowError:
-        raise PathProgramError(f"{where}: out of range, got {value!r}") from None
-
-
 def check_program(program: PathProgram) -> None:
     """The planner's range (gantrytau_path.h's gt_path_plan), as C checks it: a PathProgramError
     naming the move and the field for what C refuses before planning."""
@@ -136,7 +127,7 @@ def check_program(program: PathProgram) -> None:
     if len(program.moves) < 2:
         fail("moves: expected a list of at least 2 moves [X, Y, Z, alpha, gamma, vel, zone]")
     for key in OPTIONS:
-        value = _number(getattr(program, key), f"{program.name}: {key}")
+        value = parse_number(getattr(program, key), f"{program.name}: {key}")
         if not _rate_ok(value, False):
             fail(f"{key}: must be within {rate_range}, got {value!r}")
     count = len(program.moves) * loops + (1 if loops >= 2 else 0)
@@ -147,7 +138,7 @@ def check_program(program: PathProgram) -> None:
         where = f"moves[{index}]"
         if len(move) != len(COLUMNS):
             fail(f"{where}: expected 7 values [X, Y, Z, alpha, gamma, vel, zone], got {len(move)}")
-        values = [_number(v, f"{program.name}: {where}.{column}") for v, column in zip(move, COLUMNS)]
+        values = [parse_number(v, f"{program.name}: {where}.{column}") for v, column in zip(move, COLUMNS)]
         for column, value, limit, unit in zip(COLUMNS[:5], values, (MAX_LENGTH,) * 3 + (MAX_ANGLE,) * 2,
                                               ("m",) * 3 + ("rad",) * 2):
             if not abs(value) <= limit:
