@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 CC     ?= gcc
 CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2
 
-.PHONY: venv demo test property regenerate check-generated lib example bench fmu clean
+.PHONY: venv demo test property regenerate check-generated lib example bench fmu dist install-check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -31,6 +31,15 @@ test: $(STAMP)
 ## the Hypothesis property tests, long (the test suite runs them short)
 property: $(STAMP)
 	HYPOTHESIS_PROFILE=long $(BIN)/pytest -q -m property -p no:cacheprovider
+
+## the sdist, and the wheel built from it (with the default machine's library and FMUs): dist/
+dist: $(STAMP)
+	$(BIN)/python -m build --outdir dist
+
+## the wheel installed into a fresh venv and run from outside the checkout, without a compiler;
+## then a machine generated, built with CMake and linked (CI runs it)
+install-check: $(STAMP)
+	./packaging/check_install.sh
 
 ## re-derive and re-emit generated/ after a geometry change
 regenerate: $(STAMP)
@@ -60,7 +69,7 @@ example: build/lib/libgantrytau.a examples/ik_example.c
 	./build/ik_example
 
 clean:
-	rm -rf build
+	rm -rf build dist
 
 ## speed of the generated C (medians; a benchmark, not a test)
 bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c bench/bench_timing.h

@@ -7,36 +7,11 @@ last line of defence, so that no `inf` (undeclared in C) or `nan` reaches genera
 """
 from __future__ import annotations
 
-import math
-
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.pycode import PythonCodePrinter
 
-
-class NonFiniteLiteral(ValueError):
-    """A value with no finite double: generated code must never contain inf or nan."""
-
-
-def _describe(value) -> str:
-    text = str(value)
-    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
-
-
-def float_literal(value) -> str:
-    """The shortest decimal that reads back as the double nearest `value` (exact round trip).
-
-    Refuses (NonFiniteLiteral) a value whose double is not finite: inf, nan, or a number beyond
-    the double range (which float() rounds to inf or cannot convert at all)."""
-    try:
-        number = float(value)
-    except OverflowError:
-        number = math.inf
-    if not math.isfinite(number):
-        raise NonFiniteLiteral(f"cannot print {_describe(value)} as a floating-point literal: "
-                               f"its double is {number!r}, and generated code holds finite numbers only")
-    text = repr(number)
-    return text if any(ch in text for ch in ".e") else text + ".0"
+from .literals import NonFiniteLiteral, float_literal
 
 
 class _LiteralsAndPowers:

@@ -12,20 +12,18 @@ from __future__ import annotations
 import textwrap
 from pathlib import Path
 
-import jinja2
-
-from gantrytau import abi
+from gantrytau import abi, resources
 from gantrytau.derive.kernels import TRIG_POSE_BETA, Kernel, all_kernels, geometry_constants
 from gantrytau.files import write_atomically
 from gantrytau.geometry import Geometry
 from gantrytau.geometry_check import check_geometry_model
 
 from .expressions import StraightLine, straight_line
-from .printers import float_literal, print_c, print_python
+from .literals import float_literal
+from .printers import print_c, print_python
+from .templating import environment
 
-ROOT = Path(__file__).resolve().parent.parent
-TEMPLATES = ROOT / "templates"
-GENERATED = ROOT / "generated"
+GENERATED = resources.folder("generated")  # the repository's generated/ in a checkout
 
 GEOMETRY_COPY = "geometry.toml"
 # output (relative to generated/) -> template (relative to templates/) and its own context
@@ -36,18 +34,6 @@ OUTPUTS = (
     ("python/__init__.py", "python/__init__.py.jinja", {}),
     ("python/kernels.py", "python/kernels.py.jinja", {}),
 )
-
-
-def environment() -> jinja2.Environment:
-    """The one jinja setup of the project (FMU files use it too): a missing variable is an error."""
-    return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
-        undefined=jinja2.StrictUndefined,
-        trim_blocks=True,
-        lstrip_blocks=True,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
 
 
 def _camel(name: str) -> str:

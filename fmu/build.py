@@ -16,21 +16,18 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from gantrytau.c_backend import RUNTIME_C
-from gantrytau.codegen.printers import float_literal
+from gantrytau.codegen.literals import float_literal
+from gantrytau.codegen.templating import environment
+from gantrytau import resources
 from gantrytau.compiler import run_compiler
-from gantrytau.codegen.render import GENERATED, environment
-from gantrytau.drive_train import DriveTrain, load_drive_train
 from gantrytau.files import write_atomically
-from gantrytau.geometry import Geometry
-from gantrytau.machine import generated_geometry
+from gantrytau.machine import Machine, default_machine
 from gantrytau.path_program import PATHS, load_path_program
 
-from .variables import UNITS, Model, Variable, controller_model, plant_model
+from .variables import UNITS, Model, Variable, controller_model, home_actuators, plant_model
 
-ROOT = Path(__file__).resolve().parent.parent
-FMU_C = Path(__file__).resolve().parent / "c"
-BUILD = ROOT / "build" / "fmu"
+FMU_C = resources.folder("fmu") / "c"
+BUILD = Path("build") / "fmu"   # `make fmu`, in the repository
 SHIPPED_PATHS = ("short_path", "long_path")
 BINARY_DIR = {2: "linux64", 3: "x86_64-linux"}
 WRAPPER = {2: "fmi2_wrapper.c", 3: "fmi3_wrapper.c"}
@@ -45,10 +42,9 @@ FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "Stri
 
 
 def fmi_headers() -> Path:
-    """The FMI 2 and 3 headers that fmpy ships (and uses to compile an FMU from its sources)."""
-    import fmpy
-
-    return Path(fmpy.__file__).resolve().parent / "c-code"
+    """The FMI 2.0.4 and 3.0 standard headers (BSD-2-Clause, as the Modelica Association
+    publishes them; the same fmpy ships), kept in fmu/c/fmi so that the build needs no fmpy."""
+    return FMU_C / "fmi"
 
 
 def _xml(value) -> str:
@@ -132,12 +128,8 @@ def _variable_context(model: Model):
     }
 
 
-def _sources(model: Model, fmi: int) -> dict[str, bytes]:
-    files = {}
-    for folder, names in ((RUNTIME_C, ("gantrytau.c", "gantrytau_path.c")),
-                          (GENERATED / "c", ("gantrytau.h", "gantrytau_path.h", "gantrytau_kernels.h"))):
-        for name in names:
-            files[name] = (folder / name).read_bytes()
+def _sources(model: Model, fmi: int, machine: Machine) -> dict[str, bytes]:
+    files = {path.name: path.read_bytes() for path in (*machine.c_sources, *machine.c_headers)}
     for name in ("fmu_core.c", "fmu_core.h", "drive_train.h", WRAPPER[fmi], f"{model.c_source}.c",
                  f"{model.state_header}.h"):
         files[name] = (FMU_C / name).read_bytes()
@@ -152,11 +144,11 @@ def _token(parts: dict[str, bytes]) -> str:
     return f"{{{h[0:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
 
 
-def render_fmu(model: Model, fmi: int) -> dict[str, bytes]:
+def render_fmu(model: Model, fmi: int, machine: Machine | None = None) -> dict[str, bytes]:
     """Every file of the FMU but the binary: archive path -> bytes."""
     env = environment()
     context = _variable_context(model)
-    sources = _sources(model, fmi)
+    sources = _sources(model, fmi, default_machine() if machine is None else machine)
     source_names = sorted(n for n in sources if n.endswith(".c"))
 
     def render(token: str) -> dict[str, bytes]:
@@ -210,8 +202,10 @@ def write_zip(files: dict[str, bytes], target: Path) -> None:
     write_atomically(target, write, text=False, make_folder=True)
 
 
-def models(geometry: Geometry, drive: DriveTrain) -> list[Model]:
-    return [controller_model(geometry, drive), plant_model(geometry, drive)]
+def models(machine: Machine) -> list[Model]:
+    """The controller and plant of a machine: its drive train, starting at its home pose."""
+    home = home_actuators(machine)
+    return [controller_model(machine.drive_train, home), plant_model(machine.drive_train, home)]
 
 
 def fmu_path(model_name: str, fmi: int, folder: Path = BUILD) -> Path:
@@ -227,14 +221,16 @@ def _current(target: Path, files: dict[str, bytes]) -> bool:
         return False
 
 
-def build_all(folder: Path = BUILD, versions=(2, 3), only_if_stale: bool = False) -> list[Path]:
-    """Build every FMU; with only_if_stale, keep those whose inputs have not changed (the
-    token in the model description is a hash of all of them)."""
-    geometry, drive = generated_geometry(), load_drive_train()  # the geometry the C was generated from
+def build_all(folder: Path = BUILD, versions=(2, 3), only_if_stale: bool = False,
+              machine: Machine | None = None) -> list[Path]:
+    """Build every FMU of a machine (default: the package's own, from the geometry its C was
+    generated from); with only_if_stale, keep those whose inputs have not changed (the token
+    in the model description is a hash of all of them)."""
+    machine = default_machine() if machine is None else machine
     written = []
-    for model in models(geometry, drive):
+    for model in models(machine):
         for fmi in versions:
-            files = render_fmu(model, fmi)
+            files = render_fmu(model, fmi, machine)
             if only_if_stale and _current(fmu_path(model.name, fmi, folder), files):
                 written.append(fmu_path(model.name, fmi, folder))
                 continue
@@ -247,9 +243,29 @@ def build_all(folder: Path = BUILD, versions=(2, 3), only_if_stale: bool = False
     return written
 
 
-if __name__ == "__main__":
-    import sys
+def fmus_for(machine: Machine | None = None, versions=(2, 3)) -> Path:
+    """The folder holding the machine's FMUs of these FMI versions, built from what is at hand:
+    a machine folder's own; for the default machine the packaged ones when they were built from
+    the very files at hand (their tokens match), else ones built into the cache (needs a C
+    compiler: a checkout whose sources changed)."""
+    machine = default_machine() if machine is None else machine
+    if machine.fmu_folder is not None:
+        return machine.fmu_folder
+    packaged = resources.prebuilt() / "fmu"
+    if all(_current(fmu_path(model.name, fmi, packaged), render_fmu(model, fmi, machine))
+           for model in models(machine) for fmi in versions):
+        return packaged
+    cache = resources.cache_folder("fmu")
+    build_all(cache, versions, only_if_stale=True, machine=machine)
+    return cache
 
-    versions = tuple(int(v) for v in sys.argv[1:]) or (2, 3)
-    for path in build_all(versions=versions):
+
+if __name__ == "__main__":
+    import argparse
+
+    parser = argparse.ArgumentParser(description="build the default machine's FMUs")
+    parser.add_argument("versions", nargs="*", type=int, choices=(2, 3), default=(2, 3))
+    parser.add_argument("--out", type=Path, default=BUILD, help="folder for the FMUs (default build/fmu)")
+    arguments = parser.parse_args()
+    for path in build_all(arguments.out, versions=tuple(arguments.versions)):
         print(f"wrote {path}")

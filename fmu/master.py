@@ -24,6 +24,7 @@ from fmpy.fmi3 import FMU3Slave
 
 from gantrytau.c_backend import CTrajectory
 from gantrytau.errors import UserError
+from gantrytau.machine import resolve
 from gantrytau.path_program import PATHS, PathProgram, load_path_program
 
 from .build import BUILD, fmu_path
@@ -99,8 +100,9 @@ def _names(base, count):
 
 
 def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
-               kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None) -> CosimResult:
-    """Co-simulate `path` (default the SHORT PATH) to its end, or to stop_time."""
+               kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None, machine=None) -> CosimResult:
+    """Co-simulate `path` (default the SHORT PATH) to its end, or to stop_time, with the FMUs in
+    `folder`; `machine` (default the package's) plans the reference with its C library."""
     if not (step > 0.0 and math.isfinite(step)):
         raise UserError(f"the communication step must be a positive number of seconds, got {step}")
     if fmi not in (2, 3):
@@ -111,7 +113,10 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         raise UserError(f"Kv must be within [{KV_RANGE[0]:g}, {KV_RANGE[1]:g}] 1/s, got {kv}")
     program: PathProgram = load_path_program(path or PATHS / "short_path.toml")
     # the controller plans a seed_compatible path with the communication step as Tstep
-    total = CTrajectory(program, tstep=step).total_time if stop_time is None else stop_time
+    if stop_time is None:
+        library = None if machine is None else resolve(machine).c_library()
+        stop_time = CTrajectory(program, tstep=step, library=library).total_time
+    total = stop_time
     n_steps = int(math.ceil(total / step - 1e-9))
     stop_time = n_steps * step
     workdir = Path(tempfile.mkdtemp(prefix="gantrytau-cosim-"))

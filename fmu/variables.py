@@ -31,7 +31,6 @@ from dataclasses import dataclass
 
 from gantrytau.api import Kinematics
 from gantrytau.drive_train import DriveTrain
-from gantrytau.geometry import Geometry
 
 
 @dataclass(frozen=True)
@@ -86,9 +85,10 @@ ACTUATOR_RANGE = ([CART_RANGE[0]] * 3 + [TELESCOPIC_RANGE[0]] * 2, [CART_RANGE[1
 W_CMD_RANGE = (-1e6, 1e6)                 # rad/s
 
 
-def home_actuators(geometry: Geometry) -> tuple[float, ...]:
-    """q at the seed's home pose (principal right-hand branch): where both shipped paths start."""
-    result = Kinematics("python").ik(tuple(float(v) for v in geometry.home_pose), "000")
+def home_actuators(machine) -> tuple[float, ...]:
+    """q at the machine's home pose (principal right-hand branch): where both shipped paths start."""
+    geometry = machine.geometry
+    result = Kinematics("python", machine=machine).ik(tuple(float(v) for v in geometry.home_pose), "000")
     if result.status != "ok":
         raise ValueError(f"the home pose of {geometry.source_file} has no IK solution: {result.status}")
     return result.solutions[0].q
@@ -104,8 +104,7 @@ def _drive_parameters(drive: DriveTrain):
 TIME = Variable("time", "Real", "independent", "continuous", "simulation time", None, "s")
 
 
-def controller_model(geometry: Geometry, drive: DriveTrain) -> Model:
-    home = home_actuators(geometry)
+def controller_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
     variables = [
         TIME,
         Variable("Kv", "Real", "parameter", "fixed", "position loop gain", 50.0, "1/s", *KV_RANGE),
@@ -131,8 +130,7 @@ def controller_model(geometry: Geometry, drive: DriveTrain) -> Model:
                  "5x5 Jacobian, P position loop per actuator", tuple(variables), "controller", "controller", 85.1)
 
 
-def plant_model(geometry: Geometry, drive: DriveTrain) -> Model:
-    home = home_actuators(geometry)
+def plant_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
     w_max = drive.max_speed_rpm * 2.0 * math.pi / 60.0
     variables = [
         TIME,

@@ -98,13 +98,19 @@ class FKResult:
 
 
 class Kinematics:
-    """Inverse and forward kinematics and Jacobians through one backend ("c" or "python")."""
+    """Inverse and forward kinematics and Jacobians through one backend ("c" or "python") of one
+    machine: the package's default machine, or a folder written by `gantrytau generate` (its
+    manifest is checked first)."""
 
-    def __init__(self, backend: str = "c"):
+    def __init__(self, backend: str = "c", machine=None):
         if backend not in BACKENDS:
             raise UserError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
+        from .machine import resolve
+
         self.backend = backend
-        self._impl = import_module(BACKENDS[backend])
+        self.machine = resolve(machine)
+        self._impl = (import_module(BACKENDS[backend]) if self.machine.folder is None
+                      else self.machine.backend(backend))
 
     def _solution(self, raw) -> Solution:
         beta, q, mode = raw

@@ -17,18 +17,26 @@ import tempfile
 from functools import lru_cache
 from pathlib import Path
 
-from . import abi
+from . import abi, resources
 from .compiler import run_compiler
+from .generated.python import kernels
 from .machine import check_same_geometry
 from .path_program import PathProgram, PathProgramError
 
-ROOT = Path(__file__).resolve().parent.parent
-RUNTIME_C = ROOT / "runtime" / "c"
-GENERATED_C = ROOT / "generated" / "c"
-C_SOURCES = (RUNTIME_C / "gantrytau.c", RUNTIME_C / "gantrytau_path.c")
-C_HEADERS = tuple(GENERATED_C / name for name in ("gantrytau.h", "gantrytau_path.h", "gantrytau_kernels.h"))
-BUILD = ROOT / "build" / "lib"
+SOURCES = ("runtime/c/gantrytau.c", "runtime/c/gantrytau_path.c")   # in the package's resource folders
+HEADERS = ("generated/c/gantrytau.h", "generated/c/gantrytau_path.h", "generated/c/gantrytau_kernels.h")
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror")
+
+
+def _resource(relative: str) -> Path:
+    kind, rest = relative.split("/", 1)
+    return resources.folder(kind) / rest
+
+
+RUNTIME_C = resources.folder("runtime") / "c"
+GENERATED_C = resources.folder("generated") / "c"
+C_SOURCES = tuple(_resource(name) for name in SOURCES)
+C_HEADERS = tuple(_resource(name) for name in HEADERS)
 
 
 class CBackendError(RuntimeError):
@@ -70,21 +78,29 @@ def _argument_type(param: abi.Param):
     return ctypes.POINTER(base) if param.pointer else base
 
 
-def _source_hash() -> str:
+def library_identity(sources=C_SOURCES, headers=C_HEADERS) -> str:
+    """A hash of the C the library is compiled from (names and bytes): its file name carries it, so
+    a changed source is never served by a library built before the change. The wheel build
+    (CMakeLists.txt) names the packaged library with the same hash."""
     digest = hashlib.sha256()
-    for path in C_SOURCES + C_HEADERS:
-        digest.update(path.read_bytes())
-    digest.update(" ".join(CFLAGS).encode())
+    for path in (*sources, *headers):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()[:16]
 
 
-def build_library() -> Path:
-    """Compile the C into build/lib (once per source hash) and return its path."""
-    target = BUILD / f"libgantrytau-{_source_hash()}.so"
+def library_name(identity: str) -> str:
+    return f"libgantrytau-{identity}.so"
+
+
+def build_library(folder: Path | None = None) -> Path:
+    """Compile the default machine's C into folder (default: the user cache, outside the
+    installed package), once per source identity, and return its path."""
+    folder = resources.cache_folder("lib") if folder is None else folder
+    target = folder / library_name(library_identity())
     if target.exists():
         return target
-    BUILD.mkdir(parents=True, exist_ok=True)
-    fd, temporary = tempfile.mkstemp(dir=BUILD, suffix=".so")
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, temporary = tempfile.mkstemp(dir=folder, suffix=".so")
     os.close(fd)
     arguments = [*CFLAGS, "-I", str(GENERATED_C), *map(str, C_SOURCES), "-o", temporary, "-lm"]
     try:
@@ -98,24 +114,84 @@ def build_library() -> Path:
     return target
 
 
+def default_library() -> Path:
+    """The packaged library when it was compiled from the sources at hand (always so in an
+    installed wheel), else one compiled into the cache (a checkout whose C was changed)."""
+    packaged = resources.prebuilt() / library_name(library_identity())
+    return packaged if packaged.is_file() else build_library()
+
+
+class CLibrary:
+    """One machine's compiled library, bound through the interface table; the same functions,
+    with the same return values, as the Python backend."""
+
+    def __init__(self, path: Path, geometry_hash: str, where: str):
+        self.path = Path(path)
+        try:
+            library = ctypes.CDLL(str(self.path))
+        except OSError as error:
+            raise CBackendError(f"{where}: cannot load the library {self.path} ({error})") from None
+        for functions in abi.FUNCTIONS.values():
+            for declared in functions:
+                function = getattr(library, declared.name)
+                function.argtypes = [_argument_type(p) for p in declared.params]
+                function.restype = ctypes.c_char_p if declared.returns == "const char *" else ctypes.c_int
+        check_same_geometry(library.gt_geometry_hash().decode(), f"{where} ({self.path.name})", geometry_hash)
+        self.library = library
+
+    def beta_roots(self, pose5):
+        beta, q3 = (ctypes.c_double * abi.MAX_BETA_ROOTS)(), (ctypes.c_double * abi.MAX_BETA_ROOTS)()
+        count = ctypes.c_int()
+        status = self.library.gt_beta_roots(_doubles(pose5, 5), beta, q3, ctypes.byref(count))
+        return status, [(beta[i], q3[i]) for i in range(count.value)]
+
+    def ik_all(self, pose5):
+        solutions = (_Solution * abi.MAX_SOLUTIONS)()
+        count, link = ctypes.c_int(), ctypes.c_int()
+        status = self.library.gt_ik_all(_doubles(pose5, 5), solutions, ctypes.byref(count), ctypes.byref(link))
+        return status, link.value, [_solution_tuple(solutions[i]) for i in range(count.value)]
+
+    def ik(self, pose5, mode=0):
+        solution, link = _Solution(), ctypes.c_int()
+        status = self.library.gt_ik(_doubles(pose5, 5), int(mode), ctypes.byref(solution), ctypes.byref(link))
+        return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+
+    def ik_track(self, pose5, mode, beta_previous):
+        solution, link = _Solution(), ctypes.c_int()
+        status = self.library.gt_ik_track(_doubles(pose5, 5), int(mode), float(beta_previous),
+                                          ctypes.byref(solution), ctypes.byref(link))
+        return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+
+    def jacobians(self, pose5, beta, q):
+        solution = _Solution(float(beta), _doubles(q, 5), 0)
+        j5, j6 = (ctypes.c_double * 25)(), (ctypes.c_double * 30)()
+        status = self.library.gt_jacobians(_doubles(pose5, 5), ctypes.byref(solution), j5, j6)
+        return status, [list(j5[5 * r:5 * r + 5]) for r in range(5)], [list(j6[6 * r:6 * r + 6]) for r in range(5)]
+
+    def constraints(self, pose6, q):
+        phi, dpose, dq = (ctypes.c_double * 6)(), (ctypes.c_double * 36)(), (ctypes.c_double * 30)()
+        status = self.library.gt_constraints(_doubles(pose6, 6), _doubles(q, 5), phi, dpose, dq)
+        return (status, list(phi), [list(dpose[6 * r:6 * r + 6]) for r in range(6)],
+                [list(dq[5 * r:5 * r + 5]) for r in range(6)])
+
+    def fk(self, q, guess6=None):
+        pose, iterations = (ctypes.c_double * 6)(), ctypes.c_int()
+        guess = _doubles(guess6, 6) if guess6 is not None else None
+        status = self.library.gt_fk(_doubles(q, 5), guess, pose, ctypes.byref(iterations))
+        return status, list(pose), iterations.value
+
+
 @lru_cache(maxsize=1)
-def _library() -> ctypes.CDLL:
-    path = build_library()
-    library = ctypes.CDLL(str(path))
-    for functions in abi.FUNCTIONS.values():
-        for declared in functions:
-            function = getattr(library, declared.name)
-            function.argtypes = [_argument_type(p) for p in declared.params]
-            function.restype = ctypes.c_char_p if declared.returns == "const char *" else ctypes.c_int
-    check_same_geometry(library.gt_geometry_hash().decode(), f"the C library {path.name} (generated/c/gantrytau.h)")
-    return library
+def default() -> CLibrary:
+    """The default machine's library (generated/c/gantrytau.h's geometry)."""
+    return CLibrary(default_library(), kernels.GEOMETRY_HASH, "the C library of the default machine")
 
 
 class CTrajectory:
     """A path planned by the C planner; evaluate(t) as gantrytau.planner's trajectories."""
 
-    def __init__(self, program, seed_compatible=None, tstep=0.01):
-        library = _library()
+    def __init__(self, program, seed_compatible=None, tstep=0.01, library: CLibrary | None = None):
+        self._library = library = (default() if library is None else library).library
         use_seed = program.seed_compatible if seed_compatible is None else seed_compatible
         try:
             if any(len(m) != 7 for m in program.moves):
@@ -149,7 +225,7 @@ class CTrajectory:
 
     def evaluate(self, t):
         """(pose, velocity, acceleration) at t; a ValueError for a t that is not finite."""
-        status = _library().gt_path_evaluate(ctypes.byref(self._path), float(t), self._pose, self._velocity,
+        status = self._library.gt_path_evaluate(ctypes.byref(self._path), float(t), self._pose, self._velocity,
                                              self._acceleration, ctypes.byref(self._move))
         if status != 0:
             raise ValueError(f"gt_path_evaluate at t = {t!r}: {abi.STATUS_NAMES[status]}")
@@ -171,50 +247,33 @@ def _solution_tuple(solution: _Solution):
     return (solution.beta, list(solution.q), solution.mode)
 
 
+# the default machine's functions, for gantrytau.api and the tests
 def beta_roots(pose5):
-    beta, q3, count = (ctypes.c_double * abi.MAX_BETA_ROOTS)(), (ctypes.c_double * abi.MAX_BETA_ROOTS)(), ctypes.c_int()
-    status = _library().gt_beta_roots(_doubles(pose5, 5), beta, q3, ctypes.byref(count))
-    return status, [(beta[i], q3[i]) for i in range(count.value)]
+    return default().beta_roots(pose5)
 
 
 def ik_all(pose5):
-    solutions = (_Solution * abi.MAX_SOLUTIONS)()
-    count, link = ctypes.c_int(), ctypes.c_int()
-    status = _library().gt_ik_all(_doubles(pose5, 5), solutions, ctypes.byref(count), ctypes.byref(link))
-    return status, link.value, [_solution_tuple(solutions[i]) for i in range(count.value)]
+    return default().ik_all(pose5)
 
 
 def ik(pose5, mode=0):
-    solution, link = _Solution(), ctypes.c_int()
-    status = _library().gt_ik(_doubles(pose5, 5), int(mode), ctypes.byref(solution), ctypes.byref(link))
-    return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+    return default().ik(pose5, mode)
 
 
 def ik_track(pose5, mode, beta_previous):
-    solution, link = _Solution(), ctypes.c_int()
-    status = _library().gt_ik_track(_doubles(pose5, 5), int(mode), float(beta_previous), ctypes.byref(solution),
-                                    ctypes.byref(link))
-    return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+    return default().ik_track(pose5, mode, beta_previous)
 
 
 def jacobians(pose5, beta, q):
-    solution = _Solution(float(beta), _doubles(q, 5), 0)
-    j5, j6 = (ctypes.c_double * 25)(), (ctypes.c_double * 30)()
-    status = _library().gt_jacobians(_doubles(pose5, 5), ctypes.byref(solution), j5, j6)
-    return status, [list(j5[5 * r:5 * r + 5]) for r in range(5)], [list(j6[6 * r:6 * r + 6]) for r in range(5)]
+    return default().jacobians(pose5, beta, q)
 
 
 def constraints(pose6, q):
-    phi, dpose, dq = (ctypes.c_double * 6)(), (ctypes.c_double * 36)(), (ctypes.c_double * 30)()
-    status = _library().gt_constraints(_doubles(pose6, 6), _doubles(q, 5), phi, dpose, dq)
-    return status, list(phi), [list(dpose[6 * r:6 * r + 6]) for r in range(6)], [list(dq[5 * r:5 * r + 5]) for r in range(6)]
+    return default().constraints(pose6, q)
 
 
 def fk(q, guess6=None):
-    pose, iterations = (ctypes.c_double * 6)(), ctypes.c_int()
-    guess = _doubles(guess6, 6) if guess6 is not None else None
-    status = _library().gt_fk(_doubles(q, 5), guess, pose, ctypes.byref(iterations))
-    return status, list(pose), iterations.value
+    return default().fk(q, guess6)
 
 
-__all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "constraints", "fk", "build_library"]
+__all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "constraints", "fk", "build_library", "CLibrary"]

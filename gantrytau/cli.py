@@ -87,10 +87,10 @@ def _dump(obj) -> str:
     return json.dumps(_json_value(obj), allow_nan=False)
 
 
-def _kinematics(backend: str):
+def _kinematics(backend: str, machine=None):
     from gantrytau.api import Kinematics
 
-    return Kinematics(backend)
+    return Kinematics(backend, machine=machine)
 
 
 def _print_ik_text(result, prefix: str = "") -> None:
@@ -258,7 +258,7 @@ def ik_rows(source, kinematics, mode: str = "000", near_beta: float | None = Non
 
 
 def cmd_ik(args) -> int:
-    kinematics = _kinematics(args.backend)
+    kinematics = _kinematics(args.backend, args.machine)
     if args.input:
         if args.values:
             raise UsageError("give either a pose X Y Z ALPHA GAMMA or --input POSES.csv, not both")
@@ -286,7 +286,7 @@ def cmd_ik(args) -> int:
 def cmd_jacobian(args) -> int:
     if len(args.values) != 5:
         raise UsageError("jacobian takes X Y Z ALPHA GAMMA (m, rad)")
-    result = _kinematics(args.backend).jacobian(args.values, args.mode, args.near_beta)
+    result = _kinematics(args.backend, args.machine).jacobian(args.values, args.mode, args.near_beta)
     status = 0 if result.status == "ok" else EXIT_NOT_SOLVED
     if args.json:
         print(_dump(result.as_dict()))
@@ -303,7 +303,7 @@ def cmd_jacobian(args) -> int:
 def cmd_fk(args) -> int:
     if len(args.values) != 5:
         raise UsageError("fk takes Q1 Q2 Q3 Q4 Q5 (m)")
-    result = _kinematics(args.backend).fk(args.values, args.guess)
+    result = _kinematics(args.backend, args.machine).fk(args.values, args.guess)
     if args.json:
         print(_dump(result.as_dict()))
     else:
@@ -313,9 +313,17 @@ def cmd_fk(args) -> int:
 
 
 def cmd_regenerate(args) -> int:
+    from gantrytau import resources
     from gantrytau.codegen.render import GENERATED, regenerate
     from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
 
+    if args.machine is not None:
+        raise UsageError("regenerate rewrites the package's own generated/; for a machine folder run "
+                         "`gantrytau generate --geometry FILE --out DIR` again")
+    if args.output is None and not resources.is_checkout():
+        raise UsageError("without --output, regenerate rewrites generated/ of a source checkout, and this "
+                         f"gantrytau is installed ({GENERATED}): give --output DIR, or make a folder for your own "
+                         "machine with `gantrytau generate --geometry FILE --out DIR`")
     destination = Path(args.output) if args.output else GENERATED
     if destination.exists() and not destination.is_dir():  # before the derivation, which takes seconds
         raise UsageError(f"--output {destination}: not a folder")
@@ -371,19 +379,19 @@ class PlannedPath:
 
 
 def plan_and_check(pathfile: str | Path, *, dt: float = 0.01, seed_compatible: bool = False, backend: str = "c",
-                   csv: str | Path | None = None, plot: str | Path | None = None) -> PlannedPath:
+                   csv: str | Path | None = None, plot: str | Path | None = None, machine=None) -> PlannedPath:
     """Plan the path program in `pathfile` and check every sample, `dt` s apart, through the IK
     and the Jacobian against the drives; only a path that passes is written (samples to `csv`,
     their plot to `plot`). `seed_compatible` forces Appendix C as written; otherwise the
-    program's own `seed_compatible` decides."""
-    from gantrytau.drive_train import load_drive_train
+    program's own `seed_compatible` decides. `machine`: a machine folder (default: the package's)."""
     from gantrytau.path_program import load_path_program
     from gantrytau.planner import make_trajectory
     from gantrytau.preflight import CSV_COLUMNS, preflight
 
     program = load_path_program(pathfile)
     trajectory = make_trajectory(program, True if seed_compatible else None, tstep=dt)
-    kinematics, drive = _kinematics(backend), load_drive_train()
+    kinematics = _kinematics(backend, machine)
+    drive = kinematics.machine.drive_train
 
     def check(sink=None) -> PreflightReport:
         return preflight(trajectory, kinematics, drive, dt, keep_rows=bool(plot), sink=sink)
@@ -427,7 +435,7 @@ def cmd_plan(args) -> int:
     if not (args.dt > 0.0 and math.isfinite(args.dt)):
         raise UsageError(f"--dt must be a positive number of seconds, got {args.dt}")
     planned = plan_and_check(args.pathfile, dt=args.dt, seed_compatible=args.seed_compatible,
-                             backend=args.backend, csv=args.csv, plot=args.plot)
+                             backend=args.backend, csv=args.csv, plot=args.plot, machine=args.machine)
     status = _print_check(planned)
     if status == 0 and not args.csv:  # with a CSV the file is the answer
         _print_plan_summary(planned, args.dt)
@@ -435,15 +443,18 @@ def cmd_plan(args) -> int:
 
 
 def cosimulate_path(pathfile: str | Path | None = None, *, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
-                    csv: str | Path | None = None, plot: str | Path | None = None) -> CosimResult:
-    """Co-simulate the controller and plant FMUs (FMI `fmi`, built first if out of date) on the
-    path program in `pathfile` (default the seed's SHORT PATH); the result, also written to
-    `csv` and plotted to `plot`."""
-    from gantrytau.fmu.build import BUILD, build_all
+                    csv: str | Path | None = None, plot: str | Path | None = None, machine=None) -> CosimResult:
+    """Co-simulate the controller and plant FMUs (FMI `fmi`) of `machine` (a machine folder;
+    default the package's own, its FMUs rebuilt first if out of date) on the path program in
+    `pathfile` (default the seed's SHORT PATH); the result, also written to `csv` and plotted
+    to `plot`."""
+    from gantrytau.fmu.build import fmus_for
     from gantrytau.fmu.master import cosimulate
+    from gantrytau.machine import resolve
 
-    build_all(BUILD, versions=(fmi,), only_if_stale=True)
-    result = cosimulate(pathfile, step=step, fmi=fmi, feedforward=feedforward)
+    machine = resolve(machine)
+    result = cosimulate(pathfile, step=step, fmi=fmi, feedforward=feedforward, folder=fmus_for(machine, (fmi,)),
+                        machine=machine)
     if csv:
         _write_csv(result.data, result.columns, csv)
     if plot:
@@ -471,7 +482,7 @@ def _print_cosim(result: CosimResult, as_json: bool) -> int:
 
 def cmd_cosim(args) -> int:
     result = cosimulate_path(args.pathfile, step=args.step, fmi=args.fmi, feedforward=args.feedforward,
-                             csv=args.csv, plot=args.plot)
+                             csv=args.csv, plot=args.plot, machine=args.machine)
     return _print_cosim(result, as_json=args.json)
 
 
@@ -503,13 +514,14 @@ def cmd_demo(args) -> int:
         output.mkdir(parents=True, exist_ok=True)  # the demo's own folder; other outputs need theirs to exist
     except OSError as error:
         raise UsageError(f"--output {output}: cannot make the folder ({error.strerror or error})") from None
-    _print_seed_poses(_kinematics(args.backend))
+    _print_seed_poses(_kinematics(args.backend, args.machine))
     status = 0
     # the shipped paths, planned and checked through the IK, with their plots
     for name in ("short_path", "long_path"):
         print(f"== path {name}.toml")
         csv_file, plot_file = output / f"{name}.csv", output / f"{name}.png"
-        planned = plan_and_check(PATHS / f"{name}.toml", dt=0.01, backend=args.backend, csv=csv_file, plot=plot_file)
+        planned = plan_and_check(PATHS / f"{name}.toml", dt=0.01, backend=args.backend, csv=csv_file, plot=plot_file,
+                                 machine=args.machine)
         if _print_check(planned) != 0:
             status = 1
             continue
@@ -517,7 +529,8 @@ def cmd_demo(args) -> int:
     # the main job: both FMUs built and co-simulated on the long path
     print("== co-simulation of the long path (controller and plant FMUs, FMI 2, fmpy)")
     csv_file, plot_file = output / "cosim_long_path.csv", output / "cosim_long_path.png"
-    result = cosimulate_path(PATHS / "long_path.toml", step=0.001, fmi=2, feedforward=1, csv=csv_file, plot=plot_file)
+    result = cosimulate_path(PATHS / "long_path.toml", step=0.001, fmi=2, feedforward=1, csv=csv_file, plot=plot_file,
+                             machine=args.machine)
     if _print_cosim(result, as_json=False) != 0:
         status = 1
     print(f"  wrote {csv_file} and {plot_file}")
@@ -539,6 +552,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(prog="gantrytau", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"gantrytau {__version__}")
+    parser.add_argument("--machine", metavar="DIR", default=None,
+                        help="run the command on the machine folder DIR written by `gantrytau generate` "
+                             "(default: the packaged default machine)")
     sub = parser.add_subparsers(dest="command", required=True)
 
     def backend(p):

@@ -5,10 +5,11 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import resources
 from .errors import UserError
 from .toml_files import read_toml
 
-DEFAULT_DRIVE_TRAIN_FILE = Path(__file__).resolve().parent.parent / "geometry" / "drive_train.toml"
+DEFAULT_DRIVE_TRAIN_FILE = resources.folder("geometry") / "drive_train.toml"
 _KEYS = {"motor": ("max_speed_rpm", "velocity_loop_time_constant"), "carts": ("belt_ratio", "lead"),
          "telescopic": ("belt_ratio", "lead")}
 

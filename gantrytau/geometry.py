@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
+from . import resources
 from .errors import UserError
 from .toml_files import read_toml
 
@@ -29,7 +30,7 @@ CART_OF_LINK = {"A": 1, "B": 2, "C": 2, "D": 3, "E": 3, "F": 3}
 TELESCOPIC_LINKS = {"C": 4, "F": 5}
 SOURCES = ("seed", "assumed")
 
-DEFAULT_GEOMETRY_FILE = Path(__file__).resolve().parent.parent / "geometry" / "gantry_tau_default.toml"
+DEFAULT_GEOMETRY_FILE = resources.folder("geometry") / "gantry_tau_default.toml"
 
 Vector3 = tuple[Fraction, Fraction, Fraction]
 

@@ -33,6 +33,7 @@ import reprlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import resources
 from .abi import MAX_LENGTH, PATH_MAX_POINTS
 from .errors import UserError
 from .toml_files import read_toml
@@ -49,7 +50,7 @@ BOUNDS = {
 }
 _SHOW = reprlib.Repr()
 _SHOW.maxstring = _SHOW.maxother = 40
-PATHS = Path(__file__).resolve().parent.parent / "paths"
+PATHS = resources.folder("paths")
 
 
 class PathProgramError(UserError):

@@ -3,15 +3,17 @@
 backend that needs no compiler.
 
 Statuses, links and numerical settings come from the interface table (gantrytau/abi.py), the
-kernels and geometry constants from the generated gantrytau.generated.kernels.
+kernels and geometry constants from a generated kernels module: PythonSolver(kernels) solves the
+machine of any one (another geometry's, from render_all or `gantrytau generate`); the module-level
+functions are those of PythonSolver(gantrytau.generated.python.kernels), this geometry's.
 Pose5 = (X, Y, Z, alpha, gamma); mode = ba1*4 + ba2*2 + ba3.
 """
 import math
 from typing import NamedTuple
 
 from .abi import FK_MAX_ITERATIONS, LINK, MAX_ANGLE, MAX_BETA_ROOTS, MAX_LENGTH, SETTING, STATUS
-from .generated import kernels
-from .generated.kernels import POSE_CB, POSE_SB
+from .generated.python import kernels
+from .generated.python.kernels import POSE_CB, POSE_SB
 
 OK, UNREACHABLE, NO_SOLUTION_FOR_MODE, SINGULAR, INVALID_INPUT, NOT_CONVERGED = (
     STATUS[name] for name in ("ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input",
@@ -254,36 +256,6 @@ def _arm3_residuals(k, q3):
                          2.0 * (q3 - k.x_d), 2.0 * (q3 - k.x_e))
 
 
-def _polish_arm3(trig, k, root):
-    """Newton on D and E in (beta, q3) from root (the cosine and sine of root.beta in trig, k
-    the arm-3 kernel there)."""
-    converged = False
-    for _ in range(POLISH_MAX_ITERATIONS):
-        r = _arm3_residuals(k, root.q3)
-        det = r.dphi_d_dbeta * r.dphi_e_dq3 - r.dphi_d_dq3 * r.dphi_e_dbeta
-        if abs(det) <= INVERSE_FLOOR:
-            break
-        step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) / det
-        step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) / det
-        if abs(step_beta) > 0.5:
-            break
-        root.beta += step_beta
-        root.q3 += step_q3
-        _rotate(trig, step_beta)
-        if abs(step_beta) <= 1e-12 and abs(step_q3) <= 1e-12:
-            converged = True
-            break
-        k = kernels.arm3_equations(trig)
-    if not converged:
-        r = _arm3_residuals(k, root.q3)
-    root.x_d = k.x_d
-    root.beta = wrap_angle(root.beta)
-    root.cb, root.sb = trig[POSE_CB], trig[POSE_SB]
-    # a cart beyond MAX_LENGTH is outside the model's range: no root
-    return (abs(r.phi_d) <= 2.0 * kernels.LINK_LENGTH_D * LENGTH_TOLERANCE
-            and abs(r.phi_e) <= 2.0 * kernels.LINK_LENGTH_E * LENGTH_TOLERANCE and abs(root.q3) <= MAX_LENGTH)
-
-
 def _q3_estimate(k, side):
     """q3 for a beta estimate (eq. 2.41, or eq. 2.49 on the given side): value or None."""
     if side == 0 and abs(2.0 * (k.x_d - k.x_e)) > 1e-9:
@@ -298,173 +270,8 @@ def _q3_estimate(k, side):
     return candidates[0] if residual[0] <= residual[1] else candidates[1]
 
 
-def arm3_roots(pose_trig):
-    """Polished real beta roots, sorted by beta (pose_trig: X, Y, Z, cos/sin alpha, gamma)."""
-    c = list(kernels.w_poly_coefficients(pose_trig[:POSE_CB]).coefficients)
-    scale = max(abs(v) for v in c)
-    if not scale > 0.0:
-        return []
-    c = [v / scale for v in c]
-    # (1 + W^2) divides P (the quartic terms of eq. 2.42 cancel): roots of the sextic quotient
-    deflated = [0.0] * 7
-    deflated[6], deflated[5] = c[8], c[7]
-    for k in range(4, -1, -1):
-        deflated[k] = c[k + 2] - deflated[k + 2]
-    roots = []
-    for half, poly in ((0, deflated), (1, deflated[::-1])):
-        for w in unit_interval_roots(poly, 6):
-            w2 = w * w
-            trig = _trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2),
-                                   2.0 * w / (1.0 + w2))
-            beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
-            k = kernels.arm3_equations(trig)
-            q3 = _q3_estimate(k, 0)
-            if q3 is None:
-                continue
-            root = _Root(beta, q3)
-            if not _polish_arm3(trig, k, root):
-                continue
-            if any(abs(wrap_angle(root.beta - r.beta)) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
-                continue
-            roots.append(root)
-    roots.sort(key=lambda r: r.beta)
-    return roots
-
-
 def _arm3_side(root):
     return 1 if root.q3 > root.x_d else 0
-
-
-def _fill_solution(pose_trig, root, mode):
-    """(solution, link): solution = (beta, [q1..q5], mode) or None with the unreachable link."""
-    trig = _trig_with_beta(pose_trig, root.cb, root.sb)
-    signs = [1.0 if mode & 4 else -1.0, 1.0 if mode & 2 else -1.0]
-    out = kernels.actuators(trig, signs, [root.q3])
-    if out.radicand_a < 0.0:
-        return None, LINK_A
-    if out.radicand_b < 0.0:
-        return None, LINK_B
-    # every output within the input range, so it can be passed back in (and so finite)
-    for value, link in ((out.q1, LINK_A), (out.q2, LINK_B), (out.q4, LINK_C), (out.q5, LINK_F)):
-        if not abs(value) <= MAX_LENGTH:
-            return None, link
-    return (root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
-
-
-def beta_roots(pose5):
-    """(status, [(beta, q3), ...])"""
-    if not _valid_pose5(pose5):
-        return INVALID_INPUT, []
-    roots = arm3_roots(_trig_pose(pose5, 0.0))
-    return (OK if roots else UNREACHABLE), [(r.beta, r.q3) for r in roots]
-
-
-def ik_all(pose5):
-    """(status, link, [solution, ...]) with every real solution."""
-    if not _valid_pose5(pose5):
-        return INVALID_INPUT, LINK_NONE, []
-    trig = _trig_pose(pose5, 0.0)
-    roots = arm3_roots(trig)
-    if not roots:
-        return UNREACHABLE, LINK_ARM3, []
-    solutions, failed_link = [], LINK_NONE
-    for root in roots:
-        side = _arm3_side(root)
-        for cart1 in range(2):
-            for cart2 in range(2):
-                solution, link = _fill_solution(trig, root, cart1 * 4 + cart2 * 2 + side)
-                if solution is None:
-                    if failed_link == LINK_NONE:
-                        failed_link = link
-                    continue
-                if any(s[0] == solution[0] and s[1][0] == solution[1][0] and s[1][1] == solution[1][1]
-                       for s in solutions):
-                    continue
-                solutions.append(solution)
-    if not solutions:
-        return UNREACHABLE, failed_link, []
-    return OK, LINK_NONE, solutions
-
-
-def _finish(trig, root, mode):
-    solution, link = _fill_solution(trig, root, mode)
-    if solution is None:
-        return UNREACHABLE, link, None
-    return OK, LINK_NONE, solution
-
-
-def _select(trig, mode, beta_previous):
-    roots = arm3_roots(trig)
-    if not roots:
-        return UNREACHABLE, LINK_ARM3, None
-    tracking = beta_previous is not None
-    best, best_distance = None, 0.0
-    for root in roots:
-        if _arm3_side(root) != (mode & 1):
-            continue
-        distance = abs(wrap_angle(root.beta - beta_previous)) if tracking else abs(root.beta)
-        if not tracking and distance >= 0.5 * math.pi:
-            continue
-        if best is None or distance < best_distance:
-            best, best_distance = root, distance
-    if best is None:
-        return NO_SOLUTION_FOR_MODE, LINK_NONE, None
-    return _finish(trig, best, mode)
-
-
-def ik(pose5, mode=0):
-    """Principal branch: (status, link, solution or None)."""
-    if not _valid_pose5(pose5) or not 0 <= mode <= 7:
-        return INVALID_INPUT, LINK_NONE, None
-    return _select(_trig_pose(pose5, 0.0), mode, None)
-
-
-def ik_track(pose5, mode, beta_previous):
-    """Tracking: Newton from beta_previous, full solve (nearest root) if that fails."""
-    if not _valid_pose5(pose5) or not math.isfinite(beta_previous) or not 0 <= mode <= 7:
-        return INVALID_INPUT, LINK_NONE, None
-    # Newton starts from the angle itself, in (-pi, pi]: far from 0 its steps would vanish in
-    # its rounding, and beta would no longer be the angle of the cosine and sine used
-    beta_previous = wrap_angle(beta_previous)
-    trig = _trig_pose(pose5, beta_previous)
-    k = kernels.arm3_equations(trig)
-    q3 = _q3_estimate(k, 1 if mode & 1 else -1)
-    if q3 is not None:
-        root = _Root(beta_previous, q3)
-        if (_polish_arm3(trig, k, root) and _arm3_side(root) == (mode & 1)
-                and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
-            return _finish(trig, root, mode)
-    return _select(trig, mode, beta_previous)
-
-
-def jacobians(pose5, beta, q):
-    """(status, J5x5 rows, J5x6 rows); zeros unless ok."""
-    zeros5 = [[0.0] * 5 for _ in range(5)]
-    zeros6 = [[0.0] * 6 for _ in range(5)]
-    if not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q):
-        return INVALID_INPUT, zeros5, zeros6
-    out = kernels.jacobians(_trig_pose(pose5, beta), list(q))
-    j6, j5 = out.j5x6, out.j5x5
-    pivots = (out.pivot_a, out.pivot_b, out.pivot_d, out.pivot_c, out.pivot_f)  # of q1..q5
-    if any(abs(p) <= 2.0 * SINGULAR_PIVOT for p in pivots) or abs(out.arm3_determinant) <= SINGULAR_DETERMINANT:
-        return SINGULAR, zeros5, zeros6
-    # past these checks no entry can overflow within the input range (see the C)
-    return OK, [j5[5 * r:5 * r + 5] for r in range(5)], [j6[6 * r:6 * r + 6] for r in range(5)]
-
-
-def constraints(pose6, q):
-    """(status, phi[6], dphi_dpose 6x6 rows, dphi_dq 6x5 rows)."""
-    zeros = [0.0] * 6, [[0.0] * 6 for _ in range(6)], [[0.0] * 5 for _ in range(6)]
-    if not _valid_pose6(pose6) or not _valid_q(q):
-        return (INVALID_INPUT, *zeros)
-    pose5 = [pose6[0], pose6[1], pose6[2], pose6[3], pose6[5]]
-    trig = _trig_pose(pose5, pose6[4])
-    out = kernels.constraints(trig, list(q))
-    phi, dphi = out.phi, out.dphi_dpose
-    dq = kernels.constraints_dq(trig, list(q)).dphi_dq
-    if not _finite(phi) or not _finite(dphi) or not _finite(dq):  # bounded in range; the guarantee
-        return (INVALID_INPUT, *zeros)
-    return OK, list(phi), [dphi[6 * r:6 * r + 6] for r in range(6)], [dq[5 * r:5 * r + 5] for r in range(6)]
 
 
 def _solve6(a, b):
@@ -496,35 +303,246 @@ def _solve6(a, b):
     return x
 
 
-def fk(q, guess6=None):
-    """(status, pose6, iterations) by Newton on the six constraints."""
-    zeros = [0.0] * 6
-    if not _valid_q(q) or (guess6 is not None and not _valid_pose6(guess6)):
-        return INVALID_INPUT, zeros, 0
-    if guess6 is not None:
-        x = list(guess6)
-    else:
-        home_pose5 = kernels.HOME_POSE5
-        status, _, home = ik(home_pose5, 0)
-        if status != OK:
-            return NOT_CONVERGED, zeros, 0
-        x = [home_pose5[0], home_pose5[1], home_pose5[2], home_pose5[3], home[0], home_pose5[4]]
-    for it in range(FK_MAX_ITERATIONS + 1):
-        trig = _trig_pose([x[0], x[1], x[2], x[3], x[5]], x[4])
-        out = kernels.constraints(trig, list(q))
-        phi, dphi = out.phi, out.dphi_dpose
-        if max(abs(v) for v in phi) <= FK_RESIDUAL_TOLERANCE:
-            if not _in_range(x[:3], MAX_LENGTH):  # beyond the model's range
+class PythonSolver:
+    """The solvers over one kernels module (a generated kernels.py: gantrytau.generated.python.kernels, or
+    another machine's, from `gantrytau generate` or codegen.render.render_all): every kernel and
+    geometry constant comes from self.kernels, the algorithm and the numerical settings are shared."""
+
+    def __init__(self, kernels):
+        # the solver builds the kernels' pose argument itself (_trig_pose): the layout must be its own
+        if (kernels.POSE_CB, kernels.POSE_SB) != (POSE_CB, POSE_SB):
+            raise ValueError(f"kernels module {kernels.__name__}: POSE_CB, POSE_SB = {kernels.POSE_CB}, "
+                             f"{kernels.POSE_SB}, the solver's pose layout has {POSE_CB}, {POSE_SB}")
+        self.kernels = kernels
+
+    def __repr__(self):
+        return f"PythonSolver({self.kernels.__name__}, geometry {self.kernels.GEOMETRY_HASH})"
+
+    def _polish_arm3(self, trig, k, root):
+        """Newton on D and E in (beta, q3) from root (the cosine and sine of root.beta in trig, k
+        the arm-3 kernel there)."""
+        converged = False
+        for _ in range(POLISH_MAX_ITERATIONS):
+            r = _arm3_residuals(k, root.q3)
+            det = r.dphi_d_dbeta * r.dphi_e_dq3 - r.dphi_d_dq3 * r.dphi_e_dbeta
+            if abs(det) <= INVERSE_FLOOR:
                 break
-            return OK, [v if i < 3 else wrap_angle(v) for i, v in enumerate(x)], it
-        if it == FK_MAX_ITERATIONS:
-            break
-        step = _solve6([dphi[6 * r:6 * r + 6] for r in range(6)], [-v for v in phi])
-        if step is None:
-            return SINGULAR, zeros, it
-        largest = max(abs(s) for s in step)
-        shrink = FK_MAX_STEP / largest if largest > FK_MAX_STEP else 1.0
-        x = [xi + shrink * si for xi, si in zip(x, step)]
-        if not _finite(x):
-            break
-    return NOT_CONVERGED, zeros, FK_MAX_ITERATIONS
+            step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) / det
+            step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) / det
+            if abs(step_beta) > 0.5:
+                break
+            root.beta += step_beta
+            root.q3 += step_q3
+            _rotate(trig, step_beta)
+            if abs(step_beta) <= 1e-12 and abs(step_q3) <= 1e-12:
+                converged = True
+                break
+            k = self.kernels.arm3_equations(trig)
+        if not converged:
+            r = _arm3_residuals(k, root.q3)
+        root.x_d = k.x_d
+        root.beta = wrap_angle(root.beta)
+        root.cb, root.sb = trig[POSE_CB], trig[POSE_SB]
+        # a cart beyond MAX_LENGTH is outside the model's range: no root
+        return (abs(r.phi_d) <= 2.0 * self.kernels.LINK_LENGTH_D * LENGTH_TOLERANCE
+                and abs(r.phi_e) <= 2.0 * self.kernels.LINK_LENGTH_E * LENGTH_TOLERANCE and abs(root.q3) <= MAX_LENGTH)
+
+    def arm3_roots(self, pose_trig):
+        """Polished real beta roots, sorted by beta (pose_trig: X, Y, Z, cos/sin alpha, gamma)."""
+        c = list(self.kernels.w_poly_coefficients(pose_trig[:POSE_CB]).coefficients)
+        scale = max(abs(v) for v in c)
+        if not scale > 0.0:
+            return []
+        c = [v / scale for v in c]
+        # (1 + W^2) divides P (the quartic terms of eq. 2.42 cancel): roots of the sextic quotient
+        deflated = [0.0] * 7
+        deflated[6], deflated[5] = c[8], c[7]
+        for k in range(4, -1, -1):
+            deflated[k] = c[k + 2] - deflated[k + 2]
+        roots = []
+        for half, poly in ((0, deflated), (1, deflated[::-1])):
+            for w in unit_interval_roots(poly, 6):
+                w2 = w * w
+                trig = _trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2),
+                                       2.0 * w / (1.0 + w2))
+                beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
+                k = self.kernels.arm3_equations(trig)
+                q3 = _q3_estimate(k, 0)
+                if q3 is None:
+                    continue
+                root = _Root(beta, q3)
+                if not self._polish_arm3(trig, k, root):
+                    continue
+                if any(abs(wrap_angle(root.beta - r.beta)) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
+                    continue
+                roots.append(root)
+        roots.sort(key=lambda r: r.beta)
+        return roots
+
+    def _fill_solution(self, pose_trig, root, mode):
+        """(solution, link): solution = (beta, [q1..q5], mode) or None with the unreachable link."""
+        trig = _trig_with_beta(pose_trig, root.cb, root.sb)
+        signs = [1.0 if mode & 4 else -1.0, 1.0 if mode & 2 else -1.0]
+        out = self.kernels.actuators(trig, signs, [root.q3])
+        if out.radicand_a < 0.0:
+            return None, LINK_A
+        if out.radicand_b < 0.0:
+            return None, LINK_B
+        # every output within the input range, so it can be passed back in (and so finite)
+        for value, link in ((out.q1, LINK_A), (out.q2, LINK_B), (out.q4, LINK_C), (out.q5, LINK_F)):
+            if not abs(value) <= MAX_LENGTH:
+                return None, link
+        return (root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
+
+    def beta_roots(self, pose5):
+        """(status, [(beta, q3), ...])"""
+        if not _valid_pose5(pose5):
+            return INVALID_INPUT, []
+        roots = self.arm3_roots(_trig_pose(pose5, 0.0))
+        return (OK if roots else UNREACHABLE), [(r.beta, r.q3) for r in roots]
+
+    def ik_all(self, pose5):
+        """(status, link, [solution, ...]) with every real solution."""
+        if not _valid_pose5(pose5):
+            return INVALID_INPUT, LINK_NONE, []
+        trig = _trig_pose(pose5, 0.0)
+        roots = self.arm3_roots(trig)
+        if not roots:
+            return UNREACHABLE, LINK_ARM3, []
+        solutions, failed_link = [], LINK_NONE
+        for root in roots:
+            side = _arm3_side(root)
+            for cart1 in range(2):
+                for cart2 in range(2):
+                    solution, link = self._fill_solution(trig, root, cart1 * 4 + cart2 * 2 + side)
+                    if solution is None:
+                        if failed_link == LINK_NONE:
+                            failed_link = link
+                        continue
+                    if any(s[0] == solution[0] and s[1][0] == solution[1][0] and s[1][1] == solution[1][1]
+                           for s in solutions):
+                        continue
+                    solutions.append(solution)
+        if not solutions:
+            return UNREACHABLE, failed_link, []
+        return OK, LINK_NONE, solutions
+
+    def _finish(self, trig, root, mode):
+        solution, link = self._fill_solution(trig, root, mode)
+        if solution is None:
+            return UNREACHABLE, link, None
+        return OK, LINK_NONE, solution
+
+    def _select(self, trig, mode, beta_previous):
+        roots = self.arm3_roots(trig)
+        if not roots:
+            return UNREACHABLE, LINK_ARM3, None
+        tracking = beta_previous is not None
+        best, best_distance = None, 0.0
+        for root in roots:
+            if _arm3_side(root) != (mode & 1):
+                continue
+            distance = abs(wrap_angle(root.beta - beta_previous)) if tracking else abs(root.beta)
+            if not tracking and distance >= 0.5 * math.pi:
+                continue
+            if best is None or distance < best_distance:
+                best, best_distance = root, distance
+        if best is None:
+            return NO_SOLUTION_FOR_MODE, LINK_NONE, None
+        return self._finish(trig, best, mode)
+
+    def ik(self, pose5, mode=0):
+        """Principal branch: (status, link, solution or None)."""
+        if not _valid_pose5(pose5) or not 0 <= mode <= 7:
+            return INVALID_INPUT, LINK_NONE, None
+        return self._select(_trig_pose(pose5, 0.0), mode, None)
+
+    def ik_track(self, pose5, mode, beta_previous):
+        """Tracking: Newton from beta_previous, full solve (nearest root) if that fails."""
+        if not _valid_pose5(pose5) or not math.isfinite(beta_previous) or not 0 <= mode <= 7:
+            return INVALID_INPUT, LINK_NONE, None
+        # Newton starts from the angle itself, in (-pi, pi]: far from 0 its steps would vanish in
+        # its rounding, and beta would no longer be the angle of the cosine and sine used
+        beta_previous = wrap_angle(beta_previous)
+        trig = _trig_pose(pose5, beta_previous)
+        k = self.kernels.arm3_equations(trig)
+        q3 = _q3_estimate(k, 1 if mode & 1 else -1)
+        if q3 is not None:
+            root = _Root(beta_previous, q3)
+            if (self._polish_arm3(trig, k, root) and _arm3_side(root) == (mode & 1)
+                    and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
+                return self._finish(trig, root, mode)
+        return self._select(trig, mode, beta_previous)
+
+    def jacobians(self, pose5, beta, q):
+        """(status, J5x5 rows, J5x6 rows); zeros unless ok."""
+        zeros5 = [[0.0] * 5 for _ in range(5)]
+        zeros6 = [[0.0] * 6 for _ in range(5)]
+        if not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q):
+            return INVALID_INPUT, zeros5, zeros6
+        out = self.kernels.jacobians(_trig_pose(pose5, beta), list(q))
+        j6, j5 = out.j5x6, out.j5x5
+        pivots = (out.pivot_a, out.pivot_b, out.pivot_d, out.pivot_c, out.pivot_f)  # of q1..q5
+        if any(abs(p) <= 2.0 * SINGULAR_PIVOT for p in pivots) or abs(out.arm3_determinant) <= SINGULAR_DETERMINANT:
+            return SINGULAR, zeros5, zeros6
+        # past these checks no entry can overflow within the input range (see the C)
+        return OK, [j5[5 * r:5 * r + 5] for r in range(5)], [j6[6 * r:6 * r + 6] for r in range(5)]
+
+    def constraints(self, pose6, q):
+        """(status, phi[6], dphi_dpose 6x6 rows, dphi_dq 6x5 rows)."""
+        zeros = [0.0] * 6, [[0.0] * 6 for _ in range(6)], [[0.0] * 5 for _ in range(6)]
+        if not _valid_pose6(pose6) or not _valid_q(q):
+            return (INVALID_INPUT, *zeros)
+        pose5 = [pose6[0], pose6[1], pose6[2], pose6[3], pose6[5]]
+        trig = _trig_pose(pose5, pose6[4])
+        out = self.kernels.constraints(trig, list(q))
+        phi, dphi = out.phi, out.dphi_dpose
+        dq = self.kernels.constraints_dq(trig, list(q)).dphi_dq
+        if not _finite(phi) or not _finite(dphi) or not _finite(dq):  # bounded in range; the guarantee
+            return (INVALID_INPUT, *zeros)
+        return OK, list(phi), [dphi[6 * r:6 * r + 6] for r in range(6)], [dq[5 * r:5 * r + 5] for r in range(6)]
+
+    def fk(self, q, guess6=None):
+        """(status, pose6, iterations) by Newton on the six constraints."""
+        zeros = [0.0] * 6
+        if not _valid_q(q) or (guess6 is not None and not _valid_pose6(guess6)):
+            return INVALID_INPUT, zeros, 0
+        if guess6 is not None:
+            x = list(guess6)
+        else:
+            home_pose5 = self.kernels.HOME_POSE5
+            status, _, home = self.ik(home_pose5, 0)
+            if status != OK:
+                return NOT_CONVERGED, zeros, 0
+            x = [home_pose5[0], home_pose5[1], home_pose5[2], home_pose5[3], home[0], home_pose5[4]]
+        for it in range(FK_MAX_ITERATIONS + 1):
+            trig = _trig_pose([x[0], x[1], x[2], x[3], x[5]], x[4])
+            out = self.kernels.constraints(trig, list(q))
+            phi, dphi = out.phi, out.dphi_dpose
+            if max(abs(v) for v in phi) <= FK_RESIDUAL_TOLERANCE:
+                if not _in_range(x[:3], MAX_LENGTH):  # beyond the model's range
+                    break
+                return OK, [v if i < 3 else wrap_angle(v) for i, v in enumerate(x)], it
+            if it == FK_MAX_ITERATIONS:
+                break
+            step = _solve6([dphi[6 * r:6 * r + 6] for r in range(6)], [-v for v in phi])
+            if step is None:
+                return SINGULAR, zeros, it
+            largest = max(abs(s) for s in step)
+            shrink = FK_MAX_STEP / largest if largest > FK_MAX_STEP else 1.0
+            x = [xi + shrink * si for xi, si in zip(x, step)]
+            if not _finite(x):
+                break
+        return NOT_CONVERGED, zeros, FK_MAX_ITERATIONS
+
+
+# the module-level API (gantrytau.api's "python" backend): the solvers over this geometry's kernels
+_DEFAULT = PythonSolver(kernels)
+arm3_roots = _DEFAULT.arm3_roots
+beta_roots = _DEFAULT.beta_roots
+ik_all = _DEFAULT.ik_all
+ik = _DEFAULT.ik
+ik_track = _DEFAULT.ik_track
+jacobians = _DEFAULT.jacobians
+constraints = _DEFAULT.constraints
+fk = _DEFAULT.fk

@@ -2,6 +2,7 @@
 binding: the compiler's layouts and values equal the binding's, and a capacity changed in the
 table alone, then regenerated, leaves every test green."""
 import ctypes
+import importlib.util
 import os
 import shutil
 import subprocess
@@ -62,9 +63,9 @@ def test_capacities_and_enumerators_equal_the_table(tmp_path):
 
 
 def test_status_and_link_names_come_from_the_table(c_kinematics):
-    from gantrytau.c_backend import _library
+    from gantrytau.c_backend import default
 
-    library = _library()
+    library = default().library
     assert [library.gt_status_name(code).decode() for code in range(len(abi.STATUS_NAMES))] == list(abi.STATUS_NAMES)
     assert library.gt_status_name(len(abi.STATUS_NAMES)).decode() == "unknown"
     labels = {m.value: m.label for m in abi.LINKS}
@@ -75,17 +76,6 @@ def _source_tree() -> list[str]:
     listed = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
                             capture_output=True, text=True, check=True).stdout.splitlines()
     return [name for name in listed if (ROOT / name).is_file()]
-
-
-def _import_root(tree: Path, folder: Path) -> None:
-    """`gantrytau` importable from the copy, with the package layout pyproject.toml maps."""
-    package = folder / "gantrytau"
-    package.mkdir(parents=True)
-    for item in (tree / "gantrytau").iterdir():
-        (package / item.name).symlink_to(item)
-    for name, source in (("derive", "derive"), ("codegen", "codegen"), ("fmu", "fmu"),
-                         ("generated", "generated/python")):
-        (package / name).symlink_to(tree / source)
 
 
 @pytest.mark.skipif(os.environ.get("GANTRYTAU_CAPACITY_COPY") == "1", reason="runs inside the capacity test")
@@ -101,17 +91,35 @@ def test_a_capacity_changed_in_the_table_alone_leaves_every_test_green(tmp_path)
     text = table.read_text()
     assert text.count("PATH_MAX_POINTS = 256 ") == 1
     table.write_text(text.replace("PATH_MAX_POINTS = 256 ", "PATH_MAX_POINTS = 512 "))
-    _import_root(tree, tmp_path / "importroot")
+    spec = importlib.util.spec_from_file_location("import_root", ROOT / "packaging" / "import_root.py")
+    import_root = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(import_root)
+    import_root.make_import_root(tree, tmp_path / "importroot")
+    # a venv of its own whose path is the import root and then the dependencies: the editable
+    # install's import hook (a .pth file of this venv) would serve this checkout instead
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    python = [str(venv / "bin" / "python")]
+    purelib = subprocess.run([*python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             capture_output=True, text=True, check=True).stdout.strip()
+    site_packages = [p for p in sys.path if p.endswith("site-packages")]
+    Path(purelib, "gantrytau_copy.pth").write_text("\n".join([str(tmp_path / "importroot"), *site_packages]) + "\n")
+    # the tests' other tools (fmutool) and shared libraries (tbb for ecospy): none imports gantrytau
+    for kind in ("bin", "lib"):
+        for item in (Path(sys.prefix) / kind).iterdir():
+            if not (venv / kind / item.name).exists():
+                (venv / kind / item.name).symlink_to(item)
     # run from a folder without a gantrytau/ of its own, so only the import root provides it
-    env = dict(os.environ, PYTHONPATH=str(tmp_path / "importroot"), GANTRYTAU_CAPACITY_COPY="1")
-    probe = subprocess.run([sys.executable, "-c", "import gantrytau.derive.kernels as k, gantrytau.abi as a; "
+    env = dict(os.environ, GANTRYTAU_CAPACITY_COPY="1", GANTRYTAU_CACHE=str(tmp_path / "cache"))
+    env.pop("PYTHONPATH", None)
+    probe = subprocess.run([*python, "-c", "import gantrytau.derive.kernels as k, gantrytau.abi as a; "
                             "print(k.__file__, a.__file__, a.PATH_MAX_POINTS)"],
                            cwd=tmp_path, env=env, capture_output=True, text=True, check=True).stdout.split()
     assert all(str(tmp_path) in name for name in probe[:2]) and probe[2] == "512", probe
-    subprocess.run([sys.executable, "-m", "gantrytau.cli", "regenerate"], cwd=tmp_path, env=env, check=True,
+    subprocess.run([*python, "-m", "gantrytau.cli", "regenerate"], cwd=tmp_path, env=env, check=True,
                    capture_output=True)
     assert "#define GT_PATH_MAX_POINTS 512" in (tree / "generated" / "c" / "gantrytau_path.h").read_text()
-    result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", str(tree / "tests")],
+    result = subprocess.run([*python, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", str(tree / "tests")],
                             cwd=tmp_path, env=env, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
     assert " passed" in result.stdout and " failed" not in result.stdout

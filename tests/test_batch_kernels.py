@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from gantrytau.generated import kernels
+from gantrytau.generated.python import kernels
 
 # kernel -> sizes of its arguments
 KERNELS = {

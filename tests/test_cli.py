@@ -205,8 +205,7 @@ def test_a_missing_compiler_is_a_user_error_that_says_what_to_install(tmp_path, 
     from gantrytau import c_backend
     from gantrytau.compiler import CompilerMissing
 
-    monkeypatch.setattr(c_backend, "BUILD", tmp_path / "lib")  # no cached library to fall back on
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
     with pytest.raises(CompilerMissing, match="needs a C99 compiler.*install gcc.*--backend python"):
-        c_backend.build_library()
+        c_backend.build_library(tmp_path / "lib")  # an empty folder: no library to fall back on
     assert not any((tmp_path / "lib").iterdir())  # not even a temporary left behind

@@ -6,6 +6,7 @@ import math
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,20 +21,7 @@ pytestmark = pytest.mark.skipif(shutil.which("cmake") is None or shutil.which("p
                                 reason="needs cmake and pkg-config")
 
 HOME = (0.6542, 0.7964, 1.0886, 0.0, 0.0)
-PROGRAM = r"""
-#include <stdio.h>
-#include "gantrytau.h"
-int main(void)
-{
-    const double pose[5] = { 0.6542, 0.7964, 1.0886, 0.0, 0.0 };
-    gt_solution s;
-    int link;
-    gt_status status = gt_ik(pose, 0, &s, &link);
-    printf("%s %s %.17g %.17g %.17g %.17g %.17g %.17g\n", gt_status_name(status), gt_geometry_hash(), s.beta,
-           s.q[0], s.q[1], s.q[2], s.q[3], s.q[4]);
-    return status == GT_OK ? 0 : 1;
-}
-"""
+CONSUMER = Path(__file__).resolve().parent.parent / "packaging" / "consumer"   # main.c, CMakeLists.txt
 
 
 def run(*command, **options):
@@ -89,24 +77,18 @@ def test_the_manifest_records_the_geometry_the_files_and_the_op_counts(machine):
 
 
 def test_a_program_built_with_find_package_solves_that_geometry(machine):
-    consumer = machine["folder"] / "consumer"
-    consumer.mkdir()
-    (consumer / "main.c").write_text(PROGRAM)
-    (consumer / "CMakeLists.txt").write_text(
-        "cmake_minimum_required(VERSION 3.16)\nproject(consumer C)\nfind_package(gantrytau REQUIRED)\n"
-        "add_executable(consumer main.c)\ntarget_link_libraries(consumer gantrytau::gantrytau_static)\n")
-    run("cmake", "-S", consumer, "-B", consumer / "build", f"-DCMAKE_PREFIX_PATH={machine['prefix']}")
-    run("cmake", "--build", consumer / "build")
-    status, geometry_hash, beta, q = _solution(run(consumer / "build" / "consumer").stdout)
+    build = machine["folder"] / "consumer"
+    run("cmake", "-S", CONSUMER, "-B", build, f"-DCMAKE_PREFIX_PATH={machine['prefix']}")
+    run("cmake", "--build", build)
+    status, geometry_hash, beta, q = _solution(run(build / "consumer").stdout)
     assert status == "ok" and geometry_hash == machine["geometry"].content_hash()
     _check_against_the_model(machine["geometry"], beta, q)
 
 
 def test_a_program_built_with_pkg_config_solves_that_geometry(machine, tmp_path):
-    (tmp_path / "main.c").write_text(PROGRAM)
     environment = {"PKG_CONFIG_PATH": str(machine["prefix"] / "lib" / "pkgconfig"), "PATH": "/usr/bin:/bin"}
     flags = run("pkg-config", "--cflags", "--libs", "--static", "gantrytau", env=environment).stdout.split()
-    run("gcc", "-std=c99", tmp_path / "main.c", *flags, "-o", tmp_path / "program",
+    run("gcc", "-std=c99", CONSUMER / "main.c", *flags, "-o", tmp_path / "program",
         "-Wl,-rpath," + str(machine["prefix"] / "lib"))
     status, geometry_hash, beta, q = _solution(run(tmp_path / "program").stdout)
     assert status == "ok" and geometry_hash == machine["geometry"].content_hash()
@@ -129,3 +111,92 @@ def test_generate_without_a_compiler_says_what_to_install_and_writes_nothing(tmp
                             env=dict(__import__("os").environ, CC=str(tmp_path / "no-compiler")))
     assert result.returncode == 2 and "needs a C99 compiler" in result.stderr and "install gcc" in result.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------- using the folder: --machine
+
+def _cli(*arguments, **options):
+    return subprocess.run([sys.executable, "-m", "gantrytau.cli", *map(str, arguments)], capture_output=True,
+                          text=True, **options)
+
+
+def test_the_folder_holds_four_fmus_that_start_at_its_home_pose(machine):
+    """q_start (plant) and q_meas (controller) start at this geometry's home IK, not the default's."""
+    from fmpy import read_model_description
+
+    from gantrytau.api import Kinematics
+
+    home = Kinematics("python", machine=machine["out"]).ik(HOME).solutions[0].q
+    default_home = Kinematics("python").ik(HOME).solutions[0].q
+    assert max(abs(a - b) for a, b in zip(home, default_home)) > 1e-3
+    for model, start in (("GantryTauPlant", "q_start"), ("GantryTauController", "q_meas")):
+        for fmi in (2, 3):
+            fmu = machine["out"] / "fmu" / f"{model}-fmi{fmi}.fmu"
+            starts = {v.name: float(v.start) for v in read_model_description(str(fmu)).modelVariables
+                      if v.name.startswith(start)}
+            assert [starts[f"{start}[{i}]"] for i in range(1, 6)] == list(home), (model, fmi)
+
+
+def test_a_cosimulation_of_the_folder_starts_at_its_home_pose_and_follows_the_path(machine):
+    from gantrytau.fmu.master import cosimulate
+
+    result = cosimulate(folder=machine["out"] / "fmu", machine=machine["out"], stop_time=0.2)
+    first = result.data[0]
+    tcp = first[result.columns.index("tcp_X"):result.columns.index("tcp_X") + 3]
+    assert max(abs(a - b) for a, b in zip(tcp, HOME[:3])) < 1e-9  # the plant's FK of its q_start
+    assert result.final_status == (0, 0) and float(result.data[:, result.columns.index("tcp_error")].max()) < 1e-3
+
+
+def test_every_command_runs_on_the_folder_with_both_backends(machine):
+    out = machine["out"]
+    answers = {}
+    for backend in ("c", "python"):
+        result = _cli("--machine", out, "ik", *HOME, "--json", "--backend", backend)
+        assert result.returncode == 0, result.stderr
+        answers[backend] = json.loads(result.stdout)["solutions"][0]
+    assert answers["c"]["beta"] == pytest.approx(answers["python"]["beta"], abs=1e-12)
+    _check_against_the_model(machine["geometry"], answers["c"]["beta"], answers["c"]["q"])
+    default = json.loads(_cli("ik", *HOME, "--json").stdout)["solutions"][0]
+    assert max(abs(a - b) for a, b in zip(answers["c"]["q"], default["q"])) > 1e-3
+    fk = _cli("--machine", out, "fk", *answers["c"]["q"], "--json")
+    assert fk.returncode == 0 and max(abs(a - b) for a, b in zip(json.loads(fk.stdout)["pose"][:3], HOME[:3])) < 1e-9
+    jacobian = _cli("--machine", out, "jacobian", *HOME, "--json")
+    assert jacobian.returncode == 0 and json.loads(jacobian.stdout)["status"] == "ok"
+    plan = _cli("--machine", out, "plan", ROOT_PATHS / "short_path.toml")
+    assert plan.returncode == 0, plan.stderr
+
+
+ROOT_PATHS = Path(__file__).resolve().parent.parent / "paths"
+
+
+@pytest.mark.parametrize("change", ["edit a source", "edit the geometry", "delete the library", "add a file"])
+def test_a_folder_that_does_not_match_its_manifest_is_refused_naming_the_file(machine, tmp_path, change):
+    from gantrytau.api import Kinematics
+    from gantrytau.machine import MachineFolderError
+
+    out = tmp_path / "machine"
+    shutil.copytree(machine["out"], out)
+    named = {"edit a source": "src/gantrytau.c", "edit the geometry": "geometry.toml",
+             "delete the library": "lib/libgantrytau.so", "add a file": "src/extra.c"}[change]
+    if change == "delete the library":
+        (out / named).unlink()
+    elif change == "add a file":
+        (out / named).write_text("int extra;\n")
+    else:
+        with open(out / named, "a") as handle:
+            handle.write("\n")
+    result = _cli("--machine", out, "ik", *HOME)
+    assert result.returncode == 2 and "do not match its manifest.json" in result.stderr and named in result.stderr
+    with pytest.raises(MachineFolderError, match=named.replace(".", r"\.")):
+        Kinematics("c", machine=out)
+
+
+def test_a_missing_or_foreign_folder_is_refused_with_what_to_do(tmp_path):
+    missing = _cli("--machine", tmp_path / "nowhere", "ik", *HOME)
+    assert missing.returncode == 2 and "no such folder" in missing.stderr and "gantrytau generate" in missing.stderr
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("not a machine")
+    result = _cli("--machine", foreign, "cosim", "--json")
+    assert result.returncode == 2 and "not a machine folder (no manifest.json)" in result.stderr
+    assert "Traceback" not in missing.stderr + result.stderr

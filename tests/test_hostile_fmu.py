@@ -28,12 +28,11 @@ import pytest
 from hypothesis import strategies as st
 from hypothesis import given
 
-from gantrytau.drive_train import load_drive_train
+from gantrytau.machine import default_machine
 from gantrytau.fmu.build import build_all, fmi_headers, fmu_path, models, render_fmu
-from gantrytau.geometry import load_geometry
 
 ROOT = Path(__file__).resolve().parent.parent
-MODELS = {model.name: model for model in models(load_geometry(), load_drive_train())}
+MODELS = {model.name: model for model in models(default_machine())}
 ALL = [(name, fmi) for name in MODELS for fmi in (2, 3)]
 
 

@@ -122,7 +122,7 @@ def _c_plan(program, seed=None, tstep=0.01):
     use_seed = program.seed_compatible if seed is None else seed
     options = c_backend._PathOptions(program.ori_speed, program.ori_accel, program.max_accel, int(use_seed), tstep)
     path = c_backend._Path()
-    status = c_backend._library().gt_path_plan(moves, len(program.moves), program.loops, ctypes.byref(options),
+    status = c_backend.default().library.gt_path_plan(moves, len(program.moves), program.loops, ctypes.byref(options),
                                                ctypes.byref(path))
     return status, path
 
@@ -130,7 +130,7 @@ def _c_plan(program, seed=None, tstep=0.01):
 def _c_evaluate(path, t):
     out = [(ctypes.c_double * 5)(*[7.0] * 5) for _ in range(3)]
     move = ctypes.c_int(-1)
-    status = c_backend._library().gt_path_evaluate(ctypes.byref(path), float(t), *out, ctypes.byref(move))
+    status = c_backend.default().library.gt_path_evaluate(ctypes.byref(path), float(t), *out, ctypes.byref(move))
     return status, [list(o) for o in out]
 
 
@@ -235,7 +235,7 @@ def test_evaluate_refuses_a_non_finite_time():
 
 
 def test_null_arguments_are_invalid_input():
-    library = c_backend._library()
+    library = c_backend.default().library
     pose = (ctypes.c_double * 5)(*HOME)
     assert library.gt_ik(pose, 0, None, None) == INVALID
     assert library.gt_ik_track(pose, 0, 0.5, None, None) == INVALID

@@ -6,7 +6,7 @@ from fractions import Fraction
 import pytest
 
 from gantrytau import machine
-from gantrytau.generated import kernels
+from gantrytau.generated.python import kernels
 from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
 
 
@@ -20,9 +20,9 @@ def test_generated_code_and_its_geometry_copy_record_the_default_geometry():
 
 
 def test_the_c_library_reports_the_geometry_compiled_in(c_kinematics):
-    from gantrytau.c_backend import _library
+    from gantrytau.c_backend import default
 
-    assert _library().gt_geometry_hash().decode() == kernels.GEOMETRY_HASH
+    assert default().library.gt_geometry_hash().decode() == kernels.GEOMETRY_HASH
 
 
 def test_the_hash_follows_the_values_only():
