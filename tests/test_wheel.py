@@ -12,6 +12,10 @@ from pathlib import Path
 
 import pytest
 
+# the capacity test of tests/test_abi.py runs this suite in a copy that is no git checkout: the
+# package is built and checked from the tree itself
+pytestmark = pytest.mark.skipif(os.environ.get("GANTRYTAU_CAPACITY_COPY") == "1", reason="runs on the tree itself")
+
 ROOT = Path(__file__).resolve().parent.parent
 RESOURCES = {  # folder in the repository -> where the wheel holds it
     "geometry": "gantrytau/resources/geometry", "paths": "gantrytau/resources/paths",
