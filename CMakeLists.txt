@@ -13,8 +13,9 @@ if(identity_failed)
   message(FATAL_ERROR "packaging/prebuild.py identity failed")
 endif()
 
-set(GANTRYTAU_SOURCES runtime/c/gantrytau.c runtime/c/gantrytau_path.c)
-set(GANTRYTAU_HEADERS generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_kernels.h)
+set(GANTRYTAU_SOURCES runtime/c/gantrytau.c runtime/c/gantrytau_path.c runtime/c/gantrytau_batch.c)
+set(GANTRYTAU_HEADERS generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h
+                      generated/c/gantrytau_kernels.h)
 # configure again when a source changes: the library's name is their hash
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GANTRYTAU_SOURCES} ${GANTRYTAU_HEADERS})
 
@@ -23,6 +24,9 @@ set_target_properties(gantrytau_default PROPERTIES OUTPUT_NAME gantrytau-${GANTR
                       C_STANDARD 99 C_STANDARD_REQUIRED ON)
 target_include_directories(gantrytau_default PRIVATE generated/c)
 target_compile_options(gantrytau_default PRIVATE -O2 -Wall -Wextra -Werror)
+set(THREADS_PREFER_PTHREAD_FLAG ON)
+find_package(Threads REQUIRED)
+target_link_libraries(gantrytau_default PRIVATE Threads::Threads)
 find_library(MATH_LIBRARY m)
 if(MATH_LIBRARY)
   target_link_libraries(gantrytau_default PRIVATE ${MATH_LIBRARY})

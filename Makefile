@@ -54,18 +54,20 @@ check-generated: $(STAMP)
 lib: build/lib/libgantrytau.a
 
 ## the hand-written solvers (runtime/c) over the generated headers (generated/c)
-C_RUNTIME := runtime/c/gantrytau.c runtime/c/gantrytau_path.c
-C_HEADERS := generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_kernels.h
+C_RUNTIME := runtime/c/gantrytau.c runtime/c/gantrytau_path.c runtime/c/gantrytau_batch.c
+C_HEADERS := generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h \
+             generated/c/gantrytau_kernels.h
 
 build/lib/libgantrytau.a: $(C_RUNTIME) $(C_HEADERS)
 	mkdir -p build/lib
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau.c -o build/lib/gantrytau.o
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau_path.c -o build/lib/gantrytau_path.o
-	ar rcs $@ build/lib/gantrytau.o build/lib/gantrytau_path.o
-	cp generated/c/gantrytau.h generated/c/gantrytau_path.h build/lib/
+	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau_batch.c -o build/lib/gantrytau_batch.o
+	ar rcs $@ build/lib/gantrytau.o build/lib/gantrytau_path.o build/lib/gantrytau_batch.o
+	cp generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h build/lib/
 
 example: build/lib/libgantrytau.a examples/ik_example.c
-	$(CC) $(CFLAGS_STRICT) -Ibuild/lib examples/ik_example.c build/lib/libgantrytau.a -lm -o build/ik_example
+	$(CC) $(CFLAGS_STRICT) -Ibuild/lib examples/ik_example.c build/lib/libgantrytau.a -lm -pthread -o build/ik_example
 	./build/ik_example
 
 clean:
@@ -73,10 +75,10 @@ clean:
 
 ## speed of the generated C (medians; a benchmark, not a test)
 bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c bench/bench_timing.h
-	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -o build/bench_kinematics
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -pthread -o build/bench_kinematics
 	./build/bench_kinematics
 	$(BIN)/python bench/emit_path_moves.py paths/long_path.toml build/long_path_moves.h
-	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibuild -Ibench bench/bench_path.c build/lib/libgantrytau.a -lm -o build/bench_path
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibuild -Ibench bench/bench_path.c build/lib/libgantrytau.a -lm -pthread -o build/bench_path
 	./build/bench_path
 	$(BIN)/python bench/op_counts.py
 	$(BIN)/python bench/geometry_check_time.py
@@ -98,7 +100,7 @@ FMU_FUZZ_SEQUENCES ?= 100000
 fuzz: $(STAMP) tests/c/fuzz_kinematics.c $(C_RUNTIME) $(C_HEADERS)
 	mkdir -p build
 	$(CC) -std=c99 -g -O1 -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all \
-	  -fno-omit-frame-pointer -Igenerated/c tests/c/fuzz_kinematics.c $(C_RUNTIME) -lm -o build/fuzz_kinematics
+	  -fno-omit-frame-pointer -Igenerated/c tests/c/fuzz_kinematics.c $(C_RUNTIME) -lm -pthread -o build/fuzz_kinematics
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ./build/fuzz_kinematics $(if $(FUZZ_COUNT),$(FUZZ_COUNT),--seconds $(FUZZ_SECONDS)) $(FUZZ_SEED)
 	FMU_FUZZ_SEQUENCES=$(FMU_FUZZ_SEQUENCES) FMU_FUZZ_SEED=$(FUZZ_SEED) \

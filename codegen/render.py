@@ -30,6 +30,7 @@ GEOMETRY_COPY = "geometry.toml"
 OUTPUTS = (
     ("c/gantrytau.h", "c/interface.h.jinja", {"header": "gantrytau.h"}),
     ("c/gantrytau_path.h", "c/interface.h.jinja", {"header": "gantrytau_path.h"}),
+    ("c/gantrytau_batch.h", "c/interface.h.jinja", {"header": "gantrytau_batch.h"}),
     ("c/gantrytau_kernels.h", "c/kernels.h.jinja", {}),
     ("python/__init__.py", "python/__init__.py.jinja", {}),
     ("python/kernels.py", "python/kernels.py.jinja", {}),

@@ -128,8 +128,13 @@ def _variable_context(model: Model):
     }
 
 
+# the machine's C an FMU compiles in: kinematics and planner (not the batch functions and their threads)
+FMU_KINEMATICS = ("gantrytau.c", "gantrytau_path.c", "gantrytau.h", "gantrytau_path.h", "gantrytau_kernels.h")
+
+
 def _sources(model: Model, fmi: int, machine: Machine) -> dict[str, bytes]:
-    files = {path.name: path.read_bytes() for path in (*machine.c_sources, *machine.c_headers)}
+    files = {path.name: path.read_bytes() for path in (*machine.c_sources, *machine.c_headers)
+             if path.name in FMU_KINEMATICS}
     for name in ("fmu_core.c", "fmu_core.h", "drive_train.h", WRAPPER[fmi], f"{model.c_source}.c",
                  f"{model.state_header}.h"):
         files[name] = (FMU_C / name).read_bytes()

@@ -17,6 +17,7 @@ MAX_SOLUTIONS = 4 * MAX_BETA_ROOTS  # each root x 2 choices for cart 1 x 2 for c
 FK_MAX_ITERATIONS = 30
 PATH_MAX_POINTS = 256            # the planner's points, after expanding the loops
 PATH_MAX_PIECES = 2 * PATH_MAX_POINTS + 1
+BATCH_MAX_THREADS = 64           # threads of one batch call, at most
 
 # ---------------------------------------------------------------- input range
 # The one range every input is held to, in C and Python alike: beyond it (or NaN, inf) an input
@@ -52,6 +53,9 @@ CAPACITIES = {
         Constant("PATH_MAX_PIECES", PATH_MAX_PIECES, "2 * GT_PATH_MAX_POINTS + 1"),
         Constant("PATH_MAX_RATE", PATH_MAX_RATE, "vel (mm/s), zone (mm), the options, seed_tstep: at most this, "
                  "and where positive at least 1 / GT_PATH_MAX_RATE (seed_tstep: any in [0, this])"),
+    ),
+    "gantrytau_batch.h": (
+        Constant("BATCH_MAX_THREADS", BATCH_MAX_THREADS, "threads of one batch call, at most (more are this many)"),
     ),
 }
 
@@ -156,9 +160,20 @@ PATH = Struct("gt_path", (
     Field("tzone", "double", ("PATH_MAX_POINTS",)),
     Field("tcp", "double", ("PATH_MAX_POINTS", 5)),
 ), "A planned path, owned by the caller (no allocation).")
-STRUCTS = {"gantrytau.h": (SOLUTION,), "gantrytau_path.h": (PATH_OPTIONS, PATH)}
+STRUCTS = {"gantrytau.h": (SOLUTION,), "gantrytau_path.h": (PATH_OPTIONS, PATH), "gantrytau_batch.h": ()}
 
 _LINK_OUT = Param("link", "int", pointer=True)
+
+
+def _rows(name, size, const=False, type_="double"):
+    """An array of n rows (the batch functions' poses and outputs)."""
+    return Param(name, type_, ("", size) if size else ("",), const=const)
+
+
+_N = Param("n", "int")
+_THREADS = Param("threads", "int")
+_STATUS_ROWS = _rows("status", 0, type_="gt_status")
+_LINK_ROWS = _rows("link", 0, type_="int")
 FUNCTIONS = {
     "gantrytau.h": (
         Function("gt_ik_all", "gt_status", (_pose(), Param("solutions", "gt_solution", ("MAX_SOLUTIONS",)),
@@ -220,6 +235,45 @@ FUNCTIONS = {
     ),
 }
 
+_BATCH_RULES = ("Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose "
+                "function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that "
+                "may not be NULL.")
+_THREAD_RULES = ("threads <= 1 runs in the caller, with no allocation; more split the poses into that many "
+                 "contiguous parts on POSIX threads (at most GT_BATCH_MAX_THREADS), and the results are the "
+                 "same for any thread count.")
+FUNCTIONS["gantrytau_batch.h"] = (
+    Function("gt_ik_batch", "gt_status",
+             (_rows("poses", 5, const=True), _N, Param("mode", "int"), _THREADS, _rows("solutions", 0, type_="gt_solution"),
+              _STATUS_ROWS, _LINK_ROWS),
+             "gt_ik of each of poses[n][5] into solutions[i], status[i], link[i]. " + _THREAD_RULES + " "
+             + _BATCH_RULES),
+    Function("gt_ik_all_batch", "gt_status",
+             (_rows("poses", 5, const=True), _N, _THREADS, _rows("solutions", "MAX_SOLUTIONS", type_="gt_solution"),
+              _rows("count", 0, type_="int"), _STATUS_ROWS, _LINK_ROWS),
+             "gt_ik_all of each pose into solutions[i][0..count[i]-1]. " + _THREAD_RULES + " " + _BATCH_RULES),
+    Function("gt_ik_track_batch", "gt_status",
+             (_rows("poses", 5, const=True), _N, Param("mode", "int"), Param("beta_start", "double"),
+              _rows("solutions", 0, type_="gt_solution"), _STATUS_ROWS, _LINK_ROWS),
+             "gt_ik_track along a trajectory: pose i starts from the beta of the last pose solved before it "
+             "(pose 0 from beta_start). In the caller, one pose after the other. " + _BATCH_RULES),
+    Function("gt_jacobians_batch", "gt_status",
+             (_rows("poses", 5, const=True), _rows("solutions", 0, const=True, type_="gt_solution"), _N, _THREADS,
+              _rows("j5x5", 25), _rows("j5x6", 30), _STATUS_ROWS),
+             "gt_jacobians of each pose at its solution (from gt_ik_batch). Either output may be NULL. "
+             + _THREAD_RULES + " " + _BATCH_RULES),
+    Function("gt_fk_track_batch", "gt_status",
+             (_rows("q", 5, const=True), _N, Param("guess6", "double", (6,), const=True), _rows("poses6", 6),
+              _rows("iterations", 0, type_="int"), _STATUS_ROWS),
+             "gt_fk along a trajectory: q[i] starts from the pose of the last q solved before it (q[0] from "
+             "guess6, or the home pose when it is NULL). iterations may be NULL. In the caller, one after the "
+             "other. " + _BATCH_RULES),
+    Function("gt_constraints_batch", "gt_status",
+             (_rows("poses6", 6, const=True), _rows("q", 5, const=True), _N, _THREADS, _rows("phi", 6),
+              _rows("dphi_dpose", 36), _rows("dphi_dq", 30), _STATUS_ROWS),
+             "gt_constraints of each (poses6[i], q[i]). Any output but status may be NULL. " + _THREAD_RULES + " "
+             + _BATCH_RULES),
+)
+
 HEADERS = {
     "gantrytau.h": """Gantry-Tau 5-DoF kinematics: inverse kinematics, Jacobians, forward kinematics.
 
@@ -243,9 +297,12 @@ evaluates Appendix C literally. gantrytau/planner.py is the same algorithm in Py
 
 Moves: X, Y, Z (m), alpha, gamma (rad), vel (mm/s), zone (mm), as the seed's moveL.""",
 }
+HEADERS["gantrytau_batch.h"] = """Gantry-Tau kinematics over arrays of poses: the functions of gantrytau.h, one call for n
+poses, each with its own status; optionally on several threads (POSIX threads; the results do
+not depend on their number). With threads <= 1: C99, no allocation, no I/O, bounded loops."""
 GEOMETRY_HEADER = "gantrytau.h"  # the header that records the geometry's hash
 ENUMS = {"gantrytau.h": (("gt_status", "", STATUSES), ("gt_link", "LINK_", LINKS))}
-INCLUDES = {"gantrytau.h": (), "gantrytau_path.h": ("gantrytau.h",)}
+INCLUDES = {"gantrytau.h": (), "gantrytau_path.h": ("gantrytau.h",), "gantrytau_batch.h": ("gantrytau.h",)}
 
 # ---------------------------------------------------------------- numerical settings
 

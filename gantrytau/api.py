@@ -11,8 +11,10 @@ angle. A wrong number of values, or a value that is not a number, is a UserError
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
-from importlib import import_module
+
+import numpy as np
 
 from . import abi
 from .errors import UserError
@@ -25,7 +27,7 @@ BACKENDS = {"c": "gantrytau.c_backend", "python": "gantrytau.solver"}
 def _vector(values, size: int, what: str) -> tuple[float, ...]:
     """values as `size` floats, or a UserError naming `what` (e.g. "a pose is (X, Y, Z, alpha, gamma)")."""
     try:
-        vector = tuple(float(v) for v in values)
+        vector = tuple(map(float, values))
     except (TypeError, ValueError, OverflowError) as error:
         raise UserError(f"{what}, and each value a number ({error})") from None
     if len(vector) != size:
@@ -40,17 +42,24 @@ def _scalar(value, what: str) -> float:
         raise UserError(f"{what} must be a number ({error})") from None
 
 
+_MODE_NAMES = tuple(format(m, "03b") for m in range(8))
+_MODES = {name: m for m, name in enumerate(_MODE_NAMES)}
+
+
 def mode_to_int(mode: str) -> int:
-    if not (isinstance(mode, str) and len(mode) == 3 and set(mode) <= {"0", "1"}):
+    m = _MODES.get(mode) if isinstance(mode, str) else None
+    if m is None:
         raise UserError(f"mode must be three flags 'ba1 ba2 ba3' of 0 or 1, like '000', got {mode!r}")
-    return int(mode, 2)
+    return m
 
 
 def mode_to_str(mode: int) -> str:
-    return format(mode, "03b")
+    return _MODE_NAMES[mode]
 
 
-@dataclass(frozen=True)
+# the results: plain slotted dataclasses (a frozen one costs 0.5 us more to make, a quarter of the
+# scalar API's budget over its C call); treat them as read-only
+@dataclass(slots=True)
 class Solution:
     mode: str
     beta: float
@@ -60,7 +69,7 @@ class Solution:
         return {"mode": self.mode, "beta": self.beta, "q": list(self.q)}
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class IKResult:
     pose: tuple[float, ...]
     status: str
@@ -74,7 +83,7 @@ class IKResult:
         return out
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class JacobianResult:
     status: str
     beta: float | None
@@ -87,7 +96,7 @@ class JacobianResult:
                 "J5x5": self.j5x5, "J5x6": self.j5x6}
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class FKResult:
     status: str
     pose: tuple[float, ...]
@@ -109,12 +118,12 @@ class Kinematics:
 
         self.backend = backend
         self.machine = resolve(machine)
-        self._impl = (import_module(BACKENDS[backend]) if self.machine.folder is None
-                      else self.machine.backend(backend))
+        self._impl = self.machine.backend(backend)
 
-    def _solution(self, raw) -> Solution:
+    @staticmethod
+    def _solution(raw) -> Solution:
         beta, q, mode = raw
-        return Solution(mode=mode_to_str(mode), beta=beta, q=tuple(q))
+        return Solution(_MODE_NAMES[mode], beta, tuple(q))
 
     def ik(self, pose, mode: str = "000", near_beta: float | None = None, all_solutions: bool = False) -> IKResult:
         pose = _vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)")
@@ -128,7 +137,7 @@ class Kinematics:
             else:
                 status, link, raw = self._impl.ik_track(pose, m, _scalar(near_beta, "near_beta"))
             solutions = [] if raw is None else [self._solution(raw)]
-        return IKResult(pose=pose, status=STATUS_NAMES[status], link=LINK_NAMES[link], solutions=solutions)
+        return IKResult(pose, STATUS_NAMES[status], LINK_NAMES[link], solutions)
 
     def beta_roots(self, pose):
         status, roots = self._impl.beta_roots(_vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)"))
@@ -159,3 +168,111 @@ class Kinematics:
             guess = _vector(guess, 6, "a guess is (X, Y, Z, alpha, beta, gamma)")
         status, pose, iterations = self._impl.fk(q, guess)
         return FKResult(STATUS_NAMES[status], tuple(pose), iterations)
+
+    # ------------------------------------------------------------ batches (numpy)
+
+    def _batch_backend(self):
+        if self.backend == "c":
+            return self.machine.c_library()
+        from .batch import PythonBatch
+        from .c_backend import SOLUTION_DTYPE
+
+        return PythonBatch(self.machine.python_solver(), SOLUTION_DTYPE)
+
+    def ik_batch(self, poses, mode: str = "000", near_beta: float | None = None, threads: int | None = None,
+                 all_solutions: bool = False):
+        """The IK of each row of poses (N, 5): an IKBatch (or IKAllBatch with all_solutions).
+        near_beta: track along the rows, each from the beta of the row solved before it (the
+        first from near_beta), one after the other. threads (default: every core) share the
+        other kinds; the results do not depend on their number."""
+        from .batch import IKAllBatch, IKBatch, solutions_as_arrays
+
+        poses = _rows(poses, 5, "poses are an (N, 5) array of (X, Y, Z, alpha, gamma)")
+        threads = _threads(threads)
+        backend = self._batch_backend()
+        if all_solutions:
+            if near_beta is not None:
+                raise UserError("all_solutions gives every branch; near_beta picks one: give either, not both")
+            solutions, count, status, link = backend.ik_all_batch(poses, threads)
+            return IKAllBatch(status, link, count, *solutions_as_arrays(solutions))
+        m = mode_to_int(mode)
+        if near_beta is None:
+            solutions, status, link = backend.ik_batch(poses, m, threads)
+        else:
+            solutions, status, link = backend.ik_track_batch(poses, m, _scalar(near_beta, "near_beta"))
+        return IKBatch(status, link, *solutions_as_arrays(solutions))
+
+    def ik_results(self, poses, mode: str = "000", all_solutions: bool = False) -> list[IKResult]:
+        """ik_batch's answers as the IKResult of each pose, the same as ik() gives one by one."""
+        batch = self.ik_batch(poses, mode, all_solutions=all_solutions, threads=1)
+        statuses, links = batch.status.tolist(), batch.link.tolist()
+        beta, q, modes = batch.beta.tolist(), batch.q.tolist(), batch.mode.tolist()
+        results = []
+        for i, pose in enumerate(poses):
+            if all_solutions:
+                rows = zip(beta[i][:batch.count[i]], q[i][:batch.count[i]], modes[i][:batch.count[i]])
+            else:
+                rows = [(beta[i], q[i], modes[i])] if statuses[i] == abi.STATUS["ok"] else []
+            results.append(IKResult(pose=tuple(pose), status=STATUS_NAMES[statuses[i]], link=LINK_NAMES[links[i]],
+                                    solutions=[Solution(mode_to_str(m), b, tuple(v)) for b, v, m in rows]))
+        return results
+
+    def jacobian_batch(self, poses, mode: str = "000", near_beta: float | None = None, threads: int | None = None):
+        """The IK of each row (as ik_batch) and the Jacobians there: a JacobianBatch."""
+        from .batch import JacobianBatch, solutions_as_arrays
+
+        poses = _rows(poses, 5, "poses are an (N, 5) array of (X, Y, Z, alpha, gamma)")
+        threads = _threads(threads)
+        backend = self._batch_backend()
+        m = mode_to_int(mode)
+        if near_beta is None:
+            solutions, status, _ = backend.ik_batch(poses, m, threads)
+        else:
+            solutions, status, _ = backend.ik_track_batch(poses, m, _scalar(near_beta, "near_beta"))
+        j5, j6, jacobian_status = backend.jacobians_batch(poses, solutions, threads)
+        status = np.where(status == abi.STATUS["ok"], jacobian_status, status).astype(status.dtype)
+        beta, q, _ = solutions_as_arrays(solutions)
+        return JacobianBatch(status, beta, q, j5, j6)
+
+    def fk_batch(self, q, guess=None):
+        """Forward kinematics along the rows of q (N, 5), each row started from the pose of the
+        row solved before it (the first from guess, or the home pose): an FKBatch."""
+        from .batch import FKBatch
+
+        q = _rows(q, 5, "q is an (N, 5) array of q1..q5")
+        if guess is not None:
+            guess = _vector(guess, 6, "a guess is (X, Y, Z, alpha, beta, gamma)")
+        poses6, iterations, status = self._batch_backend().fk_track_batch(q, guess)
+        return FKBatch(status, poses6, iterations)
+
+    def constraints_batch(self, poses6, q, threads: int | None = None):
+        """(status, phi (N, 6), dphi/dpose6 (N, 6, 6), dphi/dq (N, 6, 5)) for each row pair."""
+        poses6 = _rows(poses6, 6, "poses6 are an (N, 6) array of (X, Y, Z, alpha, beta, gamma)")
+        q = _rows(q, 5, "q is an (N, 5) array of q1..q5")
+        if len(q) != len(poses6):
+            raise UserError(f"poses6 and q need as many rows, got {len(poses6)} and {len(q)}")
+        phi, dpose, dq, status = self._batch_backend().constraints_batch(poses6, q, _threads(threads))
+        return status, phi, dpose, dq
+
+
+def _rows(values, width: int, what: str) -> np.ndarray:
+    """values as a C-contiguous float64 (N, width) array, or a UserError naming `what`."""
+    try:
+        array = np.ascontiguousarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise UserError(f"{what} of numbers ({error})") from None
+    if array.ndim == 1 and array.size == 0:
+        array = array.reshape(0, width)
+    if array.ndim != 2 or array.shape[1] != width:
+        raise UserError(f"{what}, got shape {array.shape}")
+    if len(array) > 2**31 - 1:
+        raise UserError(f"{what}: at most {2**31 - 1} rows in one call, got {len(array)}")
+    return array
+
+
+def _threads(threads) -> int:
+    if threads is None:
+        return os.cpu_count() or 1
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise UserError(f"threads must be a positive whole number, got {threads!r}")
+    return threads

@@ -13,9 +13,13 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import struct
 import tempfile
+import threading
 from functools import lru_cache
 from pathlib import Path
+
+import numpy as np
 
 from . import abi, resources
 from .compiler import run_compiler
@@ -23,9 +27,10 @@ from .generated.python import kernels
 from .machine import check_same_geometry
 from .path_program import PathProgram, PathProgramError
 
-SOURCES = ("runtime/c/gantrytau.c", "runtime/c/gantrytau_path.c")   # in the package's resource folders
-HEADERS = ("generated/c/gantrytau.h", "generated/c/gantrytau_path.h", "generated/c/gantrytau_kernels.h")
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror")
+SOURCES = ("runtime/c/gantrytau.c", "runtime/c/gantrytau_path.c", "runtime/c/gantrytau_batch.c")  # resource folders
+HEADERS = ("generated/c/gantrytau.h", "generated/c/gantrytau_path.h", "generated/c/gantrytau_batch.h",
+           "generated/c/gantrytau_kernels.h")
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra", "-Werror")
 
 
 def _resource(relative: str) -> Path:
@@ -138,6 +143,8 @@ class CLibrary:
                 function.restype = ctypes.c_char_p if declared.returns == "const char *" else ctypes.c_int
         check_same_geometry(library.gt_geometry_hash().decode(), f"{where} ({self.path.name})", geometry_hash)
         self.library = library
+        self._gt_ik, self._gt_ik_track = library.gt_ik, library.gt_ik_track
+        self._scratch = _Scratch()
 
     def beta_roots(self, pose5):
         beta, q3 = (ctypes.c_double * abi.MAX_BETA_ROOTS)(), (ctypes.c_double * abi.MAX_BETA_ROOTS)()
@@ -152,15 +159,18 @@ class CLibrary:
         return status, link.value, [_solution_tuple(solutions[i]) for i in range(count.value)]
 
     def ik(self, pose5, mode=0):
-        solution, link = _Solution(), ctypes.c_int()
-        status = self.library.gt_ik(_doubles(pose5, 5), int(mode), ctypes.byref(solution), ctypes.byref(link))
-        return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+        # the scalar hot path (the API's budget is 2 us over the C call): this thread's scratch
+        # objects, passed as they are (ctypes takes their address), the pose copied in
+        scratch = self._scratch
+        scratch.pose[:] = pose5
+        status = self._gt_ik(scratch.pose, int(mode), scratch.solution, scratch.link)
+        return status, scratch.link.value, (_solution_tuple(scratch.solution) if status == 0 else None)
 
     def ik_track(self, pose5, mode, beta_previous):
-        solution, link = _Solution(), ctypes.c_int()
-        status = self.library.gt_ik_track(_doubles(pose5, 5), int(mode), float(beta_previous),
-                                          ctypes.byref(solution), ctypes.byref(link))
-        return status, link.value, (_solution_tuple(solution) if status == 0 else None)
+        scratch = self._scratch
+        scratch.pose[:] = pose5
+        status = self._gt_ik_track(scratch.pose, int(mode), float(beta_previous), scratch.solution, scratch.link)
+        return status, scratch.link.value, (_solution_tuple(scratch.solution) if status == 0 else None)
 
     def jacobians(self, pose5, beta, q):
         solution = _Solution(float(beta), _doubles(q, 5), 0)
@@ -179,6 +189,61 @@ class CLibrary:
         guess = _doubles(guess6, 6) if guess6 is not None else None
         status = self.library.gt_fk(_doubles(q, 5), guess, pose, ctypes.byref(iterations))
         return status, list(pose), iterations.value
+
+    # batches: C-contiguous float64 arrays (N, 5) or (N, 6) in, new arrays out; ctypes releases
+    # the GIL for the C call
+    def ik_batch(self, poses, mode, threads):
+        n = len(poses)
+        solutions, status, link = np.zeros(n, SOLUTION_DTYPE), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
+        _batch_call(self.library.gt_ik_batch(_rows_pointer(poses, 5), n, int(mode), int(threads),
+                                             _rows_pointer(solutions, 0), _int_pointer(status), _int_pointer(link)),
+                    "gt_ik_batch")
+        return solutions, status, link
+
+    def ik_all_batch(self, poses, threads):
+        n = len(poses)
+        solutions = np.zeros((n, abi.MAX_SOLUTIONS), SOLUTION_DTYPE)
+        count, status, link = (np.zeros(n, STATUS_DTYPE) for _ in range(3))
+        _batch_call(self.library.gt_ik_all_batch(_rows_pointer(poses, 5), n, int(threads), _solutions_pointer(solutions),
+                                                 _int_pointer(count), _int_pointer(status), _int_pointer(link)),
+                    "gt_ik_all_batch")
+        return solutions, count, status, link
+
+    def ik_track_batch(self, poses, mode, beta_start):
+        n = len(poses)
+        solutions, status, link = np.zeros(n, SOLUTION_DTYPE), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
+        _batch_call(self.library.gt_ik_track_batch(_rows_pointer(poses, 5), n, int(mode), float(beta_start),
+                                                   _rows_pointer(solutions, 0), _int_pointer(status),
+                                                   _int_pointer(link)), "gt_ik_track_batch")
+        return solutions, status, link
+
+    def jacobians_batch(self, poses, solutions, threads, with_j5x6=True):
+        n = len(poses)
+        j5, status = np.zeros((n, 5, 5)), np.zeros(n, STATUS_DTYPE)
+        j6 = np.zeros((n, 5, 6)) if with_j5x6 else None
+        _batch_call(self.library.gt_jacobians_batch(_rows_pointer(poses, 5), _rows_pointer(solutions, 0), n,
+                                                    int(threads), _rows_pointer(j5, 25),
+                                                    None if j6 is None else _rows_pointer(j6, 30), _int_pointer(status)),
+                    "gt_jacobians_batch")
+        return j5, j6, status
+
+    def fk_track_batch(self, q, guess6):
+        n = len(q)
+        poses6, iterations, status = np.zeros((n, 6)), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
+        guess = None if guess6 is None else _doubles(guess6, 6)
+        _batch_call(self.library.gt_fk_track_batch(_rows_pointer(q, 5), n, guess, _rows_pointer(poses6, 6),
+                                                   _int_pointer(iterations), _int_pointer(status)),
+                    "gt_fk_track_batch")
+        return poses6, iterations, status
+
+    def constraints_batch(self, poses6, q, threads):
+        n = len(q)
+        phi, dpose, dq, status = np.zeros((n, 6)), np.zeros((n, 6, 6)), np.zeros((n, 6, 5)), np.zeros(n, STATUS_DTYPE)
+        _batch_call(self.library.gt_constraints_batch(_rows_pointer(poses6, 6), _rows_pointer(q, 5), n, int(threads),
+                                                      _rows_pointer(phi, 6), _rows_pointer(dpose, 36),
+                                                      _rows_pointer(dq, 30), _int_pointer(status)),
+                    "gt_constraints_batch")
+        return phi, dpose, dq, status
 
 
 @lru_cache(maxsize=1)
@@ -236,15 +301,31 @@ class CTrajectory:
         return self._move.value
 
 
+_DOUBLES = {size: ctypes.c_double * size for size in (5, 6)}
+_BETA_AND_Q = struct.Struct("6d").unpack_from   # gt_solution begins with beta and q[5]
+if (_Solution.beta.offset, _Solution.q.offset, _Solution.q.size) != (0, 8, 40):
+    raise ImportError("gt_solution (gantrytau/abi.py) no longer begins with beta and q[5]: update _BETA_AND_Q")
+
+
+class _Scratch(threading.local):
+    """The scalar IK's C arguments, made once per thread."""
+
+    def __init__(self):
+        self.pose, self.solution, self.link = _DOUBLES[5](), _Solution(), ctypes.c_int()
+
+
 def _doubles(values, size):
-    values = [float(v) for v in values]
-    if len(values) != size:
-        raise ValueError(f"expected {size} values, got {len(values)}")
-    return (ctypes.c_double * size)(*values)
+    array = _DOUBLES[size]()
+    try:
+        array[:] = values
+    except ValueError:
+        raise ValueError(f"expected {size} values, got {len(values)}") from None
+    return array
 
 
 def _solution_tuple(solution: _Solution):
-    return (solution.beta, list(solution.q), solution.mode)
+    values = _BETA_AND_Q(solution)
+    return (values[0], values[1:], solution.mode)
 
 
 # the default machine's functions, for gantrytau.api and the tests
@@ -277,3 +358,30 @@ def fk(q, guess6=None):
 
 
 __all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "constraints", "fk", "build_library", "CLibrary"]
+
+
+# ---------------------------------------------------------------- batches (numpy arrays in and out)
+
+SOLUTION_DTYPE = np.dtype(_Solution)   # gt_solution's layout, from the same table
+STATUS_DTYPE = np.dtype(ctypes.c_int)
+
+
+def _rows_pointer(array, width):
+    """A pointer to the rows of a C-contiguous (N, width...) array, as the batch functions take."""
+    row = ctypes.c_double * width if array.dtype == np.float64 else _Solution
+    return array.ctypes.data_as(ctypes.POINTER(row))
+
+
+def _solutions_pointer(array):
+    return array.ctypes.data_as(ctypes.POINTER(_array(_Solution, array.shape[1:])))
+
+
+def _int_pointer(array):
+    return array.ctypes.data_as(ctypes.POINTER(ctypes.c_int))
+
+
+def _batch_call(status: int, name: str) -> None:
+    if status != abi.STATUS["ok"]:  # the arrays are made here, so only a bug can get here
+        raise CBackendError(f"{name} refused its arguments ({abi.STATUS_NAMES[status]})")
+
+

@@ -31,8 +31,10 @@ import csv
 import json
 import math
 import os
+import queue
 import re
 import sys
+import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -249,12 +251,58 @@ def _rows(handle: IO[bytes], name: str) -> Iterator[PoseRow]:
         yield PoseRow(number, pose, error)
 
 
+CHUNK_ROWS = 256   # rows solved in one batch call at most
+
+
+def arrived_chunks(rows: Iterator, limit: int = CHUNK_ROWS) -> Iterator[list]:
+    """The items of `rows` in lists of what has arrived: a reader thread fills a bounded queue
+    and each list holds what is waiting (at least one item, at most `limit`), so a file goes in
+    large chunks while a pipe fed line by line still gets each answer at once. The reader's
+    exception (an unreadable file) is raised here, in order."""
+    waiting: queue.Queue = queue.Queue(maxsize=4 * limit)
+    end = object()
+
+    def read() -> None:
+        try:
+            for row in rows:
+                waiting.put(row)
+            waiting.put(end)
+        except BaseException as error:  # noqa: BLE001 - handed over to the consumer, which raises it
+            waiting.put(error)
+
+    threading.Thread(target=read, daemon=True).start()
+    while True:
+        chunk = [waiting.get()]
+        while len(chunk) < limit:
+            try:
+                chunk.append(waiting.get_nowait())
+            except queue.Empty:
+                break
+        stop = next((i for i, item in enumerate(chunk) if item is end or isinstance(item, BaseException)), None)
+        if stop is None:
+            yield chunk
+            continue
+        if stop:
+            yield chunk[:stop]
+        if chunk[stop] is not end:
+            raise chunk[stop]
+        return
+
+
 def ik_rows(source, kinematics, mode: str = "000", near_beta: float | None = None,
             all_solutions: bool = False) -> Iterator[tuple[PoseRow, IKResult | None]]:
     """Each line of a CSV of poses (`read_poses`) with its IK result, or None for a bad line
-    (`row.error` says why), one at a time."""
-    for row in read_poses(source):
-        yield row, None if row.error is not None else kinematics.ik(row.pose, mode, near_beta, all_solutions)
+    (`row.error` says why), in order, as the lines arrive. The rows are solved in batches of
+    what has arrived (Kinematics.ik_batch); with near_beta, each row on its own from that beta."""
+    if near_beta is not None:
+        for row in read_poses(source):
+            yield row, None if row.error is not None else kinematics.ik(row.pose, mode, near_beta, all_solutions)
+        return
+    for chunk in arrived_chunks(read_poses(source)):
+        good = [row for row in chunk if row.error is None]
+        results = iter(kinematics.ik_results([row.pose for row in good], mode, all_solutions=all_solutions))
+        for row in chunk:
+            yield row, None if row.error is not None else next(results)
 
 
 def cmd_ik(args) -> int:

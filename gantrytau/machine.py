@@ -33,8 +33,9 @@ MANIFEST = "manifest.json"
 FORMAT = "gantrytau-machine 1"
 FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml", "kernels": "python/kernels.py",
                  "library": "lib/libgantrytau.so", "fmu": "fmu"}
-FOLDER_SOURCES = ("src/gantrytau.c", "src/gantrytau_path.c")
-FOLDER_HEADERS = ("include/gantrytau.h", "include/gantrytau_path.h", "src/gantrytau_kernels.h")
+FOLDER_SOURCES = ("src/gantrytau.c", "src/gantrytau_path.c", "src/gantrytau_batch.c")
+FOLDER_HEADERS = ("include/gantrytau.h", "include/gantrytau_path.h", "include/gantrytau_batch.h",
+                  "src/gantrytau_kernels.h")
 
 
 class GeometryMismatch(UserError):

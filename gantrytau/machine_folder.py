@@ -33,12 +33,13 @@ from .geometry import load_geometry
 from .machine import FOLDER_LAYOUT, FORMAT, MANIFEST, file_hashes, folder_machine
 
 LIBRARY = FOLDER_LAYOUT["library"]
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror")
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra", "-Werror")
 # generated/ file -> place in the machine folder
 GENERATED_PLACES = {"c/gantrytau.h": "include/gantrytau.h", "c/gantrytau_path.h": "include/gantrytau_path.h",
-                    "c/gantrytau_kernels.h": "src/gantrytau_kernels.h", "python/kernels.py": "python/kernels.py",
-                    "geometry.toml": "geometry.toml"}
-RUNTIME_PLACES = {"gantrytau.c": "src/gantrytau.c", "gantrytau_path.c": "src/gantrytau_path.c"}
+                    "c/gantrytau_batch.h": "include/gantrytau_batch.h", "c/gantrytau_kernels.h": "src/gantrytau_kernels.h",
+                    "python/kernels.py": "python/kernels.py", "geometry.toml": "geometry.toml"}
+RUNTIME_PLACES = {"gantrytau.c": "src/gantrytau.c", "gantrytau_path.c": "src/gantrytau_path.c",
+                  "gantrytau_batch.c": "src/gantrytau_batch.c"}
 BUILD_TEMPLATES = {"machine/CMakeLists.txt.jinja": "CMakeLists.txt",
                    "machine/gantrytauConfig.cmake.in.jinja": "cmake/gantrytauConfig.cmake.in",
                    "machine/gantrytau.pc.in.jinja": "gantrytau.pc.in"}

@@ -34,7 +34,8 @@ def _c_report(tmp_path) -> dict[str, int]:
             name = f"GT_{prefix}{m.name.upper()}"
             lines.append(f'    printf("{name} %d\\n", (int){name});')
     source = tmp_path / "report.c"
-    source.write_text('#include <stddef.h>\n#include <stdio.h>\n#include "gantrytau_path.h"\n\nint main(void)\n{\n'
+    includes = "".join(f'#include "{header}"\n' for header in abi.HEADERS)
+    source.write_text('#include <stddef.h>\n#include <stdio.h>\n' + includes + '\nint main(void)\n{\n'
                       + "\n".join(lines) + "\n    return 0;\n}\n")
     binary = tmp_path / "report"
     subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", "-I", str(GENERATED_C), str(source), "-o", str(binary)],

@@ -200,3 +200,17 @@ def test_a_missing_or_foreign_folder_is_refused_with_what_to_do(tmp_path):
     result = _cli("--machine", foreign, "cosim", "--json")
     assert result.returncode == 2 and "not a machine folder (no manifest.json)" in result.stderr
     assert "Traceback" not in missing.stderr + result.stderr
+
+
+def test_the_folder_library_solves_batches_as_its_single_poses(machine):
+    import numpy as np
+
+    from gantrytau.api import Kinematics
+
+    kinematics = Kinematics("c", machine=machine["out"])
+    poses = np.array([HOME, (0.9, 0.8, 1.0, 0.1, -0.1), (1.2, 0.75, 0.9, 0.0, 0.2)])
+    batch = kinematics.ik_batch(poses, threads=2)
+    for i, pose in enumerate(poses):
+        single = kinematics.ik(pose).solutions[0]
+        assert (batch.beta[i], tuple(batch.q[i])) == (single.beta, single.q)
+    _check_against_the_model(machine["geometry"], batch.beta[0], list(batch.q[0]))

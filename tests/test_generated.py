@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 KERNELS_HEADER = GENERATED / "c" / "gantrytau_kernels.h"
 RUNTIME = ROOT / "runtime" / "c"
-C_SOURCES = [RUNTIME / "gantrytau.c", RUNTIME / "gantrytau_path.c"]
+C_SOURCES = [RUNTIME / "gantrytau.c", RUNTIME / "gantrytau_path.c", RUNTIME / "gantrytau_batch.c"]
 C_FILES = C_SOURCES + sorted((GENERATED / "c").glob("*.h"))
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wpedantic", "-Wshadow", "-O2"]
 
@@ -92,7 +92,7 @@ def test_clean_under_asan_and_ubsan(tmp_path):
     binary = tmp_path / "sanitize_driver"
     subprocess.run(["gcc", "-std=c99", "-g", "-O1", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
                     "-fno-omit-frame-pointer", "-I", str(GENERATED / "c"), str(ROOT / "tests" / "c" / "sanitize_driver.c"),
-                    *map(str, C_SOURCES), "-lm", "-o", str(binary)], check=True)
+                    *map(str, C_SOURCES), "-lm", "-pthread", "-o", str(binary)], check=True)
     result = subprocess.run([str(binary)], capture_output=True, text=True,
                             env=dict(os.environ, ASAN_OPTIONS="detect_leaks=1", UBSAN_OPTIONS="print_stacktrace=1"))
     assert result.returncode == 0, result.stdout + result.stderr

@@ -521,7 +521,7 @@ def test_fuzz_harness_short_run(tmp_path):
     long): no failure, and every public function exercised, ok and not."""
     binary = tmp_path / "fuzz_kinematics"
     subprocess.run(["gcc", *FUZZ_FLAGS, "-I", str(c_backend.GENERATED_C), FUZZ_SOURCE,
-                    *map(str, c_backend.C_SOURCES), "-lm", "-o", str(binary)], check=True)
+                    *map(str, c_backend.C_SOURCES), "-lm", "-pthread", "-o", str(binary)], check=True)
     result = subprocess.run([str(binary), "50000", "20261212"], capture_output=True, text=True, timeout=300,
                             env=dict(os.environ, ASAN_OPTIONS="detect_leaks=1", UBSAN_OPTIONS="print_stacktrace=1"))
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-4000:]
