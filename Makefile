@@ -73,8 +73,14 @@ example: build/lib/libgantrytau.a examples/ik_example.c
 clean:
 	rm -rf build dist
 
-## speed of the generated C (medians; a benchmark, not a test)
-bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c bench/bench_timing.h
+BENCH_STAMP := $(VENV)/.bench
+$(BENCH_STAMP): $(STAMP)
+	$(BIN)/pip install --quiet --disable-pip-version-check -e '.[test,bench]'
+	touch $@
+
+## speed of the generated C (medians; a benchmark, not a test), then every entry point beside its
+## peers (bench/peers.py: bench/results.md, which the README includes)
+bench: $(BENCH_STAMP) build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c bench/bench_timing.h
 	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -pthread -o build/bench_kinematics
 	./build/bench_kinematics
 	$(BIN)/python bench/emit_path_moves.py paths/long_path.toml build/long_path_moves.h
@@ -84,6 +90,7 @@ bench: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c benc
 	$(BIN)/python bench/geometry_check_time.py
 	$(BIN)/python bench/stack_usage.py
 	$(BIN)/python bench/run_fmu_bench.py
+	$(BIN)/python bench/peers.py
 	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \
 	  subprocess.run([sys.executable, '-m', 'gantrytau.cli', 'regenerate', '--output', tempfile.mkdtemp()], check=True, capture_output=True); \
 	  print(f'gantrytau regenerate: {time.perf_counter() - t:.2f} s')"

@@ -327,6 +327,8 @@ SETTINGS = (
     Setting("POLISH_MAX_ITERATIONS", 8, "Newton on the D, E equations per root"),
     Setting("LENGTH_TOLERANCE", 1e-11, "m: a polished root must satisfy D and E to this"),
     Setting("ROOT_MERGE", 1e-9, "rad: roots closer than this are one root"),
+    Setting("PRINCIPAL_TIE", 1e-6, "in |W|: the principal branch polishes the roots this close to the first one on "
+            "the requested side too, and takes the smallest polished |beta|"),
     Setting("TRACK_MAX_JUMP", 0.25, "rad: a tracking step that moves beta more falls back to a full solve"),
     Setting("SINGULAR_PIVOT", 1e-6, "m: |dPhi_k/dq_k| / 2 below this (Jacobian entries ~1e6) is singular"),
     Setting("SINGULAR_DETERMINANT", 1e-12, "arm-3 (beta, q3) determinant below this is singular"),

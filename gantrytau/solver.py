@@ -27,6 +27,7 @@ TRACK_MAX_JUMP = SETTING["TRACK_MAX_JUMP"]
 SINGULAR_PIVOT = SETTING["SINGULAR_PIVOT"]
 SINGULAR_DETERMINANT = SETTING["SINGULAR_DETERMINANT"]
 ROOT_MERGE = SETTING["ROOT_MERGE"]
+PRINCIPAL_TIE = SETTING["PRINCIPAL_TIE"]
 INVERSE_FLOOR = SETTING["INVERSE_FLOOR"]
 FK_RESIDUAL_TOLERANCE = SETTING["FK_RESIDUAL_TOLERANCE"]
 FK_MAX_STEP = SETTING["FK_MAX_STEP"]
@@ -347,31 +348,43 @@ class PythonSolver:
         return (abs(r.phi_d) <= 2.0 * self.kernels.LINK_LENGTH_D * LENGTH_TOLERANCE
                 and abs(r.phi_e) <= 2.0 * self.kernels.LINK_LENGTH_E * LENGTH_TOLERANCE and abs(root.q3) <= MAX_LENGTH)
 
-    def arm3_roots(self, pose_trig):
-        """Polished real beta roots, sorted by beta (pose_trig: X, Y, Z, cos/sin alpha, gamma)."""
+    def _deflated_w_poly(self, pose_trig):
+        """P(W) scaled and divided by (1 + W^2) (the quartic terms of eq. 2.42 cancel): the
+        sextic quotient, ascending; None when P vanishes identically."""
         c = list(self.kernels.w_poly_coefficients(pose_trig[:POSE_CB]).coefficients)
         scale = max(abs(v) for v in c)
         if not scale > 0.0:
-            return []
+            return None
         c = [v / scale for v in c]
-        # (1 + W^2) divides P (the quartic terms of eq. 2.42 cancel): roots of the sextic quotient
         deflated = [0.0] * 7
         deflated[6], deflated[5] = c[8], c[7]
         for k in range(4, -1, -1):
             deflated[k] = c[k + 2] - deflated[k + 2]
+        return deflated
+
+    def _polish_w_root(self, pose_trig, w, half):
+        """The root w in [-1, 1] of the deflated polynomial (half 0: W = w) or its reverse
+        (half 1: W = 1/w), polished on D and E: a _Root, or None."""
+        w2 = w * w
+        trig = _trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2), 2.0 * w / (1.0 + w2))
+        beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
+        k = self.kernels.arm3_equations(trig)
+        q3 = _q3_estimate(k, 0)
+        if q3 is None:
+            return None
+        root = _Root(beta, q3)
+        return root if self._polish_arm3(trig, k, root) else None
+
+    def arm3_roots(self, pose_trig):
+        """Polished real beta roots, sorted by beta (pose_trig: X, Y, Z, cos/sin alpha, gamma)."""
+        deflated = self._deflated_w_poly(pose_trig)
+        if deflated is None:
+            return []
         roots = []
         for half, poly in ((0, deflated), (1, deflated[::-1])):
             for w in unit_interval_roots(poly, 6):
-                w2 = w * w
-                trig = _trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2),
-                                       2.0 * w / (1.0 + w2))
-                beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
-                k = self.kernels.arm3_equations(trig)
-                q3 = _q3_estimate(k, 0)
-                if q3 is None:
-                    continue
-                root = _Root(beta, q3)
-                if not self._polish_arm3(trig, k, root):
+                root = self._polish_w_root(pose_trig, w, half)
+                if root is None:
                     continue
                 if any(abs(wrap_angle(root.beta - r.beta)) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
                     continue
@@ -451,11 +464,31 @@ class PythonSolver:
             return NO_SOLUTION_FOR_MODE, LINK_NONE, None
         return self._finish(trig, best, mode)
 
+    def _principal(self, trig, mode):
+        """The principal branch from the roots it can choose (|beta| < pi/2: |W| < 1), polished
+        nearest W = 0 first; the full search when there is none (as gt_principal)."""
+        deflated = self._deflated_w_poly(trig)
+        ws = sorted(unit_interval_roots(deflated, 6) if deflated is not None else [], key=abs)
+        best, first_w = None, 0.0
+        for w in ws:
+            if best is not None and abs(w) > first_w + PRINCIPAL_TIE:
+                break
+            root = self._polish_w_root(trig, w, 0)
+            if root is None or _arm3_side(root) != (mode & 1) or abs(root.beta) >= 0.5 * math.pi:
+                continue
+            if best is None:
+                first_w = abs(w)
+            if best is None or abs(root.beta) < abs(best.beta):
+                best = root
+        if best is not None:
+            return self._finish(trig, best, mode)
+        return self._select(trig, mode, None)
+
     def ik(self, pose5, mode=0):
         """Principal branch: (status, link, solution or None)."""
         if not _valid_pose5(pose5) or not 0 <= mode <= 7:
             return INVALID_INPUT, LINK_NONE, None
-        return self._select(_trig_pose(pose5, 0.0), mode, None)
+        return self._principal(_trig_pose(pose5, 0.0), mode)
 
     def ik_track(self, pose5, mode, beta_previous):
         """Tracking: Newton from beta_previous, full solve (nearest root) if that fails."""

@@ -180,3 +180,20 @@ def test_the_c_batch_functions_refuse_bad_arguments_and_write_nothing(c):
     assert library.gt_constraints_batch(None, None, 2, 1, None, None, None, status) == invalid
     assert list(status) == [99, 99]  # nothing written
     assert library.gt_ik_batch(None, 0, 0, 1, None, None, None) == OK  # nothing to do
+
+
+def test_the_principal_fast_path_equals_the_full_search(tmp_path):
+    """gt_ik polishes only the roots |W| < 1 nearest first; on 100,000 random poses x 8 modes its
+    answers are byte for byte those of the search over every root that it replaced."""
+    import subprocess
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    binary = tmp_path / "principal"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(root / "generated" / "c"),
+                    str(root / "tests" / "c" / "principal_equals_full_search.c"), "-lm", "-o", str(binary)], check=True)
+    result = subprocess.run([str(binary), "100000", "20261214"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout
+    assert "800000 cases, 0 differ" in result.stdout
+    counts = dict(part.rsplit(" ", 1) for part in result.stdout.split("; ")[1].strip().split(", "))
+    assert all(int(counts[name]) > 10000 for name in ("ok", "unreachable", "no_solution_for_mode")), counts

@@ -528,9 +528,16 @@ def test_fuzz_harness_short_run(tmp_path):
     assert "no failure" in result.stdout and "runtime error" not in result.stderr
     counts = {m.group(1).strip(): (int(m.group(2)), int(m.group(3)))
               for m in re.finditer(r"^  (.+?)\s+(\d+) calls\s+(\d+) ok$", result.stdout, re.M)}
+    # for the batch functions "ok" is a call that returned ok with at least one row ok (rows solved
+    # and compared bit for bit with the single-pose function); not ok, a refused bad argument, n = 0
+    # or no row solved (tests/c/fuzz_kinematics.c)
     for function in ("gt_ik", "gt_ik_all", "gt_ik_track", "gt_beta_roots", "gt_jacobians", "gt_fk", "gt_constraints",
-                     "gt_path_plan", "gt_path_evaluate"):
+                     "gt_path_plan", "gt_path_evaluate", "gt_ik_batch", "gt_ik_all_batch", "gt_ik_track_batch",
+                     "gt_jacobians_batch", "gt_fk_track_batch", "gt_constraints_batch"):
         calls, oks = counts[function]
         assert 0 < oks < calls, (function, calls, oks)
+    batch = re.search(r"^batch functions: (\d+) rows compared .*?, (\d+) calls on more than one thread, (\d+) bad "
+                      r"arguments refused$", result.stdout, re.M)
+    assert batch and all(int(v) > 0 for v in batch.groups()), result.stdout[-2000:]
     assert counts["gt_status_name/gt_link_name"][0] > 0
     assert counts["gt_path_evaluate (corrupted path)"][0] > 0

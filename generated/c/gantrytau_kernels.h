@@ -42,6 +42,9 @@
 #ifndef GT_ROOT_MERGE
 #define GT_ROOT_MERGE 1e-09  /* rad: roots closer than this are one root */
 #endif
+#ifndef GT_PRINCIPAL_TIE
+#define GT_PRINCIPAL_TIE 1e-06  /* in |W|: the principal branch polishes the roots this close to the first one on the requested side too, and takes the smallest polished |beta| */
+#endif
 #ifndef GT_TRACK_MAX_JUMP
 #define GT_TRACK_MAX_JUMP 0.25  /* rad: a tracking step that moves beta more falls back to a full solve */
 #endif

@@ -405,35 +405,50 @@ static void gt_sort_roots(gt_arm3_root roots[], int n)
  * pose's part (X, Y, Z and the cosines and sines of alpha, gamma). |W| <= 1 from P itself
  * (deflated); |W| > 1 from the reversed polynomial in V = 1/W, so beta near pi (leading
  * coefficient vanishing, NOTES erratum 10) is an ordinary root V near 0. */
-static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BETA_ROOTS])
+/* The W polynomial of the pose, scaled and divided by (1 + W^2): the quartic terms of eq. 2.42
+ * cancel identically, so (1 + W^2) divides P, and the real roots are those of the sextic quotient
+ * (synthetic division; the remainder is rounding). 0 when P vanishes identically. */
+static int gt_deflated_w_poly(const double pose_trig[9], double deflated[9])
 {
-    double c[GT_W_POLY_COEFFICIENTS_SIZE], deflated[9], reversed[9], unit_roots[8], scale = 0.0;
-    int n = 0, i, k, half;
+    double c[GT_W_POLY_COEFFICIENTS_SIZE], scale = 0.0;
+    int k;
     gt_kernel_w_poly_coefficients(pose_trig, c); /* the one output: c0..c8, ascending */
     for (k = 0; k < 9; ++k) scale = fmax(scale, fabs(c[k]));
     if (!(scale > 0.0)) return 0;
     for (k = 0; k < 9; ++k) c[k] /= scale;
-    /* The quartic terms of eq. 2.42 cancel identically, so (1 + W^2) divides P: the real roots
-     * are those of the sextic quotient (synthetic division; the remainder is rounding). */
     deflated[6] = c[8];
     deflated[5] = c[7];
     for (k = 4; k >= 0; --k) deflated[k] = c[k + 2] - deflated[k + 2];
     deflated[7] = deflated[8] = 0.0;
+    return 1;
+}
+
+/* A root w in [-1, 1] of the deflated polynomial (half 0: W = w) or of its reverse (half 1:
+ * W = 1/w), polished on D and E into root; 1 when that succeeds. beta = 2 atan(W), and its
+ * cosine and sine are rational in w. */
+static int gt_polish_w_root(const double pose_trig[9], double w, int half, gt_arm3_root *root)
+{
+    const double w2 = w * w;
+    double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
+    gt_trig_with_beta(pose_trig, (half == 0 ? 1.0 - w2 : w2 - 1.0) / (1.0 + w2), 2.0 * w / (1.0 + w2), trig);
+    root->beta = half == 0 ? 2.0 * atan(w) : (w >= 0.0 ? GT_PI : -GT_PI) - 2.0 * atan(w);
+    gt_kernel_arm3_equations(trig, k3);
+    return gt_q3_estimate(k3, 0, &root->q3) && gt_polish_arm3(trig, k3, root);
+}
+
+static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BETA_ROOTS])
+{
+    double deflated[9], reversed[9], unit_roots[8];
+    int n = 0, i, k, half;
+    if (!gt_deflated_w_poly(pose_trig, deflated)) return 0;
     for (k = 0; k <= 6; ++k) reversed[6 - k] = deflated[k];
     reversed[7] = reversed[8] = 0.0;
     for (half = 0; half < 2; ++half) {
         const int count = gt_unit_interval_roots(half == 0 ? deflated : reversed, 6, unit_roots);
         for (i = 0; i < count; ++i) {
-            /* beta = 2 atan(W), with W = w or 1/w; its cosine and sine are rational in w */
-            const double w = unit_roots[i], w2 = w * w;
-            double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
             gt_arm3_root root;
             int j, duplicate = 0;
-            gt_trig_with_beta(pose_trig, (half == 0 ? 1.0 - w2 : w2 - 1.0) / (1.0 + w2), 2.0 * w / (1.0 + w2), trig);
-            root.beta = half == 0 ? 2.0 * atan(w) : (w >= 0.0 ? GT_PI : -GT_PI) - 2.0 * atan(w);
-            gt_kernel_arm3_equations(trig, k3);
-            if (!gt_q3_estimate(k3, 0, &root.q3)) continue;
-            if (!gt_polish_arm3(trig, k3, &root)) continue;
+            if (!gt_polish_w_root(pose_trig, unit_roots[i], half, &root)) continue;
             for (j = 0; j < n; ++j) {
                 if (fabs(gt_wrap_angle(root.beta - roots[j].beta)) < GT_ROOT_MERGE) duplicate = 1;
             }
@@ -607,6 +622,37 @@ static gt_status gt_select(const double trig[9], int mode, double beta_previous,
     return gt_finish(trig, &roots[best], mode, solution, link);
 }
 
+/* The principal branch without the roots it cannot choose: |beta| < pi/2 is |W| < 1, the roots
+ * of the deflated polynomial itself, polished nearest W = 0 first. The first on the requested
+ * arm-3 side is the answer, unless a root within GT_PRINCIPAL_TIE of it in |W| polishes to a
+ * smaller |beta| (so the choice is gt_select's). When there is none, the full search says why
+ * (unreachable or no solution for the mode). */
+static gt_status gt_principal(const double pose_trig[9], int mode, gt_solution *solution, int *link)
+{
+    double deflated[9], w[8];
+    gt_arm3_root best;
+    int order[8], count, i, j, found = 0;
+    double first_w = 0.0;
+    count = gt_deflated_w_poly(pose_trig, deflated) ? gt_unit_interval_roots(deflated, 6, w) : 0;
+    for (i = 0; i < count; ++i) { /* by |w|, the ascending order kept among equals */
+        for (j = i - 1; j >= 0 && fabs(w[order[j]]) > fabs(w[i]); --j) order[j + 1] = order[j];
+        order[j + 1] = i;
+    }
+    for (i = 0; i < count; ++i) {
+        gt_arm3_root root;
+        const double w_i = w[order[i]];
+        if (found && fabs(w_i) > first_w + GT_PRINCIPAL_TIE) break;
+        if (!gt_polish_w_root(pose_trig, w_i, 0, &root) || gt_arm3_side(&root) != (mode & 1)
+            || fabs(root.beta) >= 0.5 * GT_PI)
+            continue;
+        if (!found) first_w = fabs(w_i);
+        if (!found || fabs(root.beta) < fabs(best.beta)) best = root;
+        found = 1;
+    }
+    if (found) return gt_finish(pose_trig, &best, mode, solution, link);
+    return gt_select(pose_trig, mode, NAN, solution, link);
+}
+
 gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *link)
 {
     double trig[9];
@@ -615,7 +661,7 @@ gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *lin
     gt_clear_solution(solution);
     if (!gt_valid_pose5(pose5) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
     gt_trig_pose(pose5, 0.0, trig);
-    return gt_select(trig, mode, NAN, solution, link);
+    return gt_principal(trig, mode, solution, link);
 }
 
 gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link)

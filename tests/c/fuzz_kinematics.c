@@ -1,5 +1,5 @@
-/* A deterministic random fuzz driver over every public function of gantrytau.h and
- * gantrytau_path.h (no clang here, so no libFuzzer: a seeded generator instead), built with
+/* A deterministic random fuzz driver over every public function of gantrytau.h, gantrytau_path.h
+ * and gantrytau_batch.h (no clang here, so no libFuzzer: a seeded generator instead), built with
  * -fsanitize=address,undefined by tests/test_hostile_kinematics.py (a short run) and by
  * `make fuzz` (a long one).
  *
@@ -16,7 +16,11 @@
  *     than 1e-9 m; likewise GT_OK from gt_fk, and for links D and E from gt_beta_roots;
  *   - a status that contradicts the documented input range: GT_INVALID_INPUT for an input
  *     within it, anything else for one beyond it;
- *   - a planned path (GT_OK) that gt_path_evaluate refuses at a finite time.
+ *   - a planned path (GT_OK) that gt_path_evaluate refuses at a finite time;
+ *   - a batch function (gantrytau_batch.h, on 0..40 hostile poses, 0 to INT_MAX threads) whose row
+ *     differs by a bit from the single-pose function's answer, that writes beyond its n rows,
+ *     or that does not refuse (GT_INVALID_INPUT, writing nothing) a negative n or thread count
+ *     or a NULL array that may not be NULL.
  * AddressSanitizer and UBSan abort on any out-of-bounds access or undefined behaviour. */
 #define _POSIX_C_SOURCE 199309L
 #include <float.h>
@@ -29,6 +33,7 @@
 #include <time.h>
 
 #include "gantrytau.h"
+#include "gantrytau_batch.h"
 #include "gantrytau_path.h"
 
 #define LINK_TOLERANCE 1e-9 /* m */
@@ -127,8 +132,8 @@ static struct {
     const char *function;
     recorded_vector vectors[4];
     int n_vectors;
-    const char *int_names[3];
-    int ints[3];
+    const char *int_names[6];
+    int ints[6];
     int n_ints;
     const double (*moves)[7];
     int n_moves_recorded;
@@ -293,11 +298,14 @@ static void check_link(int link)
 
 enum {
     F_IK, F_IK_ALL, F_IK_TRACK, F_BETA_ROOTS, F_JACOBIANS, F_FK, F_CONSTRAINTS, F_NAMES, F_PLAN, F_EVALUATE,
-    F_CORRUPT, N_FUNCTIONS
+    F_CORRUPT, F_IK_BATCH, F_IK_ALL_BATCH, F_IK_TRACK_BATCH, F_JACOBIANS_BATCH, F_FK_TRACK_BATCH, F_CONSTRAINTS_BATCH,
+    N_FUNCTIONS
 };
 static const char *function_names[N_FUNCTIONS] = {
     "gt_ik", "gt_ik_all", "gt_ik_track", "gt_beta_roots", "gt_jacobians", "gt_fk", "gt_constraints",
-    "gt_status_name/gt_link_name", "gt_path_plan", "gt_path_evaluate", "gt_path_evaluate (corrupted path)"
+    "gt_status_name/gt_link_name", "gt_path_plan", "gt_path_evaluate", "gt_path_evaluate (corrupted path)",
+    "gt_ik_batch", "gt_ik_all_batch", "gt_ik_track_batch", "gt_jacobians_batch", "gt_fk_track_batch",
+    "gt_constraints_batch"
 };
 static long calls[N_FUNCTIONS], oks[N_FUNCTIONS];
 
@@ -596,6 +604,562 @@ static void fuzz_names(void)
     if (status_name == NULL || link_name == NULL || strlen(status_name) > 32 || strlen(link_name) > 4) fail("a bad name");
 }
 
+/* ---------------------------------------------------------------- the batch functions
+ *
+ * Each call gets n = 0..BATCH_MAX_N rows of hostile input (independent poses as above, a
+ * trajectory from the last solved pose with hostile rows in it, one pose repeated a few ulps
+ * apart, or mostly hostile values), a thread count of 0, 1, 2, 3, 8, 100, 64..65 or INT_MAX,
+ * and NULL for some optional outputs. Its output arrays hold n + 1 rows filled with SENTINEL
+ * bytes (row n is a guard: ASan sees reads beyond the inputs, which hold exactly n rows, the
+ * guard writes just beyond the outputs). Every row must equal, bit for bit, what the single-pose
+ * function gives for it (called on outputs filled the same way, so what neither writes is
+ * equal too), every double must be finite, and the guard row untouched. About one call in six
+ * is a bad one - a negative n, a negative thread count or a NULL array that may not be NULL -
+ * which must return GT_INVALID_INPUT with every output byte still SENTINEL; n == 0 with NULL
+ * arrays (and valid threads) is GT_OK.
+ *
+ * "ok" in the table, for all six: the call returned GT_OK and at least one of its rows is
+ * GT_OK (a row solved and compared). A refused call, n == 0, or a batch with no row solved is a
+ * call that is not ok; so 0 < ok < calls says that both solved rows and refusals were met. */
+
+#define BATCH_MAX_N 40
+#define SENTINEL 0xA5
+
+static long batch_rows, batch_rows_ok, batch_threaded_calls, batch_refused;
+
+typedef enum { BATCH_GOOD, BATCH_BAD_N, BATCH_BAD_THREADS, BATCH_BAD_NULL } batch_case;
+
+static void out_of_memory(void)
+{
+    printf("fuzz_kinematics: out of memory\n");
+    exit(2);
+}
+
+/* an input of exactly rows rows (for ASan to see any read beyond them) */
+static void *batch_input(int rows, size_t row_size)
+{
+    void *p = malloc((size_t)rows * row_size);
+    if (p == NULL && rows > 0) out_of_memory();
+    return p;
+}
+
+/* an output of rows + 1 rows (the last a guard), every byte SENTINEL */
+static void *batch_output(int rows, size_t row_size)
+{
+    void *p = malloc((size_t)(rows + 1) * row_size);
+    if (p == NULL) out_of_memory();
+    memset(p, SENTINEL, (size_t)(rows + 1) * row_size);
+    return p;
+}
+
+/* bytes of rows from..rows (the guard included) of an output still all SENTINEL */
+static void check_untouched(const void *p, int from, int rows, size_t row_size, const char *what)
+{
+    const unsigned char *bytes = (const unsigned char *)p;
+    size_t k;
+    if (p == NULL) return;
+    for (k = (size_t)from * row_size; k < (size_t)(rows + 1) * row_size; ++k) {
+        if (bytes[k] != SENTINEL) fail("%s: byte %lu (row %lu) written", what, (unsigned long)k, (unsigned long)(k / row_size));
+    }
+}
+
+static int make_batch_rows(void) { return chance(10) ? 0 : 1 + below(BATCH_MAX_N); }
+
+/* 0 or 1 (the caller's thread) in half the calls: a thread costs about 200 us under ASan */
+static int make_batch_threads(void)
+{
+    static const int usual[20] = { 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 2, 2, 2, 3, 3, 3, 8, 8, 100, 100 };
+    if (chance(5)) return chance(50) ? GT_BATCH_MAX_THREADS + below(2) : INT_MAX;
+    return usual[below(20)];
+}
+
+static batch_case make_batch_case(int has_threads)
+{
+    const int r = below(100);
+    if (r < 6) return BATCH_BAD_N;
+    if (r < 10 && has_threads) return BATCH_BAD_THREADS;
+    if (r < 16) return BATCH_BAD_NULL;
+    return BATCH_GOOD;
+}
+
+static int make_negative(void)
+{
+    switch (below(4)) {
+    case 0: return -1;
+    case 1: return INT_MIN;
+    default: return -1 - below(BATCH_MAX_N);
+    }
+}
+
+/* the arguments of one call: n and threads as passed, which required array is NULL (-1: none),
+ * and whether every array is NULL (n == 0 only) */
+typedef struct {
+    batch_case kind;
+    int rows, n, threads, null_which, all_null;
+} batch_arguments;
+
+static batch_arguments make_batch_arguments(int has_threads, int n_required)
+{
+    batch_arguments a;
+    a.kind = make_batch_case(has_threads);
+    a.threads = a.kind == BATCH_BAD_THREADS ? make_negative() : (has_threads ? make_batch_threads() : 1);
+    /* more threads than poses mostly on few poses: under ASan a thread costs about as much as
+     * 20 poses (the more at once, the more: their stacks are not reused) */
+    a.rows = a.threads > 8 && chance(80) ? below(12) : make_batch_rows();
+    if (a.kind == BATCH_BAD_NULL && a.rows == 0) a.rows = 1 + below(BATCH_MAX_N);
+    a.n = a.kind == BATCH_BAD_N ? make_negative() : a.rows;
+    a.null_which = a.kind == BATCH_BAD_NULL ? below(n_required) : -1;
+    a.all_null = a.kind == BATCH_GOOD && a.rows == 0 && chance(50);
+    return a;
+}
+
+/* the array as passed: NULL when it is the one made NULL, or all are */
+static void *batch_arg(const batch_arguments *a, int which, void *array)
+{
+    return (a->all_null || a->null_which == which) ? NULL : array;
+}
+
+static void *optional_arg(const batch_arguments *a, int present, void *array)
+{
+    return (a->all_null || !present) ? NULL : array;
+}
+
+static void record_batch(const char *function, const batch_arguments *a, int row)
+{
+    record(function);
+    record_int("n", a->n);
+    record_int("threads", a->threads);
+    record_int("NULL array (-1: none)", a->all_null ? 99 : a->null_which);
+    if (row >= 0) record_int("row", row);
+}
+
+/* the status returned, and the calls / oks of the table */
+static void count_batch(int function, const batch_arguments *a, gt_status returned, const gt_status *status)
+{
+    int i, any = 0;
+    ++calls[function];
+    if (a->kind != BATCH_GOOD) {
+        ++batch_refused;
+        if (returned != GT_INVALID_INPUT) fail("status %d (%s) for a bad argument", returned, gt_status_name(returned));
+        return;
+    }
+    if (returned != GT_OK) fail("status %d (%s) for a valid call", returned, gt_status_name(returned));
+    for (i = 0; i < a->rows; ++i) {
+        ++batch_rows;
+        if (status[i] == GT_OK) {
+            ++batch_rows_ok;
+            any = 1;
+        }
+    }
+    if (any) ++oks[function];
+    if (a->threads > 1 && a->rows > 1) ++batch_threaded_calls;
+}
+
+static int same_bits(const void *a, const void *b, size_t size) { return memcmp(a, b, size) == 0; }
+
+/* gt_solution field by field (its padding is no output) */
+static int same_solution(const gt_solution *a, const gt_solution *b)
+{
+    return same_bits(&a->beta, &b->beta, sizeof a->beta) && same_bits(a->q, b->q, sizeof a->q) && a->mode == b->mode;
+}
+
+static void check_solution_finite(const gt_solution *s)
+{
+    if (!isfinite(s->beta) || !all_finite(s->q, 5)) fail("a non-finite solution");
+}
+
+static void make_batch_poses(double (*p)[5], int n)
+{
+    double current[5], step[5];
+    int i, k;
+    const int style = below(4);
+    make_pose(current);
+    if (style == 1) {
+        memcpy(current, last_ok_pose, sizeof current);
+        for (k = 0; k < 5; ++k) step[k] = k < 3 ? uniform(-0.02, 0.02) : uniform(-0.01, 0.01);
+    }
+    for (i = 0; i < n; ++i) {
+        switch (style) {
+        case 0: make_pose(p[i]); break; /* independent poses, hostile ones among them */
+        case 1:                         /* a trajectory, with a hostile row now and then */
+            memcpy(p[i], current, sizeof current);
+            for (k = 0; k < 5; ++k) current[k] += step[k];
+            if (chance(8)) p[i][below(5)] = hostile();
+            break;
+        case 2: /* one pose, a few ulps apart */
+            memcpy(p[i], current, sizeof current);
+            if (chance(50)) p[i][below(5)] = perturb(current[below(5)]);
+            break;
+        default: /* mostly hostile */
+            make_pose(p[i]);
+            for (k = 0; k < 5; ++k) {
+                if (chance(30)) p[i][k] = hostile();
+            }
+        }
+    }
+}
+
+static void fuzz_ik_batch(void)
+{
+    const batch_arguments a = make_batch_arguments(1, 4);
+    const int mode = make_mode();
+    double (*poses)[5] = batch_input(a.rows, sizeof *poses);
+    gt_solution *solutions = batch_output(a.rows, sizeof *solutions);
+    gt_status *status = batch_output(a.rows, sizeof *status);
+    int *link = batch_output(a.rows, sizeof *link);
+    gt_status returned;
+    int i;
+    make_batch_poses(poses, a.rows);
+    record_batch("gt_ik_batch", &a, -1);
+    record_int("mode", mode);
+    returned = gt_ik_batch((const double (*)[5])batch_arg(&a, 0, poses), a.n, mode, a.threads, batch_arg(&a, 1, solutions),
+                           batch_arg(&a, 2, status), batch_arg(&a, 3, link));
+    count_batch(F_IK_BATCH, &a, returned, status);
+    check_untouched(solutions, a.kind == BATCH_GOOD ? a.rows : 0, a.rows, sizeof *solutions, "solutions");
+    check_untouched(status, a.kind == BATCH_GOOD ? a.rows : 0, a.rows, sizeof *status, "status");
+    check_untouched(link, a.kind == BATCH_GOOD ? a.rows : 0, a.rows, sizeof *link, "link");
+    for (i = 0; a.kind == BATCH_GOOD && i < a.rows; ++i) {
+        gt_solution s;
+        int l;
+        gt_status st;
+        memset(&s, SENTINEL, sizeof s);
+        memset(&l, SENTINEL, sizeof l);
+        st = gt_ik(poses[i], mode, &s, &l);
+        record_batch("gt_ik_batch", &a, i);
+        record_int("mode", mode);
+        record_vector("poses[row]", poses[i], 5);
+        check_solution_finite(&solutions[i]);
+        if (st != status[i] || l != link[i] || !same_solution(&s, &solutions[i])) {
+            fail("row differs from gt_ik (batch / gt_ik): status %d / %d, link %d / %d, beta %a / %a", status[i], st, link[i], l,
+                 solutions[i].beta, s.beta);
+        }
+    }
+    free(poses);
+    free(solutions);
+    free(status);
+    free(link);
+}
+
+static void fuzz_ik_all_batch(void)
+{
+    const batch_arguments a = make_batch_arguments(1, 5);
+    double (*poses)[5] = batch_input(a.rows, sizeof *poses);
+    gt_solution (*solutions)[GT_MAX_SOLUTIONS] = batch_output(a.rows, sizeof *solutions);
+    int *count_out = batch_output(a.rows, sizeof *count_out);
+    gt_status *status = batch_output(a.rows, sizeof *status);
+    int *link = batch_output(a.rows, sizeof *link);
+    const int from = a.kind == BATCH_GOOD ? a.rows : 0;
+    gt_status returned;
+    int i, k;
+    make_batch_poses(poses, a.rows);
+    record_batch("gt_ik_all_batch", &a, -1);
+    returned = gt_ik_all_batch((const double (*)[5])batch_arg(&a, 0, poses), a.n, a.threads, batch_arg(&a, 1, solutions),
+                               batch_arg(&a, 2, count_out), batch_arg(&a, 3, status), batch_arg(&a, 4, link));
+    count_batch(F_IK_ALL_BATCH, &a, returned, status);
+    check_untouched(solutions, from, a.rows, sizeof *solutions, "solutions");
+    check_untouched(count_out, from, a.rows, sizeof *count_out, "count");
+    check_untouched(status, from, a.rows, sizeof *status, "status");
+    check_untouched(link, from, a.rows, sizeof *link, "link");
+    for (i = 0; a.kind == BATCH_GOOD && i < a.rows; ++i) {
+        gt_solution all[GT_MAX_SOLUTIONS];
+        int c, l;
+        gt_status st;
+        memset(all, SENTINEL, sizeof all);
+        memset(&c, SENTINEL, sizeof c);
+        memset(&l, SENTINEL, sizeof l);
+        st = gt_ik_all(poses[i], all, &c, &l);
+        record_batch("gt_ik_all_batch", &a, i);
+        record_vector("poses[row]", poses[i], 5);
+        if (st != status[i] || c != count_out[i] || l != link[i]) {
+            fail("row differs from gt_ik_all (batch / gt_ik_all): status %d / %d, count %d / %d, link %d / %d", status[i], st, count_out[i], c,
+                 link[i], l);
+        }
+        for (k = 0; k < GT_MAX_SOLUTIONS; ++k) {
+            check_solution_finite(&solutions[i][k]);
+            if (!same_solution(&all[k], &solutions[i][k])) fail("solution %d differs from gt_ik_all's", k);
+        }
+    }
+    free(poses);
+    free(solutions);
+    free(count_out);
+    free(status);
+    free(link);
+}
+
+static void fuzz_ik_track_batch(void)
+{
+    const batch_arguments a = make_batch_arguments(0, 4);
+    const int mode = chance(70) && have_solution ? last_ok_solution.mode : make_mode();
+    const double beta_start = make_beta_previous(last_ok_pose);
+    double (*poses)[5] = batch_input(a.rows, sizeof *poses), beta;
+    gt_solution *solutions = batch_output(a.rows, sizeof *solutions);
+    gt_status *status = batch_output(a.rows, sizeof *status);
+    int *link = batch_output(a.rows, sizeof *link);
+    const int from = a.kind == BATCH_GOOD ? a.rows : 0;
+    gt_status returned;
+    int i;
+    make_batch_poses(poses, a.rows);
+    record_batch("gt_ik_track_batch", &a, -1);
+    record_int("mode", mode);
+    record_vector("beta_start", &beta_start, 1);
+    returned = gt_ik_track_batch((const double (*)[5])batch_arg(&a, 0, poses), a.n, mode, beta_start,
+                                 batch_arg(&a, 1, solutions), batch_arg(&a, 2, status), batch_arg(&a, 3, link));
+    count_batch(F_IK_TRACK_BATCH, &a, returned, status);
+    check_untouched(solutions, from, a.rows, sizeof *solutions, "solutions");
+    check_untouched(status, from, a.rows, sizeof *status, "status");
+    check_untouched(link, from, a.rows, sizeof *link, "link");
+    /* the documented order: each pose from the beta of the last one solved before it */
+    beta = beta_start;
+    for (i = 0; a.kind == BATCH_GOOD && i < a.rows; ++i) {
+        gt_solution s;
+        int l;
+        gt_status st;
+        memset(&s, SENTINEL, sizeof s);
+        memset(&l, SENTINEL, sizeof l);
+        record_batch("gt_ik_track_batch", &a, i);
+        record_int("mode", mode);
+        record_vector("poses[row]", poses[i], 5);
+        record_vector("beta_previous of the row", &beta, 1);
+        st = gt_ik_track(poses[i], mode, beta, &s, &l);
+        check_solution_finite(&solutions[i]);
+        if (st != status[i] || l != link[i] || !same_solution(&s, &solutions[i])) {
+            fail("row differs from gt_ik_track (batch / gt_ik_track): status %d / %d, link %d / %d, beta %a / %a", status[i], st, link[i], l,
+                 solutions[i].beta, s.beta);
+        }
+        if (st == GT_OK) beta = s.beta;
+    }
+    free(poses);
+    free(solutions);
+    free(status);
+    free(link);
+}
+
+/* solutions for poses: their principal IK (what gt_ik_batch gives), some perturbed or hostile */
+static void make_batch_solutions(const double (*poses)[5], gt_solution *s, int n)
+{
+    int i, k;
+    for (i = 0; i < n; ++i) {
+        if (chance(90)) {
+            gt_ik(poses[i], below(8), &s[i], NULL);
+        } else {
+            s[i].beta = uniform(-PI, PI);
+            for (k = 0; k < 5; ++k) s[i].q[k] = uniform(-1.0, 2.0);
+            s[i].mode = below(8);
+        }
+        if (chance(10)) s[i].beta = chance(50) ? perturb(s[i].beta) : hostile();
+        if (chance(10)) {
+            k = below(5);
+            s[i].q[k] = chance(50) ? perturb(s[i].q[k]) : hostile();
+        }
+    }
+}
+
+static void fuzz_jacobians_batch(void)
+{
+    const batch_arguments a = make_batch_arguments(1, 3);
+    const int with5 = chance(80), with6 = chance(80);
+    double (*poses)[5] = batch_input(a.rows, sizeof *poses);
+    gt_solution *given = batch_input(a.rows, sizeof *given);
+    double (*j5)[25] = batch_output(a.rows, sizeof *j5);
+    double (*j6)[30] = batch_output(a.rows, sizeof *j6);
+    gt_status *status = batch_output(a.rows, sizeof *status);
+    const int from = a.kind == BATCH_GOOD ? a.rows : 0;
+    gt_status returned;
+    int i;
+    make_batch_poses(poses, a.rows);
+    make_batch_solutions((const double (*)[5])poses, given, a.rows);
+    record_batch("gt_jacobians_batch", &a, -1);
+    record_int("with j5x5", with5);
+    record_int("with j5x6", with6);
+    returned = gt_jacobians_batch((const double (*)[5])batch_arg(&a, 0, poses), batch_arg(&a, 1, given), a.n, a.threads,
+                                  optional_arg(&a, with5, j5), optional_arg(&a, with6, j6), batch_arg(&a, 2, status));
+    count_batch(F_JACOBIANS_BATCH, &a, returned, status);
+    check_untouched(j5, with5 ? from : 0, a.rows, sizeof *j5, "j5x5");
+    check_untouched(j6, with6 ? from : 0, a.rows, sizeof *j6, "j5x6");
+    check_untouched(status, from, a.rows, sizeof *status, "status");
+    for (i = 0; a.kind == BATCH_GOOD && i < a.rows; ++i) {
+        double r5[25], r6[30];
+        gt_status st;
+        memset(r5, SENTINEL, sizeof r5);
+        memset(r6, SENTINEL, sizeof r6);
+        st = gt_jacobians(poses[i], &given[i], with5 ? r5 : NULL, with6 ? r6 : NULL);
+        record_batch("gt_jacobians_batch", &a, i);
+        record_vector("poses[row]", poses[i], 5);
+        record_vector("solutions[row].beta", &given[i].beta, 1);
+        record_vector("solutions[row].q", given[i].q, 5);
+        if ((with5 && !all_finite(j5[i], 25)) || (with6 && !all_finite(j6[i], 30))) fail("a non-finite Jacobian");
+        if (st != status[i] || (with5 && !same_bits(r5, j5[i], sizeof r5)) || (with6 && !same_bits(r6, j6[i], sizeof r6))) {
+            fail("row differs from gt_jacobians (batch / gt_jacobians): status %d / %d", status[i], st);
+        }
+    }
+    free(poses);
+    free(given);
+    free(j5);
+    free(j6);
+    free(status);
+}
+
+/* actuator positions along a trajectory (the IK of one, or a drift from the last solution),
+ * or at random, with hostile values now and then */
+static void make_batch_q(double (*q)[5], int n)
+{
+    const int style = below(3);
+    double (*poses)[5] = batch_input(n, sizeof *poses), drift[5];
+    int i, k;
+    if (style == 0) make_batch_poses(poses, n);
+    for (k = 0; k < 5; ++k) drift[k] = uniform(-1e-3, 1e-3);
+    for (i = 0; i < n; ++i) {
+        if (style == 0) {
+            gt_solution s;
+            if (gt_ik(poses[i], have_solution ? last_ok_solution.mode : 0, &s, NULL) == GT_OK || i == 0) {
+                memcpy(q[i], s.q, sizeof q[i]);
+            } else {
+                memcpy(q[i], q[i - 1], sizeof q[i]);
+            }
+        } else if (style == 1) {
+            for (k = 0; k < 5; ++k) q[i][k] = (have_solution ? last_ok_solution.q[k] : 1.0) + i * drift[k];
+        } else {
+            for (k = 0; k < 5; ++k) q[i][k] = uniform(-1.0, 2.0);
+        }
+        if (chance(8)) q[i][below(5)] = hostile();
+    }
+    free(poses);
+}
+
+static void fuzz_fk_track_batch(void)
+{
+    const batch_arguments a = make_batch_arguments(0, 3);
+    const int with_iterations = chance(80), with_guess = chance(70);
+    double (*q)[5] = batch_input(a.rows, sizeof *q), *guess6 = batch_input(6, sizeof(double));
+    double (*poses6)[6] = batch_output(a.rows, sizeof *poses6), last[6];
+    int *iterations = batch_output(a.rows, sizeof *iterations);
+    gt_status *status = batch_output(a.rows, sizeof *status);
+    const int from = a.kind == BATCH_GOOD ? a.rows : 0;
+    const double *guess;
+    gt_status returned;
+    int i, k;
+    make_batch_q(q, a.rows);
+    guess6[0] = last_ok_pose[0];
+    guess6[1] = last_ok_pose[1];
+    guess6[2] = last_ok_pose[2];
+    guess6[3] = last_ok_pose[3];
+    guess6[4] = have_solution ? last_ok_solution.beta : 0.0;
+    guess6[5] = last_ok_pose[4];
+    for (k = 0; k < 6; ++k) {
+        if (chance(30)) guess6[k] += uniform(-0.05, 0.05);
+    }
+    if (chance(10)) guess6[below(6)] = hostile();
+    record_batch("gt_fk_track_batch", &a, -1);
+    record_vector("guess6", with_guess ? guess6 : NULL, 6);
+    returned = gt_fk_track_batch((const double (*)[5])batch_arg(&a, 0, q), a.n, with_guess ? guess6 : NULL,
+                                 batch_arg(&a, 1, poses6), optional_arg(&a, with_iterations, iterations),
+                                 batch_arg(&a, 2, status));
+    count_batch(F_FK_TRACK_BATCH, &a, returned, status);
+    check_untouched(poses6, from, a.rows, sizeof *poses6, "poses6");
+    check_untouched(iterations, with_iterations ? from : 0, a.rows, sizeof *iterations, "iterations");
+    check_untouched(status, from, a.rows, sizeof *status, "status");
+    /* the documented order: each q from the pose of the last one solved before it */
+    guess = with_guess ? guess6 : NULL;
+    for (i = 0; a.kind == BATCH_GOOD && i < a.rows; ++i) {
+        double p6[6];
+        int it;
+        gt_status st;
+        memset(p6, SENTINEL, sizeof p6);
+        memset(&it, SENTINEL, sizeof it);
+        record_batch("gt_fk_track_batch", &a, i);
+        record_vector("q[row]", q[i], 5);
+        record_vector("guess6 of the row", guess, 6);
+        st = gt_fk(q[i], guess, p6, with_iterations ? &it : NULL);
+        if (!all_finite(poses6[i], 6)) fail("a non-finite pose6");
+        if (with_iterations && (iterations[i] < 0 || iterations[i] > GT_FK_MAX_ITERATIONS)) fail("iterations %d", iterations[i]);
+        if (st != status[i] || !same_bits(p6, poses6[i], sizeof p6) || (with_iterations && it != iterations[i])) {
+            fail("row differs from gt_fk (batch / gt_fk): status %d / %d", status[i], st);
+        }
+        if (st == GT_OK) {
+            memcpy(last, p6, sizeof last);
+            guess = last;
+        }
+    }
+    free(q);
+    free(guess6);
+    free(poses6);
+    free(iterations);
+    free(status);
+}
+
+static void fuzz_constraints_batch(void)
+{
+    const batch_arguments a = make_batch_arguments(1, 3);
+    const int with_phi = chance(85), with_dpose = chance(75), with_dq = chance(75);
+    double (*poses)[5] = batch_input(a.rows, sizeof *poses);
+    double (*poses6)[6] = batch_input(a.rows, sizeof *poses6), (*q)[5] = batch_input(a.rows, sizeof *q);
+    double (*phi)[6] = batch_output(a.rows, sizeof *phi), (*dpose)[36] = batch_output(a.rows, sizeof *dpose);
+    double (*dq)[30] = batch_output(a.rows, sizeof *dq);
+    gt_status *status = batch_output(a.rows, sizeof *status);
+    const int from = a.kind == BATCH_GOOD ? a.rows : 0;
+    gt_status returned;
+    int i, k;
+    make_batch_poses(poses, a.rows);
+    for (i = 0; i < a.rows; ++i) {
+        gt_solution s;
+        const int solved = chance(60) && gt_ik(poses[i], below(8), &s, NULL) == GT_OK;
+        for (k = 0; k < 3; ++k) poses6[i][k] = poses[i][k];
+        poses6[i][3] = poses[i][3];
+        poses6[i][4] = solved ? s.beta : (chance(85) ? uniform(-PI, PI) : hostile());
+        poses6[i][5] = poses[i][4];
+        for (k = 0; k < 5; ++k) q[i][k] = solved ? s.q[k] : (chance(85) ? uniform(-1.0, 2.0) : hostile());
+    }
+    record_batch("gt_constraints_batch", &a, -1);
+    record_int("outputs (phi, dpose, dq)", with_phi * 4 + with_dpose * 2 + with_dq);
+    returned = gt_constraints_batch((const double (*)[6])batch_arg(&a, 0, poses6), (const double (*)[5])batch_arg(&a, 1, q),
+                                    a.n, a.threads, optional_arg(&a, with_phi, phi), optional_arg(&a, with_dpose, dpose),
+                                    optional_arg(&a, with_dq, dq), batch_arg(&a, 2, status));
+    count_batch(F_CONSTRAINTS_BATCH, &a, returned, status);
+    check_untouched(phi, with_phi ? from : 0, a.rows, sizeof *phi, "phi");
+    check_untouched(dpose, with_dpose ? from : 0, a.rows, sizeof *dpose, "dphi_dpose");
+    check_untouched(dq, with_dq ? from : 0, a.rows, sizeof *dq, "dphi_dq");
+    check_untouched(status, from, a.rows, sizeof *status, "status");
+    for (i = 0; a.kind == BATCH_GOOD && i < a.rows; ++i) {
+        double r_phi[6], r_dpose[36], r_dq[30];
+        gt_status st;
+        memset(r_phi, SENTINEL, sizeof r_phi);
+        memset(r_dpose, SENTINEL, sizeof r_dpose);
+        memset(r_dq, SENTINEL, sizeof r_dq);
+        st = gt_constraints(poses6[i], q[i], with_phi ? r_phi : NULL, with_dpose ? r_dpose : NULL, with_dq ? r_dq : NULL);
+        record_batch("gt_constraints_batch", &a, i);
+        record_vector("poses6[row]", poses6[i], 6);
+        record_vector("q[row]", q[i], 5);
+        if ((with_phi && !all_finite(phi[i], 6)) || (with_dpose && !all_finite(dpose[i], 36))
+            || (with_dq && !all_finite(dq[i], 30))) {
+            fail("a non-finite output");
+        }
+        if (st != status[i] || (with_phi && !same_bits(r_phi, phi[i], sizeof r_phi))
+            || (with_dpose && !same_bits(r_dpose, dpose[i], sizeof r_dpose))
+            || (with_dq && !same_bits(r_dq, dq[i], sizeof r_dq))) {
+            fail("row differs from gt_constraints (batch / gt_constraints): status %d / %d", status[i], st);
+        }
+    }
+    free(poses);
+    free(poses6);
+    free(q);
+    free(phi);
+    free(dpose);
+    free(dq);
+    free(status);
+}
+
+static void fuzz_batch(void)
+{
+    switch (below(6)) {
+    case 0: fuzz_ik_batch(); break;
+    case 1: fuzz_ik_all_batch(); break;
+    case 2: fuzz_ik_track_batch(); break;
+    case 3: fuzz_jacobians_batch(); break;
+    case 4: fuzz_fk_track_batch(); break;
+    default: fuzz_constraints_batch();
+    }
+}
+
 /* ---------------------------------------------------------------- the planner */
 
 #define MOVES_CAPACITY (GT_PATH_MAX_POINTS + 4)
@@ -847,10 +1411,13 @@ int main(int argc, char **argv)
         fuzz_names();
         if (chance(10)) fuzz_path();
         if (chance(3)) fuzz_corrupt_path();
+        if (below(20) == 0) fuzz_batch(); /* one call in 20 iterations: the run's time stays about the same */
     }
     for (f = 0; f < N_FUNCTIONS; ++f) total += calls[f];
     printf("fuzz_kinematics: %ld iterations (seed %llu) in %.1f s, %ld calls, no failure; worst link error of an ok "
            "answer %.2g m\n", iteration, seed, seconds_now() - start, total, worst_error);
     for (f = 0; f < N_FUNCTIONS; ++f) printf("  %-36s %10ld calls %10ld ok\n", function_names[f], calls[f], oks[f]);
+    printf("batch functions: %ld rows compared bit for bit with the single-pose functions (%ld ok), %ld calls on more "
+           "than one thread, %ld bad arguments refused\n", batch_rows, batch_rows_ok, batch_threaded_calls, batch_refused);
     return 0;
 }
