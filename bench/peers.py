@@ -456,6 +456,20 @@ def markdown(results: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+README = BENCH.parent / "README.md"
+README_MARKS = ("<!-- bench/results.md: begin (bench/peers.py writes it) -->", "<!-- bench/results.md: end -->")
+
+
+def include_in_readme(table: str) -> None:
+    """The table between the README's marks (the README's copy of bench/results.md)."""
+    text = README.read_text(encoding="utf-8")
+    begin, end = README_MARKS
+    if begin not in text or end not in text:
+        sys.exit(f"bench/peers.py: README.md has no {begin} ... {end} section for the table")
+    head, rest = text.split(begin, 1)
+    README.write_text(head + begin + "\n" + table + rest[rest.index(end):], encoding="utf-8")
+
+
 def main() -> None:
     started = time.perf_counter()
     geometry = load_geometry()
@@ -481,6 +495,7 @@ def main() -> None:
     (BENCH / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     table = markdown(results)
     (BENCH / "results.md").write_text(table)
+    include_in_readme(table)
     print(table)
     if results["run_time_s"] > TIME_LIMIT:
         sys.exit(f"bench/peers.py: the run took {results['run_time_s']:.0f} s, more than {TIME_LIMIT:.0f} s")
