@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import json
+import os
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -206,12 +207,23 @@ def _import_kernels(path: Path, content_hash: str) -> ModuleType:
     return module
 
 
-_libraries: dict[Path, object] = {}
+_libraries: dict[str, object] = {}
 
 
 def _folder_library(path: Path, geometry_hash: str, name: str):
+    """The folder's library, loaded once per content: through a link named by its hash in the
+    cache, because the dynamic loader serves a path it has loaded before from memory, and a
+    folder generated again in the same place would otherwise keep its first library."""
     from .c_backend import CLibrary
 
-    if path not in _libraries:
-        _libraries[path] = CLibrary(path, geometry_hash, f"the C library of {name}")
-    return _libraries[path]
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    if digest not in _libraries:
+        link = resources.cache_folder("machines") / f"libgantrytau-{digest}.so"
+        if not (link.exists() and link.resolve() == path.resolve()):
+            link.parent.mkdir(parents=True, exist_ok=True)
+            temporary = link.with_name(f".{link.name}.{os.getpid()}")
+            temporary.unlink(missing_ok=True)
+            temporary.symlink_to(path.resolve())
+            os.replace(temporary, link)
+        _libraries[digest] = CLibrary(link, geometry_hash, f"the C library of {name}")
+    return _libraries[digest]
