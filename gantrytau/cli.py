@@ -563,6 +563,13 @@ def cmd_demo(args) -> int:
     except OSError as error:
         raise UsageError(f"--output {output}: cannot make the folder ({error.strerror or error})") from None
     _print_seed_poses(_kinematics(args.backend, args.machine))
+    from gantrytau.drawing import draw
+
+    # the seed's two test poses drawn as its Figs 2.13-2.16
+    for index, (_, pose) in enumerate(SEED_POSES[1:], start=1):
+        figure = output / f"robot_simulation{index}.png"
+        draw(pose, machine=args.machine, out=figure, backend=args.backend)
+        print(f"  drew Simulation {index} into {figure}")
     status = 0
     # the shipped paths, planned and checked through the IK, with their plots
     for name in ("short_path", "long_path"):
@@ -672,6 +679,11 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--output", default="build/demo", help="folder for the paths' CSV and plots (default build/demo)")
     backend(demo)
     demo.set_defaults(run=cmd_demo)
+
+    from gantrytau import drawing, info
+
+    info.register(sub)
+    drawing.register(sub)
     # argparse takes "-2e-1" for an option (its test for a negative number knows no exponent);
     # no option of ours looks like a number, so every negative number is a value
     for each in (parser, *sub.choices.values()):

@@ -9,12 +9,22 @@ machine of this kind (the bounds below; the message names the field). What the k
 needs of the values together (distinct joints, links that reach, a reachable and well
 conditioned home pose) is checked by `gantrytau.geometry_check`, which `gantrytau regenerate`
 runs before it writes anything.
+
+The optional joint table (`[joints.NAME]`, seed section 2.1) lists every joint of the machine:
+its kind (which fixes its freedoms, `JOINT_FREEDOMS`), the two bodies it joins, the actuator
+that drives it if any, and a source note per value ("seed", "seed, <where in the seed>" or
+"assumed"). `gantrytau.mobility` counts the machine's degrees of freedom from it (seed eq.
+2.1-2.2). Loading checks the table's structure: known kinds, two distinct named bodies, the
+actuators q1..q5 at most once each and only on a one-freedom joint, and every body joined to
+the ground (so "ground" and "platform" must appear). A geometry without the table loads as
+before (`Geometry.joints` is None) and hashes as before.
 """
 from __future__ import annotations
 
 import dataclasses
 import hashlib
 import math
+import re
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -29,6 +39,15 @@ LINK_NAMES = ("A", "B", "C", "D", "E", "F")
 CART_OF_LINK = {"A": 1, "B": 2, "C": 2, "D": 3, "E": 3, "F": 3}
 TELESCOPIC_LINKS = {"C": 4, "F": 5}
 SOURCES = ("seed", "assumed")
+
+# The joint table: each kind and the freedoms (f_i of seed eq. 2.1) it allows.
+JOINT_FREEDOMS = {"prismatic": 1, "revolute": 1, "universal": 2, "spherical": 3}
+ACTUATORS = ("q1", "q2", "q3", "q4", "q5")
+GROUND, PLATFORM = "ground", "platform"
+MAX_JOINTS = 100                          # far more than the 17 of this machine
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
+# a joint's source note: "seed", "assumed", or "seed, <where in the seed>" (section, equation)
+_SEED_WHERE = re.compile(r"seed, [ -~]{1,80}")
 
 DEFAULT_GEOMETRY_FILE = resources.folder("geometry") / "gantry_tau_default.toml"
 
@@ -64,11 +83,26 @@ class Link:
 
 
 @dataclass(frozen=True)
+class Joint:
+    name: str
+    kind: str                      # a key of JOINT_FREEDOMS
+    bodies: tuple[str, str]        # the two bodies it joins
+    actuator: str | None           # "q1".."q5" when the joint is driven
+    sources: tuple[tuple[str, str], ...]
+
+    @property
+    def freedoms(self) -> int:
+        return JOINT_FREEDOMS[self.kind]
+
+
+@dataclass(frozen=True)
 class Geometry:
     links: tuple[Link, ...]
     home_pose: tuple[Fraction, ...]  # X, Y, Z, alpha, gamma
     source_file: str
     source_text: str = field(default="", compare=False)  # the file as read, for the copy in generated/
+    joints: tuple[Joint, ...] | None = None  # the joint table in file order, None when the file has none
+    home_source: str | None = field(default=None, compare=False)  # the home pose's source note
 
     def link(self, name: str) -> Link:
         return self.links[LINK_NAMES.index(name)]
@@ -82,6 +116,10 @@ class Geometry:
                 f"b={list(map(str, link.base_offset))} L={link.length} locked={link.locked_length}"
             )
         rows.append(f"home={list(map(str, self.home_pose))}")
+        # the joint table when there is one (a geometry without it keeps the hash it had before);
+        # source notes, of links and joints alike, are not values and are not hashed
+        for joint in self.joints or ():
+            rows.append(f"joint {joint.name} kind={joint.kind} bodies={list(joint.bodies)} actuator={joint.actuator}")
         return "\n".join(rows) + "\n"
 
     def content_hash(self) -> str:
@@ -204,7 +242,7 @@ def _check_arm3_triangle(links: dict[str, Link]) -> None:
         raise GeometryError("links.E.base_offset: same (y, z) as links.D.base_offset; D and E cannot fix beta")
 
 
-def _parse_home(table) -> tuple[Fraction, ...]:
+def _parse_home(table) -> tuple[tuple[Fraction, ...], str]:
     if not isinstance(table, dict):
         raise GeometryError("home: missing (expected a table with pose = [X, Y, Z, alpha, gamma])")
     _check_keys(table, "home")
@@ -221,7 +259,113 @@ def _parse_home(table) -> tuple[Fraction, ...]:
                      for i, v in enumerate(pose[:3]))
     angles = tuple(_in_range(v, f"home.pose[{i}]", HOME_ANGLE_LIMIT, "rad", "pi")
                    for i, v in enumerate(pose[3:], start=3))
-    return position + angles
+    return position + angles, source
+
+
+_JOINT_KEYS = {"kind", "bodies", "actuator", "source"}
+_JOINT_VALUE_KEYS = ("actuator", "bodies", "kind")
+
+
+def _joint_source(value, field: str) -> str:
+    if not isinstance(value, str) or not (value in SOURCES or _SEED_WHERE.fullmatch(value)):
+        raise GeometryError(f'{field}: must be "seed", "seed, <where in the seed>" (at most 80 printable ASCII '
+                            f'characters) or "assumed", got {_shown(value)}')
+    return value
+
+
+def _body_name(value, field: str) -> str:
+    if not isinstance(value, str) or not _NAME.fullmatch(value):
+        raise GeometryError(f"{field}: a body is named by a letter then letters, digits or _ (at most 32), "
+                            f"got {_shown(value)}")
+    return value
+
+
+def _parse_joint(name: str, table, prefix: str) -> Joint:
+    if not isinstance(table, dict):
+        raise GeometryError(f"{prefix}: expected a table with kind, bodies, source (and actuator), got {_shown(table)}")
+    _check_keys(table, prefix)
+    for key in sorted(table):
+        if key not in _JOINT_KEYS:
+            raise GeometryError(f"{prefix}.{key}: unknown key (allowed: {', '.join(sorted(_JOINT_KEYS))})")
+    for key in ("bodies", "kind", "source"):
+        if key not in table:
+            raise GeometryError(f"{prefix}.{key}: missing")
+
+    kind = table["kind"]
+    if not isinstance(kind, str) or kind not in JOINT_FREEDOMS:
+        kinds = ", ".join(f"{k} ({f} DoF)" for k, f in JOINT_FREEDOMS.items())
+        raise GeometryError(f"{prefix}.kind: must be one of {kinds}, got {_shown(kind)}")
+    bodies = table["bodies"]
+    if not isinstance(bodies, list) or len(bodies) != 2:
+        raise GeometryError(f"{prefix}.bodies: expected the two bodies it joins, [\"body\", \"body\"], "
+                            f"got {_shown(bodies)}")
+    first, second = (_body_name(b, f"{prefix}.bodies[{i}]") for i, b in enumerate(bodies))
+    if first == second:
+        raise GeometryError(f"{prefix}.bodies: a joint joins two different bodies, got {first!r} twice")
+    actuator = table.get("actuator")
+    if actuator is not None:
+        if not isinstance(actuator, str) or actuator not in ACTUATORS:
+            raise GeometryError(f"{prefix}.actuator: must be one of {', '.join(ACTUATORS)}, got {_shown(actuator)}")
+        if JOINT_FREEDOMS[kind] != 1:
+            raise GeometryError(f"{prefix}.actuator: {actuator} drives one freedom, and a {kind} joint has "
+                                f"{JOINT_FREEDOMS[kind]}")
+
+    value_keys = [key for key in _JOINT_VALUE_KEYS if key in table]
+    source = table["source"]
+    if not isinstance(source, dict):
+        raise GeometryError(f"{prefix}.source: expected a table naming the source of each value")
+    _check_keys(source, f"{prefix}.source")
+    for key in sorted(source):
+        if key not in value_keys:
+            raise GeometryError(f"{prefix}.source.{key}: names no value of this joint")
+        _joint_source(source[key], f"{prefix}.source.{key}")
+    for key in value_keys:
+        if key not in source:
+            raise GeometryError(f"{prefix}.source.{key}: missing (every value needs its source)")
+    return Joint(name=name, kind=kind, bodies=(first, second), actuator=actuator,
+                 sources=tuple(sorted(source.items())))
+
+
+def _parse_joints(table) -> tuple[Joint, ...]:
+    if not isinstance(table, dict) or not table:
+        raise GeometryError(f"joints: expected tables joints.NAME (kind, bodies, source), got {_shown(table)}")
+    _check_keys(table, "joints")
+    if len(table) > MAX_JOINTS:
+        raise GeometryError(f"joints: {len(table)} joints, at most {MAX_JOINTS}")
+    joints = []
+    driven: dict[str, str] = {}
+    for name, value in table.items():
+        if not _NAME.fullmatch(name):
+            shown = name if len(name) <= 40 else _shown(name)
+            raise GeometryError(f"joints.{shown}: a joint is named by a letter then letters, digits or _ "
+                                "(at most 32)")
+        joint = _parse_joint(name, value, f"joints.{name}")
+        if joint.actuator is not None:
+            if joint.actuator in driven:
+                raise GeometryError(f"joints.{name}.actuator: {joint.actuator} already drives "
+                                    f"joints.{driven[joint.actuator]}")
+            driven[joint.actuator] = name
+        joints.append(joint)
+    # every body joined to the ground, through the joints (one rigid machine, not loose parts)
+    neighbours: dict[str, set[str]] = {}
+    for joint in joints:
+        a, b = joint.bodies
+        neighbours.setdefault(a, set()).add(b)
+        neighbours.setdefault(b, set()).add(a)
+    for needed in (GROUND, PLATFORM):
+        if needed not in neighbours:
+            raise GeometryError(f"joints: no joint touches the body {needed!r} (every machine has a {needed})")
+    reached, todo = {GROUND}, [GROUND]
+    while todo:
+        for other in neighbours[todo.pop()] - reached:
+            reached.add(other)
+            todo.append(other)
+    for joint in joints:
+        if joint.bodies[0] not in reached:
+            loose = sorted(set(neighbours) - reached)
+            raise GeometryError(f"joints.{joint.name}.bodies: not joined to the ground through the joints "
+                                f"(bodies {', '.join(loose)})")
+    return tuple(joints)
 
 
 def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
@@ -231,8 +375,8 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
             raise GeometryError("top level: expected a table")
         _check_keys(data, "top level")
         for key in sorted(data):
-            if key not in ("links", "home"):
-                raise GeometryError(f"{key}: unknown key (allowed: home, links)")
+            if key not in ("links", "home", "joints"):
+                raise GeometryError(f"{key}: unknown key (allowed: home, joints, links)")
         if "links" not in data or not isinstance(data["links"], dict):
             raise GeometryError("links: missing (expected tables links.A .. links.F)")
         table = data["links"]
@@ -245,10 +389,12 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
                 raise GeometryError(f"links.{name}: missing joint")
         links = {name: _parse_link(name, table[name], f"links.{name}") for name in LINK_NAMES}
         _check_arm3_triangle(links)
-        home = _parse_home(data.get("home"))
+        home, home_source = _parse_home(data.get("home"))
+        joints = _parse_joints(data["joints"]) if "joints" in data else None
     except GeometryError as error:
         raise GeometryError(where + str(error)) from None
-    return Geometry(links=tuple(links[n] for n in LINK_NAMES), home_pose=home, source_file=source_file)
+    return Geometry(links=tuple(links[n] for n in LINK_NAMES), home_pose=home, source_file=source_file,
+                    joints=joints, home_source=home_source)
 
 
 def load_geometry(path: str | Path = DEFAULT_GEOMETRY_FILE) -> Geometry:

@@ -30,7 +30,7 @@ extern "C" {
 #define GT_MAX_LENGTH 100  /* m: |X|, |Y|, |Z| and |q_i| beyond this are GT_INVALID_INPUT */
 #define GT_MAX_ANGLE 100  /* rad: |alpha|, |gamma| and an input |beta| beyond this are GT_INVALID_INPUT (beta_previous: any finite value) */
 /* the geometry compiled in: gantry_tau_default.toml; a hash of its values (gantrytau/geometry.py) */
-#define GT_GEOMETRY_HASH "4f5a995d7fd22b5b"
+#define GT_GEOMETRY_HASH "ffe248f587d0fcf0"
 
 typedef enum {
     GT_OK = 0,
