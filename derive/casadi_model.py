@@ -155,6 +155,11 @@ def casadi_functions(geometry: Geometry) -> dict[str, ca.Function]:
     jacobian_5x5(p5, beta, signs) -> 5x5     total dq/d(p5) with beta = beta(p5); valid only where
                                              beta is a real root of N on the branch signs[2]
                                              (so that Phi_D = Phi_E = 0)
+    link_velocities(p5, beta, signs, rates5) -> beta_dot, q_dot[5], platform joint velocities (6x3),
+                                             base joint velocities (6x3), link angular velocities
+                                             (u x u_dot) / |u|^2 (6x3), link length rates [6]; u_dot
+                                             and the length rates by AD of u(pose6) = Kp - Kb(q(pose6))
+                                             along pose6_dot = (rates, beta_dot from D and E)
     """
     x, y, z, alpha, beta, gamma = (ca.SX.sym(n) for n in ("X", "Y", "Z", "alpha", "beta", "gamma"))
     tcp = ca.vertcat(x, y, z)
@@ -179,7 +184,29 @@ def casadi_functions(geometry: Geometry) -> dict[str, ca.Function]:
     free_columns = [0, 1, 2, 3, 5]  # X, Y, Z, alpha, gamma within pose6
     jac5 = jac6[:, free_columns] + jac6[:, 4] @ dbeta_dp5
 
+    rates = ca.SX.sym("rates", 5)
+    beta_dot = ca.substitute(dbeta_dp5 @ rates, q, q_of_pose)
+    pose6_dot = ca.vertcat(rates[0], rates[1], rates[2], rates[3], beta_dot, rates[4])
+    q_dot = jac6 @ pose6_dot
+    platform_v, base_v, omega, length_rate = [], [], [], []
+    for name in LINK_NAMES:
+        link = geometry.link(name)
+        kp = platform_joint(link, tcp, rot)
+        kb = base_joint(link, cart_of(link, q_of_pose))
+        u = kp - kb
+        u_dot = ca.jacobian(u, pose6) @ pose6_dot
+        platform_v.append(ca.jacobian(kp, pose6) @ pose6_dot)
+        base_v.append(ca.jacobian(kb, pose6) @ pose6_dot)
+        omega.append(ca.cross(u, u_dot) / ca.sumsqr(u))
+        length_rate.append(ca.jacobian(ca.norm_2(u), pose6) @ pose6_dot)
+    velocity_outputs = [beta_dot, q_dot, ca.horzcat(*platform_v).T, ca.horzcat(*base_v).T, ca.horzcat(*omega).T,
+                        ca.vertcat(*length_rate)]
+
     return {
+        "link_velocities": ca.Function("link_velocities", [p5, beta, signs, rates],
+                                       [ca.densify(v) for v in velocity_outputs], ["p5", "beta", "signs", "rates"],
+                                       ["beta_dot", "q_dot", "platform_joint_velocity", "base_joint_velocity",
+                                        "link_angular_velocity", "link_length_rate"]),
         "w_poly_coefficients": ca.Function("w_poly_coefficients", [p5], [ca.densify(coefficients)], ["p5"], ["c"]),
         "phi": ca.Function("phi", [pose6, q], [ca.densify(phi)], ["pose6", "q"], ["phi"]),
         "dphi_dpose": ca.Function("dphi_dpose", [pose6, q], [ca.densify(ca.jacobian(phi, pose6))], ["pose6", "q"], ["dphi_dpose"]),

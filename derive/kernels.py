@@ -17,10 +17,10 @@ from typing import NamedTuple
 
 import sympy as sp
 
-from gantrytau.geometry import Geometry
+from gantrytau.geometry import CART_OF_LINK, LINK_NAMES, Geometry
 
 from . import model, w_polynomial
-from .model import POSE6, X, Y, Z, alpha, beta, ca, cb, cg, gamma, q1, q2, q3, q4, q5, sa, sb, sg
+from .model import POSE5, POSE6, X, Y, Z, alpha, beta, ca, cb, cg, gamma, q1, q2, q3, q4, q5, sa, sb, sg
 
 
 class safe_inverse(sp.Function):
@@ -34,6 +34,9 @@ class safe_sqrt(sp.Function):
 
 
 sign1, sign2 = sp.symbols("sign1 sign2", real=True)  # -1 right-hand, +1 left-hand (eq. 2.47-2.48)
+# the pose rates: dX/dt, dY/dt, dZ/dt (m/s), d(alpha)/dt, d(gamma)/dt (rad/s)
+VX, VY, VZ, WA, WG = sp.symbols("vx vy vz wa wg", real=True)
+RATES5 = (VX, VY, VZ, WA, WG)
 
 TRIG_POSE = (X, Y, Z, ca, sa, cg, sg)
 TRIG_POSE_BETA = TRIG_POSE + (cb, sb)
@@ -192,6 +195,78 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
     )
 
 
+def link_velocities_kernel(geometry: Geometry) -> Kernel:
+    """The inverse velocity kinematics of every link, at an IK solution (pose, beta, q) and the pose rates.
+
+    beta_dot = d(beta)/d(pose5) . rate, with d(beta)/d(pose5) from links D and E as in
+    jacobians_kernel (Cramer's rule on Phi_D = Phi_E = 0 in (beta, q3)); the pose6 rate is then
+    (VX, VY, VZ, alpha_dot, beta_dot, gamma_dot), and q_dot = J5x6 . pose6_dot (= J5x5 . rate).
+    Platform joint velocity: dKp/dpose6 . pose6_dot; base joint velocity: (q_cart_dot, 0, 0).
+    Each link vector u = Kp - Kb has u_dot = dKp/dt - dKb/dt; its length rate is u . u_dot / |u|
+    (0 for A, B, D, E by construction, q4_dot, q5_dot for C, F) and its angular velocity
+    omega = (u x u_dot) / |u|^2: the component perpendicular to the link, as a link between two
+    ball joints has no defined spin about its own axis (taken as zero; omega . u = 0).
+    Also the pivots and the arm-3 determinant of jacobians_kernel and |u|^2 of each link (for
+    the caller's singularity checks).
+    """
+    phi = {name: model.constraint(geometry, name) for name in "ABCDEF"}
+    pivots = {"A": _d(phi["A"], q1), "B": _d(phi["B"], q2), "C": _d(phi["C"], q4),
+              "D": _d(phi["D"], q3), "F": _d(phi["F"], q5)}
+    inv = {name: safe_inverse(model.to_trig_symbols(p)) for name, p in pivots.items()}
+    dd_b, de_b = _d(phi["D"], beta), _d(phi["E"], beta)
+    dd_q, de_q = _d(phi["D"], q3), _d(phi["E"], q3)
+    det = model.to_trig_symbols(dd_b * de_q - dd_q * de_b)
+    # d(beta)/dt from the D and E constraints (jacobians_kernel's dbeta, contracted with the rate)
+    dbeta_rate = sum(-(_d(phi["D"], var) * de_q - dd_q * _d(phi["E"], var)) * rate
+                     for var, rate in zip(POSE5, RATES5))
+    beta_dot = model.to_trig_symbols(dbeta_rate) * safe_inverse(det)
+    pose6_dot = dict(zip(POSE6, (VX, VY, VZ, WA, beta_dot, WG)))
+
+    def rate_of(expr):
+        """d(expr)/dt along pose6_dot at fixed q (trig symbols)."""
+        return sum(model.to_trig_symbols(_d(expr, var)) * pose6_dot[var] for var in POSE6)
+
+    # q_dot: each actuator from the constraint that fixes it (jacobians_kernel's order)
+    q1_dot = -rate_of(phi["A"]) * inv["A"]
+    q2_dot = -rate_of(phi["B"]) * inv["B"]
+    q3_dot = -rate_of(phi["D"]) * inv["D"]
+    q4_dot = -(rate_of(phi["C"]) + model.to_trig_symbols(_d(phi["C"], q2)) * q2_dot) * inv["C"]
+    q5_dot = -(rate_of(phi["F"]) + model.to_trig_symbols(_d(phi["F"], q3)) * q3_dot) * inv["F"]
+    q_dot = (q1_dot, q2_dot, q3_dot, q4_dot, q5_dot)
+    cart_dot = {1: q1_dot, 2: q2_dot, 3: q3_dot}
+
+    platform, base, angular, length_rate, length_squared = [], [], [], [], []
+    for name in LINK_NAMES:
+        kp = model.platform_joint(geometry, name)
+        kp_dot = [rate_of(c) for c in kp]
+        kb_dot = [cart_dot[CART_OF_LINK[name]], sp.Integer(0), sp.Integer(0)]
+        u = [model.to_trig_symbols(c) for c in model.link_vector(geometry, name)]
+        u_dot = [a - b for a, b in zip(kp_dot, kb_dot)]
+        uu = sum(c * c for c in u)
+        inverse_uu = safe_inverse(uu)
+        cross = (u[1] * u_dot[2] - u[2] * u_dot[1], u[2] * u_dot[0] - u[0] * u_dot[2],
+                 u[0] * u_dot[1] - u[1] * u_dot[0])
+        platform += kp_dot
+        base += kb_dot
+        angular += [c * inverse_uu for c in cross]
+        length_rate.append(sum(a * b for a, b in zip(u, u_dot)) * safe_inverse(safe_sqrt(uu)))
+        length_squared.append(uu)
+    return Kernel(
+        name="link_velocities",
+        doc="At an IK solution and the pose rates (VX, VY, VZ, alpha-dot, gamma-dot): beta_dot, q_dot (q1..q5), "
+            "for links A..F the platform and base joint velocities, the angular velocity "
+            "(u x u_dot) / |u|^2 of u = Kp - Kb (no spin about the link's own axis) and the length rate "
+            "u . u_dot / |u|, each 6x3 row-major; the pivots and arm-3 determinant of jacobians, and |u|^2 "
+            "of each link.",
+        inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5)), ("rates", RATES5)),
+        outputs=(scalar("beta_dot", beta_dot), vector("q_dot", q_dot),
+                 vector("platform_joint_velocity", platform), vector("base_joint_velocity", base),
+                 vector("link_angular_velocity", angular), vector("link_length_rate", length_rate),
+                 *(scalar(f"pivot_{n.lower()}", model.to_trig_symbols(pivots[n])) for n in "ABCDF"),
+                 scalar("arm3_determinant", det), vector("link_length_squared", length_squared)),
+    )
+
+
 def constraints_kernel(geometry: Geometry) -> Kernel:
     phi = model.constraints(geometry)
     dphi_dpose = [_d(phi[row], var) for row in range(6) for var in POSE6]
@@ -216,7 +291,8 @@ def constraints_dq_kernel(geometry: Geometry) -> Kernel:
 
 def all_kernels(geometry: Geometry) -> list[Kernel]:
     return [w_poly_kernel(geometry), arm3_kernel(geometry), actuators_kernel(geometry),
-            jacobians_kernel(geometry), constraints_kernel(geometry), constraints_dq_kernel(geometry)]
+            jacobians_kernel(geometry), constraints_kernel(geometry), constraints_dq_kernel(geometry),
+            link_velocities_kernel(geometry)]
 
 
 def geometry_constants(geometry: Geometry) -> list[GeometryConstant]:

@@ -197,6 +197,17 @@ FUNCTIONS = {
                   Param("j5x6", "double", (30,))),
                  "Jacobians at an IK solution of pose5: J5x5 = dq/d(X,Y,Z,alpha,gamma) and the seed's "
                  "J5x6 = dq/d(X,Y,Z,alpha,beta,gamma), row-major, rows q1..q5. Either output may be NULL."),
+        Function("gt_link_velocities", "gt_status",
+                 (_pose(), Param("solution", "gt_solution", pointer=True, const=True), _pose("rates5"),
+                  Param("beta_dot", "double", pointer=True), Param("q_dot", "double", (5,)),
+                  Param("platform_joint_velocity", "double", (18,)), Param("base_joint_velocity", "double", (18,)),
+                  Param("link_angular_velocity", "double", (18,)), Param("link_length_rate", "double", (6,))),
+                 "Inverse velocity kinematics at an IK solution of pose5 for the pose rates rates5 = (dX/dt, "
+                 "dY/dt, dZ/dt in m/s, d(alpha)/dt, d(gamma)/dt in rad/s; held to GT_MAX_LENGTH and GT_MAX_ANGLE "
+                 "as a pose): d(beta)/dt (from links D and E), q_dot (q1..q5), and for links A..F (row-major 6x3) "
+                 "the platform and base joint velocities, the angular velocity (u x du/dt) / |u|^2 of the link "
+                 "vector u = Kp - Kb (no spin about the link's own axis) and the length rate (6; 0 for A, B, D, E, "
+                 "q4_dot, q5_dot for C, F). GT_SINGULAR as gt_jacobians. Any output may be NULL."),
         Function("gt_fk", "gt_status",
                  (Param("q", "double", (5,), const=True), Param("guess6", "double", (6,), const=True),
                   Param("pose6", "double", (6,)), Param("iterations", "int", pointer=True)),

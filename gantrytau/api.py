@@ -96,6 +96,41 @@ class JacobianResult:
                 "J5x5": self.j5x5, "J5x6": self.j5x6}
 
 
+LINK_LETTERS = ("A", "B", "C", "D", "E", "F")
+
+
+@dataclass(slots=True)
+class VelocityResult:
+    """Inverse velocity kinematics at a pose on one branch: beta, q (its IK solution), d(beta)/dt,
+    q_dot and, per link A..F, the platform and base joint velocities (m/s), the angular velocity
+    (rad/s, (u x u_dot) / |u|^2 for u = Kp - Kb: no spin about the link's own axis) and the length
+    rate (m/s: 0 for A, B, D, E, q4_dot and q5_dot for C and F). Zeros (beta, q None) unless "ok"."""
+    pose: tuple[float, ...]
+    rates: tuple[float, ...]
+    status: str
+    link: str | None
+    beta: float | None
+    q: tuple[float, ...] | None
+    beta_dot: float
+    q_dot: list[float]
+    platform_joint_velocity: list[list[float]]
+    base_joint_velocity: list[list[float]]
+    angular_velocity: list[list[float]]
+    length_rate: list[float]
+
+    def as_dict(self) -> dict:
+        links = {name: {"angular_velocity": self.angular_velocity[i], "length_rate": self.length_rate[i],
+                        "platform_joint_velocity": self.platform_joint_velocity[i],
+                        "base_joint_velocity": self.base_joint_velocity[i]}
+                 for i, name in enumerate(LINK_LETTERS)}
+        out = {"pose": list(self.pose), "rates": list(self.rates), "status": self.status, "beta": self.beta,
+               "beta_dot": self.beta_dot, "q": None if self.q is None else list(self.q), "q_dot": self.q_dot,
+               "links": links}
+        if self.link is not None:
+            out["link"] = self.link
+        return out
+
+
 @dataclass(slots=True)
 class FKResult:
     status: str
@@ -156,6 +191,22 @@ class Kinematics:
         status, j5, j6 = self._impl.jacobians(_vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)"),
                                               _scalar(beta, "beta"), _vector(q, 5, "q is q1..q5"))
         return STATUS_NAMES[status], j5, j6
+
+    def velocities(self, pose, rates, mode: str = "000", near_beta: float | None = None) -> VelocityResult:
+        """The IK of pose on the branch (mode, or tracking from near_beta) and the velocities of every
+        link there for the pose rates (dX/dt, dY/dt, dZ/dt, d(alpha)/dt, d(gamma)/dt): a VelocityResult.
+        Its status is the IK's when the IK fails, else that of the velocity kinematics."""
+        rates = _vector(rates, 5, "rates are (VX, VY, VZ, alpha-dot, gamma-dot)")
+        result = self.ik(pose, mode, near_beta)
+        beta = q = None
+        if result.status != "ok":
+            status = abi.STATUS[result.status]
+            values = (0.0, [0.0] * 5, *([[0.0] * 3 for _ in range(6)] for _ in range(3)), [0.0] * 6)
+        else:
+            solution = result.solutions[0]
+            beta, q = solution.beta, solution.q
+            status, *values = self._impl.link_velocities(result.pose, beta, q, rates)
+        return VelocityResult(result.pose, rates, STATUS_NAMES[status], result.link, beta, q, *values)
 
     def constraints(self, pose6, q):
         status, phi, dpose, dq = self._impl.constraints(

@@ -178,6 +178,15 @@ class CLibrary:
         status = self.library.gt_jacobians(_doubles(pose5, 5), ctypes.byref(solution), j5, j6)
         return status, [list(j5[5 * r:5 * r + 5]) for r in range(5)], [list(j6[6 * r:6 * r + 6]) for r in range(5)]
 
+    def link_velocities(self, pose5, beta, q, rates5):
+        solution = _Solution(float(beta), _doubles(q, 5), 0)
+        beta_dot, q_dot, length_rate = ctypes.c_double(), (ctypes.c_double * 5)(), (ctypes.c_double * 6)()
+        platform, base, angular = ((ctypes.c_double * 18)() for _ in range(3))
+        status = self.library.gt_link_velocities(_doubles(pose5, 5), ctypes.byref(solution), _doubles(rates5, 5),
+                                                 ctypes.byref(beta_dot), q_dot, platform, base, angular, length_rate)
+        rows = [[list(v[3 * r:3 * r + 3]) for r in range(6)] for v in (platform, base, angular)]
+        return (status, beta_dot.value, list(q_dot), *rows, list(length_rate))
+
     def constraints(self, pose6, q):
         phi, dpose, dq = (ctypes.c_double * 6)(), (ctypes.c_double * 36)(), (ctypes.c_double * 30)()
         status = self.library.gt_constraints(_doubles(pose6, 6), _doubles(q, 5), phi, dpose, dq)
@@ -349,6 +358,10 @@ def jacobians(pose5, beta, q):
     return default().jacobians(pose5, beta, q)
 
 
+def link_velocities(pose5, beta, q, rates5):
+    return default().link_velocities(pose5, beta, q, rates5)
+
+
 def constraints(pose6, q):
     return default().constraints(pose6, q)
 
@@ -357,7 +370,7 @@ def fk(q, guess6=None):
     return default().fk(q, guess6)
 
 
-__all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "constraints", "fk", "build_library", "CLibrary"]
+__all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "link_velocities", "constraints", "fk", "build_library", "CLibrary"]
 
 
 # ---------------------------------------------------------------- batches (numpy arrays in and out)

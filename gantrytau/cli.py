@@ -581,6 +581,13 @@ def cmd_demo(args) -> int:
             status = 1
             continue
         print(f"  planned and pre-flight checked; wrote {csv_file} and {plot_file}")
+    # the SHORT PATH animated (8 s at 10 frames per second keep the demo short)
+    from gantrytau.animation import animate
+
+    animation_file = output / "short_path.gif"
+    animate(PATHS / "short_path.toml", animation_file, fps=10, duration=8.0, machine=args.machine,
+            backend=args.backend, progress=False)
+    print(f"  animated the SHORT PATH into {animation_file}")
     # the main job: both FMUs built and co-simulated on the long path
     print("== co-simulation of the long path (controller and plant FMUs, FMI 2, fmpy)")
     csv_file, plot_file = output / "cosim_long_path.csv", output / "cosim_long_path.png"
@@ -680,10 +687,12 @@ def build_parser() -> argparse.ArgumentParser:
     backend(demo)
     demo.set_defaults(run=cmd_demo)
 
-    from gantrytau import drawing, info
+    from gantrytau import animation, drawing, info, velocities
 
+    velocities.register(sub)
     info.register(sub)
     drawing.register(sub)
+    animation.register(sub)
     # argparse takes "-2e-1" for an option (its test for a negative number knows no exponent);
     # no option of ours looks like a number, so every negative number is a value
     for each in (parser, *sub.choices.values()):

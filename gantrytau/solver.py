@@ -521,6 +521,33 @@ class PythonSolver:
         # past these checks no entry can overflow within the input range (see the C)
         return OK, [j5[5 * r:5 * r + 5] for r in range(5)], [j6[6 * r:6 * r + 6] for r in range(5)]
 
+    def link_velocities(self, pose5, beta, q, rates5):
+        """(status, beta_dot, q_dot[5], platform_joint_velocity 6x3 rows, base_joint_velocity 6x3 rows,
+        link_angular_velocity 6x3 rows, link_length_rate[6]) for links A..F; zeros unless ok.
+
+        The angular velocity of a link is (u x u_dot) / |u|^2 for u = Kp - Kb: a link between two
+        ball joints has no spin about its own axis, so that component is zero by definition."""
+        def result(status, out=None):
+            if out is None:
+                return (status, 0.0, [0.0] * 5, *([[0.0] * 3 for _ in range(6)] for _ in range(3)), [0.0] * 6)
+            rows = [[list(v[3 * r:3 * r + 3]) for r in range(6)] for v in
+                    (out.platform_joint_velocity, out.base_joint_velocity, out.link_angular_velocity)]
+            return (status, out.beta_dot, list(out.q_dot), *rows, list(out.link_length_rate))
+
+        if (not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q)
+                or not _valid_pose5(rates5)):
+            return result(INVALID_INPUT)
+        out = self.kernels.link_velocities(_trig_pose(pose5, beta), list(q), list(rates5))
+        pivots = (out.pivot_a, out.pivot_b, out.pivot_d, out.pivot_c, out.pivot_f)  # of q1..q5
+        if any(abs(p) <= 2.0 * SINGULAR_PIVOT for p in pivots) or abs(out.arm3_determinant) <= SINGULAR_DETERMINANT:
+            return result(SINGULAR)
+        # a link of (near) zero length has no direction: its angular velocity is undefined
+        if not all(uu > SINGULAR_PIVOT * SINGULAR_PIVOT for uu in out.link_length_squared):
+            return result(SINGULAR)
+        if not all(_finite(v) if isinstance(v, list) else math.isfinite(v) for v in out):  # bounded past these checks (as jacobians'); kept as the guarantee
+            return result(SINGULAR)
+        return result(OK, out)
+
     def constraints(self, pose6, q):
         """(status, phi[6], dphi_dpose 6x6 rows, dphi_dq 6x5 rows)."""
         zeros = [0.0] * 6, [[0.0] * 6 for _ in range(6)], [[0.0] * 5 for _ in range(6)]
@@ -577,5 +604,6 @@ ik_all = _DEFAULT.ik_all
 ik = _DEFAULT.ik
 ik_track = _DEFAULT.ik_track
 jacobians = _DEFAULT.jacobians
+link_velocities = _DEFAULT.link_velocities
 constraints = _DEFAULT.constraints
 fk = _DEFAULT.fk

@@ -12,6 +12,7 @@ KERNELS = {
     "jacobians": (9, 5),
     "constraints": (9, 5),
     "constraints_dq": (9, 5),
+    "link_velocities": (9, 5, 5),
 }
 
 

@@ -93,7 +93,7 @@ def test_demo_prints_the_seed_poses_and_plots_the_paths(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cosim_long_path.csv", "cosim_long_path.png",
                                                          "long_path.csv", "long_path.png", "robot_simulation1.png",
                                                          "robot_simulation2.png", "short_path.csv",
-                                                         "short_path.png"]
+                                                         "short_path.gif", "short_path.png"]
     assert "long_path.toml: FMI 2, feed-forward 1, step 0.001 s: max TCP error" in out
 
 

@@ -38,7 +38,8 @@ def longer_d(tmp_path_factory):
 
 def test_the_default_solver_is_the_module_level_api():
     assert solver._DEFAULT.kernels is default_kernels
-    for name in ("arm3_roots", "beta_roots", "ik_all", "ik", "ik_track", "jacobians", "constraints", "fk"):
+    for name in ("arm3_roots", "beta_roots", "ik_all", "ik", "ik_track", "jacobians", "link_velocities", "constraints",
+                 "fk"):
         assert getattr(solver, name) == getattr(solver._DEFAULT, name), name
 
 

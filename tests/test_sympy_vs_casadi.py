@@ -83,3 +83,20 @@ def test_constraints_and_their_jacobians_agree(random_poses, c_kinematics, sympy
                     _relative(np.reshape(dpose, (6, 6)), casadi_model["dphi_dpose"](pose6, q)),
                     _relative(np.reshape(dq, (6, 5)), casadi_model["dphi_dq"](pose6, q)))
     assert worst <= 1e-12
+
+
+def test_link_velocities_agree(random_poses, c_kinematics, sympy_model, casadi_model):
+    """The link_velocities kernel against CasADi's AD of the joint positions along pose6_dot."""
+    rng = np.random.default_rng(4)
+    worst = 0.0
+    for pose in random_poses[:200]:
+        rates = rng.uniform(-0.5, 0.5, 5)
+        for s in c_kinematics.ik(pose, all_solutions=True).solutions:
+            signs = [1.0 if s.mode[i] == "1" else -1.0 for i in range(3)]
+            values = sympy_model["link_velocities"](*_trig(pose, s.beta), *s.q, *rates)
+            ours = values[:1 + 5 + 18 * 3 + 6]   # beta_dot, q_dot, the three 6x3, the length rates
+            theirs = np.concatenate([np.ravel(np.asarray(v)) for v in
+                                     casadi_model["link_velocities"](pose, s.beta, signs, rates)])
+            # relative to max(1, the largest velocity); the largest seen is ~2e-12
+            worst = max(worst, _relative(ours, theirs))
+    assert worst <= 1e-11, worst

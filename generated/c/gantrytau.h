@@ -84,6 +84,16 @@ gt_status gt_beta_roots(const double pose5[5], double beta[GT_MAX_BETA_ROOTS], d
 gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, double j5x5[25], double j5x6[30]);
 
 /*
+ * Inverse velocity kinematics at an IK solution of pose5 for the pose rates rates5 = (dX/dt,
+ * dY/dt, dZ/dt in m/s, d(alpha)/dt, d(gamma)/dt in rad/s; held to GT_MAX_LENGTH and GT_MAX_ANGLE
+ * as a pose): d(beta)/dt (from links D and E), q_dot (q1..q5), and for links A..F (row-major 6x3)
+ * the platform and base joint velocities, the angular velocity (u x du/dt) / |u|^2 of the link
+ * vector u = Kp - Kb (no spin about the link's own axis) and the length rate (6; 0 for A, B, D, E,
+ * q4_dot, q5_dot for C, F). GT_SINGULAR as gt_jacobians. Any output may be NULL.
+ */
+gt_status gt_link_velocities(const double pose5[5], const gt_solution *solution, const double rates5[5], double *beta_dot, double q_dot[5], double platform_joint_velocity[18], double base_joint_velocity[18], double link_angular_velocity[18], double link_length_rate[6]);
+
+/*
  * Forward kinematics: pose6 from q by Newton on the six constraints. guess6 may be NULL (then the
  * home pose). iterations may be NULL.
  */

@@ -854,3 +854,355 @@ def constraints_dq_batch(pose, q):
     rows = pose.shape[0]
     values = _constraints_dq_values(pose[:, 0], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], q[:, 3], q[:, 4], _batch_safe_inverse, _batch_safe_sqrt)
     return ConstraintsDq(_batch_output(values[0], rows, False))
+
+
+class LinkVelocities(NamedTuple):
+    """At an IK solution and the pose rates (VX, VY, VZ, alpha-dot, gamma-dot): beta_dot, q_dot (q1..q5), for links A..F the platform and base joint velocities, the angular velocity (u x u_dot) / |u|^2 of u = Kp - Kb (no spin about the link's own axis) and the length rate u . u_dot / |u|, each 6x3 row-major; the pivots and arm-3 determinant of jacobians, and |u|^2 of each link."""
+    beta_dot: float
+    q_dot: list
+    platform_joint_velocity: list
+    base_joint_velocity: list
+    link_angular_velocity: list
+    link_length_rate: list
+    pivot_a: float
+    pivot_b: float
+    pivot_c: float
+    pivot_d: float
+    pivot_f: float
+    arm3_determinant: float
+    link_length_squared: list
+
+
+def _link_velocities_values(X, Y, Z, ca, sa, cg, sg, cb, sb, q1, q2, q3, q4, q5, vx, vy, vz, wa, wg, _safe_inverse, _safe_sqrt):
+    """884 operations; each output as a list of its values."""
+    t0 = (0.2252)*cb
+    t1 = cg*t0
+    t2 = (0.25)*sg
+    t3 = (0.13)*sb
+    t4 = cg*t3
+    t5 = 2.0*X
+    t6 = -t5
+    t7 = 2.0*q3
+    t8 = t4 + t6 + t7
+    t9 = t1 - t2 + t8
+    t10 = (0.13)*cb
+    t11 = cg*t10
+    t12 = (0.2252)*sb
+    t13 = cg*t12
+    t14 = t11 + t13
+    t15 = -t14
+    t16 = (0.065)*sb
+    t17 = cg*t16
+    t18 = (0.1126)*cb
+    t19 = cg*t18
+    t20 = -t17 + t19
+    t21 = X - q3 + t20
+    t22 = ca*t3
+    t23 = sa*t10
+    t24 = sg*t23
+    t25 = sa*t12
+    t26 = ca*t0 + sg*t25
+    t27 = -t22 + t24 + t26
+    t28 = -t27
+    t29 = (0.065)*cb
+    t30 = ca*t29
+    t31 = sa*t16
+    t32 = sg*t31 + t30
+    t33 = (0.1126)*sb
+    t34 = ca*t33
+    t35 = sg*t18
+    t36 = sa*t35
+    t37 = t34 - t36
+    t38 = t32 + t37
+    t39 = 0.188 - Z
+    t40 = -t38 - t39
+    t41 = sa*t0
+    t42 = ca*t12
+    t43 = sg*t42
+    t44 = ca*t10
+    t45 = sa*t3 + sg*t44
+    t46 = -t41 + t43 + t45
+    t47 = -t46
+    t48 = sa*t29
+    t49 = ca*t16
+    t50 = sg*t49
+    t51 = sa*t33
+    t52 = ca*t35 + t51
+    t53 = t48 - t50 + t52
+    t54 = Y + t53 + (-0.125)
+    t55 = t15*t21 + t28*t40 + t47*t54
+    t56 = t1 - t4
+    t57 = t5 + t56 - t7
+    t58 = -t57
+    t59 = (0.125)*sg
+    t60 = -X
+    t61 = q3 + t17 + t60
+    t62 = -t19 + t59 - t61
+    t63 = -Y
+    t64 = (0.125)*cg
+    t65 = ca*t64
+    t66 = -t48 + t50
+    t67 = t52 + t65 + t66
+    t68 = -t63 - t67
+    t69 = t22 - t24
+    t70 = sa*t64
+    t71 = t32 - t34 + t36 + t70
+    t72 = -t39 - t71
+    t73 = t55*t9 - t58*(t62*(-t11 + t13) + t68*(-t41 + t43 - t45) + t72*(t26 + t69))
+    t74 = -2.0*Y
+    t75 = (0.25)*cg
+    t76 = ca*t75
+    t77 = sg*t3
+    t78 = ca*t77
+    t79 = -t23 + t78
+    t80 = sg*t0
+    t81 = ca*t80 + t25
+    t82 = t76 + t79 + t81
+    t83 = 2.0*Y
+    t84 = t23 - t78 + t81
+    t85 = t83 + t84 + (-0.25)
+    t86 = sa*t75
+    t87 = sa*t80
+    t88 = sa*t77 + t44
+    t89 = -t42 + t86 + t87 + t88
+    t90 = 0.376 - 2.0*Z
+    t91 = t42 - t87 + t88
+    t92 = -t90 - t91
+    t93 = t40*t84 + t54*t91
+    t94 = -t77 + t80
+    t95 = ca*t1
+    t96 = ca*t4
+    t97 = t95 - t96
+    t98 = sa*t1
+    t99 = sa*t4
+    t100 = t98 - t99
+    t101 = t100*t40 - t21*t94 + t54*t97
+    t102 = ca*t2
+    t103 = sa*t2
+    t104 = (vx*(-t57*t9 - t58*t9) + vy*(t58*(-t74 - t82) - t85*t9) + vz*(t58*(-t89 - t90) - t9*t92) + wa*(t58*(t68*t89 - t72*t82) - t9*t93) + wg*(-t101*t9 + t58*(t62*(t75 + t77 + t80) + t68*(t102 - t95 - t96) + t72*(t103 - t98 - t99))))*_safe_inverse(t73)
+    t105 = t4 + t5
+    t106 = -2.0*q1 + t105
+    t107 = -t106
+    t108 = 2.0*Z
+    t109 = Y + t66
+    t110 = Z + t32
+    t111 = t110 + (-1.6)
+    t112 = X + t17
+    t113 = -q1 + t112
+    t114 = (-t104*(t109*t45 + t11*t113 - t111*t69) - t106*vx - vy*(t79 + t83) - vz*(t108 + t88 + (-3.2)) - wa*(-t109*t88 + t111*t79) - wg*(t109*t96 + t111*t99 - t113*t77))*_safe_inverse(t107)
+    t115 = 2.0*q2
+    t116 = t115 + t56 + t59 + t6
+    t117 = -t65 + t84
+    t118 = t70 + t91
+    t119 = t108 + (-2.8)
+    t120 = (0.0625)*cg
+    t121 = ca*t120
+    t122 = -t121 + t53
+    t123 = -t122 - t63 + (-0.3625)
+    t124 = sa*t120
+    t125 = t110 + t37 + (-1.4)
+    t126 = t124 + t125
+    t127 = (0.0625)*sg
+    t128 = -q2 - t127 - t20 - t60
+    t129 = ca*t59
+    t130 = sa*t59
+    t131 = (-t104*(t123*t46 + t126*t27 + t128*t14) + t116*vx - vy*(-t117 - t74 + (-0.725)) - vz*(t118 + t119) - wa*(-t117*t126 - t118*t123) - wg*(t123*(-t129 - t97) + t126*(-t100 - t130) + t128*(-t64 - t77 + t80)))*_safe_inverse(t116)
+    t132 = (-t101*wg - t104*t55 - t57*vx - t85*vy - t92*vz - t93*wa)*_safe_inverse(t58)
+    t133 = -2.0*q4
+    t134 = -t1
+    t135 = t105 - t115 + t134 + t59
+    t136 = t65 + t84
+    t137 = -t70
+    t138 = t137 + t91
+    t139 = t121 + t53
+    t140 = -t139 - t63 + (-0.2375)
+    t141 = -t124
+    t142 = t125 + t141
+    t143 = -t19
+    t144 = -q2 + t112 + t127 + t143
+    t145 = -t95 + t96
+    t146 = -t98 + t99
+    t147 = -2.0*q5
+    t148 = t134 + t2 + t8
+    t149 = t76 + t84
+    t150 = -t86 + t91
+    t151 = t53 + t65
+    t152 = Y + t151 + (-0.25)
+    t153 = t137 + t38
+    t154 = -t153 - t39
+    t155 = -t143 - t59 - t61
+    t156 = sg*t16
+    t157 = cg*t29
+    t158 = t104*t157 - t156*wg + vx
+    t159 = ca*t17
+    t160 = sg*t30 + t31
+    t161 = t104*t160 + t159*wg - t32*wa + vy
+    t162 = sa*t17
+    t163 = sg*t48
+    t164 = -t163 + t49
+    t165 = -t104*t164 + t162*wg + t66*wa + vz
+    t166 = cg*t33
+    t167 = t157 + t166
+    t168 = t104*t167 + vx
+    t169 = t168 + wg*(-t120 - t156 + t35)
+    t170 = ca*t127
+    t171 = ca*t19
+    t172 = -t159 + t171
+    t173 = sa*t18
+    t174 = sg*t34
+    t175 = t160 - t173 + t174
+    t176 = t104*t175 + vy
+    t177 = t176 + wa*(-t124 - t38) + wg*(-t170 - t172)
+    t178 = sa*t127
+    t179 = sa*t19
+    t180 = -t162 + t179
+    t181 = ca*t18 + sg*t51
+    t182 = t163 + t181 - t49
+    t183 = t104*t182 + vz
+    t184 = -t122*wa + t183 + wg*(-t178 - t180)
+    t185 = -t156 + t35
+    t186 = t168 + wg*(t120 + t185)
+    t187 = t159 - t171
+    t188 = t176 + wa*(-t141 - t38) + wg*(t170 + t187)
+    t189 = t162 - t179
+    t190 = -t139*wa + t183 + wg*(t178 + t189)
+    t191 = -t104*t167 + vx
+    t192 = -t185*wg + t191
+    t193 = -t104*t175 + vy
+    t194 = t172*wg + t193 + t38*wa
+    t195 = -t104*t182 + vz
+    t196 = t180*wg + t195 + t53*wa
+    t197 = t104*(-t157 + t166) + vx + wg*(t156 + t35 + t64)
+    t198 = t104*(-t160 - t173 + t174) + t71*wa + vy + wg*(t129 - t159 - t171)
+    t199 = t104*(t164 + t181) - t67*wa + vz + wg*(t130 - t162 - t179)
+    t200 = t191 + wg*(-t185 - t64)
+    t201 = t153*wa + t193 + wg*(-t129 - t187)
+    t202 = t151*wa + t195 + wg*(-t130 - t189)
+    t203 = (t109*t109) + (t111*t111) + (t113*t113)
+    t204 = _safe_inverse(t203)
+    t205 = -t114 + t158
+    t206 = (t123*t123) + (t126*t126) + (t128*t128)
+    t207 = _safe_inverse(t206)
+    t208 = -t131
+    t209 = t169 + t208
+    t210 = (t140*t140) + (t142*t142) + (t144*t144)
+    t211 = _safe_inverse(t210)
+    t212 = t186 + t208
+    t213 = (t21*t21) + (t40*t40) + (t54*t54)
+    t214 = _safe_inverse(t213)
+    t215 = -t132
+    t216 = t192 + t215
+    t217 = (t62*t62) + (t68*t68) + (t72*t72)
+    t218 = _safe_inverse(t217)
+    t219 = t197 + t215
+    t220 = (t152*t152) + (t154*t154) + (t155*t155)
+    t221 = _safe_inverse(t220)
+    t222 = t200 + t215
+    return (
+        [t104],
+        [
+            t114,
+            t131,
+            t132,
+            (-t104*(t14*t144 + t140*t46 + t142*t27) + t131*t135 - t135*vx - vy*(-t136 - t74 + (-0.475)) - vz*(t119 + t138) - wa*(-t136*t142 - t138*t140) - wg*(t140*(t129 + t145) + t142*(t130 + t146) + t144*(t64 + t94)))*_safe_inverse(t133),
+            (-t104*(t15*t155 + t152*t47 + t154*t28) - t132*t148 + t148*vx - vy*(t149 + t83 + (-0.5)) - vz*(-t150 - t90) - wa*(t149*t154 + t150*t152) - wg*(t152*(-t102 - t145) + t154*(-t103 - t146) + t155*(-t75 - t94)))*_safe_inverse(t147),
+],
+        [
+            t158,
+            t161,
+            t165,
+            t169,
+            t177,
+            t184,
+            t186,
+            t188,
+            t190,
+            t192,
+            t194,
+            t196,
+            t197,
+            t198,
+            t199,
+            t200,
+            t201,
+            t202,
+],
+        [
+            t114,
+            0.0,
+            0.0,
+            t131,
+            0.0,
+            0.0,
+            t131,
+            0.0,
+            0.0,
+            t132,
+            0.0,
+            0.0,
+            t132,
+            0.0,
+            0.0,
+            t132,
+            0.0,
+            0.0,
+],
+        [
+            t204*(t109*t165 - t111*t161),
+            t204*(t111*t205 - t113*t165),
+            t204*(-t109*t205 + t113*t161),
+            t207*(t123*t184 - t126*t177),
+            t207*(t126*t209 - t128*t184),
+            t207*(-t123*t209 + t128*t177),
+            t211*(t140*t190 - t142*t188),
+            t211*(t142*t212 - t144*t190),
+            t211*(-t140*t212 + t144*t188),
+            t214*(-t194*t40 + t196*t54),
+            t214*(-t196*t21 + t216*t40),
+            t214*(t194*t21 - t216*t54),
+            t218*(-t198*t72 + t199*t68),
+            t218*(-t199*t62 + t219*t72),
+            t218*(t198*t62 - t219*t68),
+            t221*(t152*t202 - t154*t201),
+            t221*(t154*t222 - t155*t202),
+            t221*(-t152*t222 + t155*t201),
+],
+        [
+            (t109*t161 + t111*t165 + t113*t205)*_safe_inverse(_safe_sqrt(t203)),
+            (t123*t177 + t126*t184 + t128*t209)*_safe_inverse(_safe_sqrt(t206)),
+            (t140*t188 + t142*t190 + t144*t212)*_safe_inverse(_safe_sqrt(t210)),
+            (t194*t54 + t196*t40 + t21*t216)*_safe_inverse(_safe_sqrt(t213)),
+            (t198*t68 + t199*t72 + t219*t62)*_safe_inverse(_safe_sqrt(t217)),
+            (t152*t201 + t154*t202 + t155*t222)*_safe_inverse(_safe_sqrt(t220)),
+],
+        [t107],
+        [t116],
+        [t133],
+        [t58],
+        [t147],
+        [t73],
+        [
+            t203,
+            t206,
+            t210,
+            t213,
+            t217,
+            t220,
+],
+    )
+
+
+def link_velocities(pose, q, rates):
+    """At an IK solution and the pose rates (VX, VY, VZ, alpha-dot, gamma-dot): beta_dot, q_dot (q1..q5), for links A..F the platform and base joint velocities, the angular velocity (u x u_dot) / |u|^2 of u = Kp - Kb (no spin about the link's own axis) and the length rate u . u_dot / |u|, each 6x3 row-major; the pivots and arm-3 determinant of jacobians, and |u|^2 of each link."""
+    values = _link_velocities_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7], pose[8], q[0], q[1], q[2], q[3], q[4], rates[0], rates[1], rates[2], rates[3], rates[4], _safe_inverse, _safe_sqrt)
+    return LinkVelocities(values[0][0], values[1], values[2], values[3], values[4], values[5], values[6][0], values[7][0], values[8][0], values[9][0], values[10][0], values[11][0], values[12])
+
+
+def link_velocities_batch(pose, q, rates):
+    """Batch link_velocities: each argument an array of shape (N, size)."""
+    pose = np.asarray(pose, dtype=float)
+    q = np.asarray(q, dtype=float)
+    rates = np.asarray(rates, dtype=float)
+    rows = pose.shape[0]
+    values = _link_velocities_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], q[:, 3], q[:, 4], rates[:, 0], rates[:, 1], rates[:, 2], rates[:, 3], rates[:, 4], _batch_safe_inverse, _batch_safe_sqrt)
+    return LinkVelocities(_batch_output(values[0], rows, True), _batch_output(values[1], rows, False), _batch_output(values[2], rows, False), _batch_output(values[3], rows, False), _batch_output(values[4], rows, False), _batch_output(values[5], rows, False), _batch_output(values[6], rows, True), _batch_output(values[7], rows, True), _batch_output(values[8], rows, True), _batch_output(values[9], rows, True), _batch_output(values[10], rows, True), _batch_output(values[11], rows, True), _batch_output(values[12], rows, False))

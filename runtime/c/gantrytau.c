@@ -714,6 +714,57 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
     return GT_OK;
 }
 
+/* Copy n kernel outputs from out + offset into x (when x is not NULL). */
+static void gt_copy_out(double *x, const double *out, int offset, int n)
+{
+    int i;
+    for (i = 0; i < n && x != NULL; ++i) x[i] = out[offset + i];
+}
+
+gt_status gt_link_velocities(const double pose5[5], const gt_solution *solution, const double rates5[5],
+                             double *beta_dot, double q_dot[5], double platform_joint_velocity[18],
+                             double base_joint_velocity[18], double link_angular_velocity[18],
+                             double link_length_rate[6])
+{
+    /* the pivots gt_jacobians checks: q1 A, q2 B, q3 D, q4 C, q5 F */
+    static const int pivots[5] = { GT_LINK_VELOCITIES_PIVOT_A, GT_LINK_VELOCITIES_PIVOT_B, GT_LINK_VELOCITIES_PIVOT_D,
+                                   GT_LINK_VELOCITIES_PIVOT_C, GT_LINK_VELOCITIES_PIVOT_F };
+    double trig[9], out[GT_LINK_VELOCITIES_SIZE];
+    int i;
+    if (beta_dot != NULL) *beta_dot = 0.0;
+    if (q_dot != NULL) gt_zero(q_dot, GT_LINK_VELOCITIES_Q_DOT_SIZE);
+    if (platform_joint_velocity != NULL) gt_zero(platform_joint_velocity, GT_LINK_VELOCITIES_PLATFORM_JOINT_VELOCITY_SIZE);
+    if (base_joint_velocity != NULL) gt_zero(base_joint_velocity, GT_LINK_VELOCITIES_BASE_JOINT_VELOCITY_SIZE);
+    if (link_angular_velocity != NULL) gt_zero(link_angular_velocity, GT_LINK_VELOCITIES_LINK_ANGULAR_VELOCITY_SIZE);
+    if (link_length_rate != NULL) gt_zero(link_length_rate, GT_LINK_VELOCITIES_LINK_LENGTH_RATE_SIZE);
+    if (!gt_valid_pose5(pose5) || solution == NULL || !(fabs(solution->beta) <= GT_MAX_ANGLE)
+        || !gt_valid_q(solution->q) || !gt_valid_pose5(rates5)) {
+        return GT_INVALID_INPUT;
+    }
+    gt_trig_pose(pose5, solution->beta, trig);
+    gt_kernel_link_velocities(trig, solution->q, rates5, out);
+    for (i = 0; i < 5; ++i) {
+        if (fabs(out[pivots[i]]) <= 2.0 * GT_SINGULAR_PIVOT) return GT_SINGULAR;
+    }
+    if (fabs(out[GT_LINK_VELOCITIES_ARM3_DETERMINANT]) <= GT_SINGULAR_DETERMINANT) return GT_SINGULAR;
+    /* a link of (near) zero length has no direction: its angular velocity is undefined */
+    for (i = 0; i < GT_LINK_VELOCITIES_LINK_LENGTH_SQUARED_SIZE; ++i) {
+        if (!(out[GT_LINK_VELOCITIES_LINK_LENGTH_SQUARED + i] > GT_SINGULAR_PIVOT * GT_SINGULAR_PIVOT)) return GT_SINGULAR;
+    }
+    /* bounded past these checks within the input range (as gt_jacobians'); kept as the guarantee */
+    if (!gt_all_finite(out, GT_LINK_VELOCITIES_SIZE)) return GT_SINGULAR;
+    if (beta_dot != NULL) *beta_dot = out[GT_LINK_VELOCITIES_BETA_DOT];
+    gt_copy_out(q_dot, out, GT_LINK_VELOCITIES_Q_DOT, GT_LINK_VELOCITIES_Q_DOT_SIZE);
+    gt_copy_out(platform_joint_velocity, out, GT_LINK_VELOCITIES_PLATFORM_JOINT_VELOCITY,
+                GT_LINK_VELOCITIES_PLATFORM_JOINT_VELOCITY_SIZE);
+    gt_copy_out(base_joint_velocity, out, GT_LINK_VELOCITIES_BASE_JOINT_VELOCITY,
+                GT_LINK_VELOCITIES_BASE_JOINT_VELOCITY_SIZE);
+    gt_copy_out(link_angular_velocity, out, GT_LINK_VELOCITIES_LINK_ANGULAR_VELOCITY,
+                GT_LINK_VELOCITIES_LINK_ANGULAR_VELOCITY_SIZE);
+    gt_copy_out(link_length_rate, out, GT_LINK_VELOCITIES_LINK_LENGTH_RATE, GT_LINK_VELOCITIES_LINK_LENGTH_RATE_SIZE);
+    return GT_OK;
+}
+
 gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6], double dphi_dpose[36], double dphi_dq[30])
 {
     double trig[9], out[GT_CONSTRAINTS_SIZE], out_q[GT_CONSTRAINTS_DQ_SIZE];
