@@ -141,12 +141,7 @@ class _Solver:
                 message += f" (link {result.link})"
             raise UserError(message + ": nothing written")
         solution = result.solutions[0]
-        scene = machine_segments(result.pose, self.mode, self.machine, self.backend)
-        # machine_segments solves without tracking: it must land on the tracked branch
-        if abs(scene["beta"] - solution.beta) > 1e-9 or max(abs(a - b) for a, b in zip(scene["q"], solution.q)) > 1e-9:
-            raise UserError(f"{where}t = {t:.6g} s: pose ({_shown(result.pose)}): tracking gives beta = "
-                            f"{solution.beta:.9g} but the drawing's IK beta = {scene['beta']:.9g}; this branch "
-                            "cannot be drawn: nothing written")
+        scene = machine_segments(result.pose, self.mode, self.machine, self.backend, near_beta=self.beta)
         self.beta = float(solution.beta)
         return tuple(float(v) for v in result.pose), self.beta, tuple(float(v) for v in solution.q), scene["segments"]
 

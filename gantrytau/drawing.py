@@ -70,15 +70,16 @@ def _shown_pose(pose) -> str:
     return ", ".join(f"{v:.6g}" for v in pose)
 
 
-def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c") -> dict:
+def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c", near_beta: float | None = None) -> dict:
     """The machine at `pose5` = (X, Y, Z, alpha, gamma) in assembly `mode`, as segments (see the
     module docstring): {"pose", "mode", "beta", "q", "tcp", "segments"}. A pose the IK cannot
     solve is a UserError with the IK's status and link. `machine`: a machine folder (default:
-    the package's own machine)."""
+    the package's own machine); `near_beta`: the branch nearest this beta (tracking), else the
+    principal one."""
     from .api import Kinematics
 
     kinematics = Kinematics(backend, machine=machine)
-    result = kinematics.ik(pose5, mode)
+    result = kinematics.ik(pose5, mode, near_beta)
     if result.status != "ok":
         message = f"pose ({_shown_pose(result.pose)}) is {result.status}"
         if result.link:
