@@ -23,6 +23,7 @@ import numpy as np
 
 from . import abi, resources
 from .compiler import run_compiler
+from .errors import UserError
 from .generated.python import kernels
 from .machine import check_same_geometry
 from .path_program import PathProgram, PathProgramError
@@ -104,8 +105,13 @@ def build_library(folder: Path | None = None) -> Path:
     target = folder / library_name(library_identity())
     if target.exists():
         return target
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, temporary = tempfile.mkstemp(dir=folder, suffix=".so")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, temporary = tempfile.mkstemp(dir=folder, suffix=".so")
+    except OSError as error:
+        raise UserError(f"the C backend is compiled into {folder}, which cannot be written "
+                        f"({error.strerror or error}): point {resources.CACHE_VARIABLE} at a writable folder, "
+                        "or use --backend python") from None
     os.close(fd)
     arguments = [*CFLAGS, "-I", str(GENERATED_C), *map(str, C_SOURCES), "-o", temporary, "-lm"]
     try:

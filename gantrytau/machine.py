@@ -218,12 +218,22 @@ def _folder_library(path: Path, geometry_hash: str, name: str):
 
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
     if digest not in _libraries:
-        link = resources.cache_folder("machines") / f"libgantrytau-{digest}.so"
+        _libraries[digest] = CLibrary(_content_link(path, digest), geometry_hash, f"the C library of {name}")
+    return _libraries[digest]
+
+
+def _content_link(path: Path, digest: str) -> Path:
+    """A link to path named by its content in the cache; path itself when the cache cannot be
+    written (a read-only home): then only a folder generated again in the same place, in the
+    same process, would keep its first library."""
+    link = resources.cache_folder("machines") / f"libgantrytau-{digest}.so"
+    try:
         if not (link.exists() and link.resolve() == path.resolve()):
             link.parent.mkdir(parents=True, exist_ok=True)
             temporary = link.with_name(f".{link.name}.{os.getpid()}")
             temporary.unlink(missing_ok=True)
             temporary.symlink_to(path.resolve())
             os.replace(temporary, link)
-        _libraries[digest] = CLibrary(link, geometry_hash, f"the C library of {name}")
-    return _libraries[digest]
+    except OSError:
+        return path
+    return link

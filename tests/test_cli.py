@@ -210,3 +210,13 @@ def test_a_missing_compiler_is_a_user_error_that_says_what_to_install(tmp_path, 
     with pytest.raises(CompilerMissing, match="needs a C99 compiler.*install gcc.*--backend python"):
         c_backend.build_library(tmp_path / "lib")  # an empty folder: no library to fall back on
     assert not any((tmp_path / "lib").iterdir())  # not even a temporary left behind
+
+
+def test_a_cache_that_cannot_be_written_is_a_user_error_naming_it(tmp_path, monkeypatch):
+    from gantrytau import c_backend
+    from gantrytau.errors import UserError
+
+    blocked = tmp_path / "not-a-folder"
+    blocked.write_text("")
+    with pytest.raises(UserError, match="cannot be written.*GANTRYTAU_CACHE"):
+        c_backend.build_library(blocked / "lib")

@@ -230,3 +230,13 @@ def test_a_folder_generated_again_in_place_serves_its_new_library_in_the_same_pr
         answers.append(Kinematics("c", machine=out).ik(HOME).solutions[0].q)
         assert Kinematics("python", machine=out).ik(HOME).solutions[0].q == pytest.approx(answers[-1], abs=1e-12)
     assert max(abs(a - b) for a, b in zip(*answers)) > 1e-3
+
+
+def test_a_folder_runs_when_the_cache_cannot_be_written(machine, tmp_path):
+    """A read-only home (the cache path is a file here) still runs a machine folder."""
+    blocked = tmp_path / "not-a-folder"
+    blocked.write_text("")
+    result = _cli("--machine", machine["out"], "ik", *HOME, "--json",
+                  env=dict(__import__("os").environ, GANTRYTAU_CACHE=str(blocked)))
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["status"] == "ok"
