@@ -44,7 +44,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .drawing import VIEWS, _PLANES, _bounds, _draw_view, machine_segments
+from .drawing import VIEWS, _PLANES, _bounds, _draw_view, machine_segments, unsolved
 from .errors import UserError
 from .files import write_atomically
 
@@ -117,10 +117,6 @@ def _source_path(source) -> Path:
     return path
 
 
-def _shown(values) -> str:
-    return ", ".join(f"{v:.6g}" for v in values)
-
-
 class _Solver:
     """The IK of frame after frame, tracking beta, with the drawing's segments of each."""
 
@@ -136,10 +132,7 @@ class _Solver:
     def solve(self, t: float, pose, where: str = ""):
         result = self.kinematics.ik(pose, self.mode, near_beta=self.beta)
         if result.status != "ok":
-            message = f"{where}t = {t:.6g} s: pose ({_shown(result.pose)}) is {result.status}"
-            if result.link:
-                message += f" (link {result.link})"
-            raise UserError(message + ": nothing written")
+            raise UserError(f"{where}t = {t:.6g} s: {unsolved(result)}: nothing written")
         solution = result.solutions[0]
         scene = machine_segments(result.pose, self.mode, self.machine, self.backend, near_beta=self.beta)
         self.beta = float(solution.beta)

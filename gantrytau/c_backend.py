@@ -211,7 +211,7 @@ class CLibrary:
         n = len(poses)
         solutions, status, link = np.zeros(n, SOLUTION_DTYPE), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
         _batch_call(self.library.gt_ik_batch(_rows_pointer(poses, 5), n, int(mode), int(threads),
-                                             _rows_pointer(solutions, 0), _int_pointer(status), _int_pointer(link)),
+                                             _solutions_pointer(solutions), _int_pointer(status), _int_pointer(link)),
                     "gt_ik_batch")
         return solutions, status, link
 
@@ -228,7 +228,7 @@ class CLibrary:
         n = len(poses)
         solutions, status, link = np.zeros(n, SOLUTION_DTYPE), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
         _batch_call(self.library.gt_ik_track_batch(_rows_pointer(poses, 5), n, int(mode), float(beta_start),
-                                                   _rows_pointer(solutions, 0), _int_pointer(status),
+                                                   _solutions_pointer(solutions), _int_pointer(status),
                                                    _int_pointer(link)), "gt_ik_track_batch")
         return solutions, status, link
 
@@ -236,7 +236,7 @@ class CLibrary:
         n = len(poses)
         j5, status = np.zeros((n, 5, 5)), np.zeros(n, STATUS_DTYPE)
         j6 = np.zeros((n, 5, 6)) if with_j5x6 else None
-        _batch_call(self.library.gt_jacobians_batch(_rows_pointer(poses, 5), _rows_pointer(solutions, 0), n,
+        _batch_call(self.library.gt_jacobians_batch(_rows_pointer(poses, 5), _solutions_pointer(solutions), n,
                                                     int(threads), _rows_pointer(j5, 25),
                                                     None if j6 is None else _rows_pointer(j6, 30), _int_pointer(status)),
                     "gt_jacobians_batch")
@@ -386,12 +386,12 @@ STATUS_DTYPE = np.dtype(ctypes.c_int)
 
 
 def _rows_pointer(array, width):
-    """A pointer to the rows of a C-contiguous (N, width...) array, as the batch functions take."""
-    row = ctypes.c_double * width if array.dtype == np.float64 else _Solution
-    return array.ctypes.data_as(ctypes.POINTER(row))
+    """A pointer to the rows of a C-contiguous float64 (N, width...) array, as the batch functions take."""
+    return array.ctypes.data_as(ctypes.POINTER(ctypes.c_double * width))
 
 
 def _solutions_pointer(array):
+    """A pointer to the rows of a gt_solution array: (N,) or (N, MAX_SOLUTIONS)."""
     return array.ctypes.data_as(ctypes.POINTER(_array(_Solution, array.shape[1:])))
 
 

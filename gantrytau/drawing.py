@@ -66,8 +66,10 @@ def _segment(name: str, kind: str, start, end, **extra) -> dict:
     return {"name": name, "kind": kind, "start": _point(start), "end": _point(end), **extra}
 
 
-def _shown_pose(pose) -> str:
-    return ", ".join(f"{v:.6g}" for v in pose)
+def unsolved(result) -> str:
+    """Why an IK result has no solution: "pose (1, 0.8, 5, 0, 0) is unreachable (link D/E)"."""
+    message = f"pose ({', '.join(f'{v:.6g}' for v in result.pose)}) is {result.status}"
+    return message + (f" (link {result.link})" if result.link else "")
 
 
 def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c", near_beta: float | None = None) -> dict:
@@ -81,10 +83,7 @@ def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c",
     kinematics = Kinematics(backend, machine=machine)
     result = kinematics.ik(pose5, mode, near_beta)
     if result.status != "ok":
-        message = f"pose ({_shown_pose(result.pose)}) is {result.status}"
-        if result.link:
-            message += f" (link {result.link})"
-        raise UserError(message + ": nothing to draw")
+        raise UserError(unsolved(result) + ": nothing to draw")
     solution = result.solutions[0]
     geometry = kinematics.machine.geometry
     x, y, z, alpha, gamma = result.pose

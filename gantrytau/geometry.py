@@ -209,18 +209,7 @@ def _parse_link(name: str, table, prefix: str) -> Link:
         raise GeometryError(f"{prefix}.cart: link {name} sits on cart {CART_OF_LINK[name]}, got {cart!r}")
 
     value_keys = sorted(allowed - {"cart", "telescopic", "source"})
-    source = table["source"]
-    if not isinstance(source, dict):
-        raise GeometryError(f"{prefix}.source: expected a table naming the source of each value")
-    _check_keys(source, f"{prefix}.source")
-    for key in sorted(source):
-        if key not in value_keys:
-            raise GeometryError(f"{prefix}.source.{key}: names no value of this link")
-        if not isinstance(source[key], str) or source[key] not in SOURCES:
-            raise GeometryError(f"{prefix}.source.{key}: must be one of {SOURCES}, got {source[key]!r}")
-    for key in value_keys:
-        if key not in source:
-            raise GeometryError(f"{prefix}.source.{key}: missing (every value needs its source)")
+    source = _sources(table["source"], value_keys, prefix, "link", _link_source)
 
     return Link(
         name=name,
@@ -264,6 +253,27 @@ def _parse_home(table) -> tuple[tuple[Fraction, ...], str]:
 
 _JOINT_KEYS = {"kind", "bodies", "actuator", "source"}
 _JOINT_VALUE_KEYS = ("actuator", "bodies", "kind")
+
+
+def _sources(source, value_keys, prefix: str, what: str, check_one) -> dict:
+    """A link's or joint's source table: one note per value (check_one checks each), no other."""
+    if not isinstance(source, dict):
+        raise GeometryError(f"{prefix}.source: expected a table naming the source of each value")
+    _check_keys(source, f"{prefix}.source")
+    for key in sorted(source):
+        if key not in value_keys:
+            raise GeometryError(f"{prefix}.source.{key}: names no value of this {what}")
+        check_one(source[key], f"{prefix}.source.{key}")
+    for key in value_keys:
+        if key not in source:
+            raise GeometryError(f"{prefix}.source.{key}: missing (every value needs its source)")
+    return source
+
+
+def _link_source(value, field: str) -> str:
+    if not isinstance(value, str) or value not in SOURCES:
+        raise GeometryError(f"{field}: must be one of {SOURCES}, got {value!r}")
+    return value
 
 
 def _joint_source(value, field: str) -> str:
@@ -311,17 +321,7 @@ def _parse_joint(name: str, table, prefix: str) -> Joint:
                                 f"{JOINT_FREEDOMS[kind]}")
 
     value_keys = [key for key in _JOINT_VALUE_KEYS if key in table]
-    source = table["source"]
-    if not isinstance(source, dict):
-        raise GeometryError(f"{prefix}.source: expected a table naming the source of each value")
-    _check_keys(source, f"{prefix}.source")
-    for key in sorted(source):
-        if key not in value_keys:
-            raise GeometryError(f"{prefix}.source.{key}: names no value of this joint")
-        _joint_source(source[key], f"{prefix}.source.{key}")
-    for key in value_keys:
-        if key not in source:
-            raise GeometryError(f"{prefix}.source.{key}: missing (every value needs its source)")
+    source = _sources(table["source"], value_keys, prefix, "joint", _joint_source)
     return Joint(name=name, kind=kind, bodies=(first, second), actuator=actuator,
                  sources=tuple(sorted(source.items())))
 

@@ -100,6 +100,11 @@ class Machine:
 
         if self.library is None:
             return c_backend.default()
+        return self._folder_library
+
+    @cached_property
+    def _folder_library(self):
+        # once per machine: every Kinematics of it (a drawing per animation frame) shares it
         return _folder_library(self.library, self.kernels.GEOMETRY_HASH, self.name)
 
     def python_solver(self):
