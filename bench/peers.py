@@ -57,6 +57,7 @@ TRACKING_STEP = 0.050 * 0.001
 TRACKING_DIRECTION = np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0)
 REAL_ROOT = 1e-7  # as bench/peers/seed.c: an eigenvalue with a smaller imaginary part is real
 TIME_LIMIT = 300.0  # s, the whole run
+BIG_BATCH = 50  # the 1000 poses 50 times over: a batch where sharing it among threads pays
 
 
 # ---------------------------------------------------------------- the poses and our answers
@@ -191,6 +192,7 @@ class PythonEntry:
     solve: Callable[[np.ndarray], np.ndarray] | None   # poses (N, 5) -> answers (N, 6): beta, q
     clock: str = "thread"     # "wall" for a call that works on several threads
     skipped: str | None = None
+    repeat: int = 1           # the call solves the poses this many times over (one batch of N * repeat)
 
 
 def numpy_roots_ik(expanded: list) -> Callable[[np.ndarray], np.ndarray]:
@@ -247,15 +249,41 @@ def ctypes_gt_ik() -> Callable[[np.ndarray], np.ndarray]:
     return solve
 
 
-def api_ik_batch(threads: int) -> PythonEntry:
-    if not hasattr(Kinematics, "ik_batch"):
-        return PythonEntry(None, skipped="Kinematics.ik_batch does not exist yet")
-    kinematics = Kinematics("c")
+def repeated(poses: np.ndarray, repeat: int, cache: dict) -> np.ndarray:
+    """The poses `repeat` times over, made once (not timed with the call)."""
+    if cache.get("of") is not poses:
+        cache.update(of=poses, rows=np.ascontiguousarray(np.tile(poses, (repeat, 1))))
+    return cache["rows"]
+
+
+def api_ik_batch(threads: int, repeat: int = 1, clock: str | None = None) -> PythonEntry:
+    kinematics, cache = Kinematics("c"), {}
 
     def solve(poses):
-        batch = kinematics.ik_batch(poses, mode="000", threads=threads)
-        return np.column_stack([batch.beta, batch.q])
-    return PythonEntry(solve, clock="thread" if threads == 1 else "wall")
+        batch = kinematics.ik_batch(repeated(poses, repeat, cache), mode="000", threads=threads)
+        return np.column_stack([batch.beta, batch.q])[:len(poses)]
+    return PythonEntry(solve, clock=clock or ("thread" if threads == 1 else "wall"), repeat=repeat)
+
+
+def ctypes_gt_ik_batch() -> PythonEntry:
+    """gt_ik_batch on one thread by a bare ctypes call, its arrays made once: gt_ik in a C loop,
+    timed in this process beside the numpy API (the C harness runs in another process, at
+    another moment of a shared machine)."""
+    from gantrytau.c_backend import SOLUTION_DTYPE, STATUS_DTYPE, _int_pointer, _rows_pointer, _solutions_pointer
+    from gantrytau.c_backend import default
+
+    function, made = default().library.gt_ik_batch, {}
+
+    def solve(poses):
+        if made.get("of") is not poses:
+            n = len(poses)
+            solutions, status, link = np.zeros(n, SOLUTION_DTYPE), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
+            made.update(of=poses, solutions=solutions, arguments=(
+                _rows_pointer(poses, 5), n, 0, 1, _solutions_pointer(solutions), _int_pointer(status),
+                _int_pointer(link)))
+        function(*made["arguments"])
+        return np.column_stack([made["solutions"]["beta"], made["solutions"]["q"]])
+    return PythonEntry(solve)
 
 
 def python_entries(expanded: list) -> dict[str, PythonEntry]:
@@ -264,8 +292,11 @@ def python_entries(expanded: list) -> dict[str, PythonEntry]:
         "ctypes_gt_ik": PythonEntry(ctypes_gt_ik()),
         "api_c_ik": PythonEntry(api_ik(Kinematics("c"))),
         "api_python_ik": PythonEntry(api_ik(Kinematics("python"))),
+        "ctypes_gt_ik_batch": ctypes_gt_ik_batch(),
         "api_c_ik_batch_1": api_ik_batch(1),
         "api_c_ik_batch_2": api_ik_batch(2),
+        "api_c_ik_batch_1_50k": api_ik_batch(1, BIG_BATCH, clock="wall"),
+        "api_c_ik_batch_2_50k": api_ik_batch(2, BIG_BATCH),
     }
 
 
@@ -303,7 +334,7 @@ def time_python(entries: dict[str, PythonEntry], poses: np.ndarray, answers: np.
             clock = CLOCKS[entry.clock]
             start = clock()
             entry.solve(poses)
-            samples[name].append((clock() - start) / len(poses))
+            samples[name].append((clock() - start) / (len(poses) * entry.repeat))
     measured = {name: figures(s, runnable[name].clock) for name, s in samples.items()}
     for name, entry in entries.items():
         if entry.skipped is not None:
@@ -332,6 +363,9 @@ LABELS = {
     "api_python_ik": "`Kinematics(\"python\").ik`",
     "api_c_ik_batch_1": "`Kinematics(\"c\").ik_batch`, threads=1",
     "api_c_ik_batch_2": "`Kinematics(\"c\").ik_batch`, threads=2 (wall clock)",
+    "ctypes_gt_ik_batch": "`gt_ik` in a C loop (`gt_ik_batch`, threads=1, bare ctypes call, arrays made once)",
+    "api_c_ik_batch_1_50k": "`Kinematics(\"c\").ik_batch` of 50,000 poses, threads=1 (wall clock)",
+    "api_c_ik_batch_2_50k": "`Kinematics(\"c\").ik_batch` of 50,000 poses, threads=2 (wall clock)",
     "seed_coefficients": "seed's coefficients (expanded, SymPy's C printer, no CSE)",
     "casadi_de_residual": "CasADi's D/E residual + 2x2 Jacobian (one Newton step)",
     "casadi_actuators": "CasADi's q1, q2, q4, q5",
@@ -378,8 +412,10 @@ ROWS = (
     Row("api_c_ik", "ctypes_gt_ik", "overhead_ns", 2000),
     Row("api_c_ik", "numpy_roots"),
     Row("api_python_ik", "numpy_roots"),
-    Row("api_c_ik_batch_1", "gt_ik", "at_most", 1.3),
+    Row("api_c_ik_batch_1", "ctypes_gt_ik_batch", "at_most", 1.3),
+    Row("api_c_ik_batch_1", "gt_ik"),
     Row("api_c_ik_batch_2", "api_c_ik_batch_1", "speedup", 1.7),
+    Row("api_c_ik_batch_2_50k", "api_c_ik_batch_1_50k", "speedup", 1.7),
 )
 
 

@@ -336,6 +336,8 @@ SETTINGS = (
     Setting("SUBDIVISION_STACK", 48, "pieces pending in the Bernstein subdivision"),
     Setting("SUBDIVISION_MAX_STEPS", 400, "pieces examined at most"),
     Setting("POLISH_MAX_ITERATIONS", 8, "Newton on the D, E equations per root"),
+    Setting("POLISH_FINAL_STEP", 1e-8, "rad or m: a Newton step this small may be the last, if the rate of the steps before says so"),
+    Setting("POLISH_ROUNDING", 1e-17, "rad or m: the error a last step may leave (s^3 / s0^2 for steps s0, s)"),
     Setting("LENGTH_TOLERANCE", 1e-11, "m: a polished root must satisfy D and E to this"),
     Setting("ROOT_MERGE", 1e-9, "rad: roots closer than this are one root"),
     Setting("PRINCIPAL_TIE", 1e-6, "in |W|: the principal branch polishes the roots this close to the first one on "
@@ -345,5 +347,6 @@ SETTINGS = (
     Setting("SINGULAR_DETERMINANT", 1e-12, "arm-3 (beta, q3) determinant below this is singular"),
     Setting("FK_RESIDUAL_TOLERANCE", 1e-13, "m^2 on |Kp - Kb|^2 - L^2: about 4e-14 m of link length"),
     Setting("FK_MAX_STEP", 0.2, "m or rad: a longer Newton step is cut back (far away Newton overshoots)"),
+    Setting("FK_FINAL_RATE", 1e-2, "residual ratio below which FK trusts Newton's quadratic rate to predict the next residual"),
 )
 SETTING = {s.name: s.value for s in SETTINGS}

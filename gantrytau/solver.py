@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 from .abi import FK_MAX_ITERATIONS, LINK, MAX_ANGLE, MAX_BETA_ROOTS, MAX_LENGTH, SETTING, STATUS
 from .generated.python import kernels
-from .generated.python.kernels import POSE_CB, POSE_SB
+from .generated.python.kernels import POSE_CA, POSE_CB, POSE_CG, POSE_SA, POSE_SB, POSE_SG, POSE_X, POSE_Y, POSE_Z
 
 OK, UNREACHABLE, NO_SOLUTION_FOR_MODE, SINGULAR, INVALID_INPUT, NOT_CONVERGED = (
     STATUS[name] for name in ("ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input",
@@ -31,6 +31,9 @@ PRINCIPAL_TIE = SETTING["PRINCIPAL_TIE"]
 INVERSE_FLOOR = SETTING["INVERSE_FLOOR"]
 FK_RESIDUAL_TOLERANCE = SETTING["FK_RESIDUAL_TOLERANCE"]
 FK_MAX_STEP = SETTING["FK_MAX_STEP"]
+FK_FINAL_RATE = SETTING["FK_FINAL_RATE"]
+POLISH_FINAL_STEP = SETTING["POLISH_FINAL_STEP"]
+POLISH_ROUNDING = SETTING["POLISH_ROUNDING"]
 ROOT_CLUSTER = SETTING["ROOT_CLUSTER"]
 ROOT_TOUCH = SETTING["ROOT_TOUCH"]
 SUBDIVISION_STACK = SETTING["SUBDIVISION_STACK"]
@@ -227,17 +230,25 @@ class _Root:
         self.cb = self.sb = self.x_d = 0.0
 
 
-def _rotate(trig, delta):
-    """(cos, sin) of beta + delta from those of beta, as C's gt_rotate."""
-    if abs(delta) < 1e-2:
-        d2 = delta * delta
+def _rotate_pair(trig, at_cos, at_sin, delta):
+    """(cos, sin) in trig[at_cos], trig[at_sin] turned by delta, as C's gt_rotate_pair (Taylor
+    series below 1e-4 and 1e-2, exact to rounding there)."""
+    d2 = delta * delta
+    if abs(delta) < 1e-4:
+        c, s = 1.0 - 0.5 * d2, delta * (1.0 - d2 / 6.0)
+    elif abs(delta) < 1e-2:
         c = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
         s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
     else:
         c, s = math.cos(delta), math.sin(delta)
-    cb = trig[POSE_CB]
-    trig[POSE_CB] = cb * c - trig[POSE_SB] * s
-    trig[POSE_SB] = trig[POSE_SB] * c + cb * s
+    c0 = trig[at_cos]
+    trig[at_cos] = c0 * c - trig[at_sin] * s
+    trig[at_sin] = trig[at_sin] * c + c0 * s
+
+
+def _rotate(trig, delta):
+    """beta's cosine and sine in trig turned by delta, as C's gt_rotate."""
+    _rotate_pair(trig, POSE_CB, POSE_SB, delta)
 
 
 class _Arm3Residual(NamedTuple):
@@ -311,9 +322,11 @@ class PythonSolver:
 
     def __init__(self, kernels):
         # the solver builds the kernels' pose argument itself (_trig_pose): the layout must be its own
-        if (kernels.POSE_CB, kernels.POSE_SB) != (POSE_CB, POSE_SB):
-            raise ValueError(f"kernels module {kernels.__name__}: POSE_CB, POSE_SB = {kernels.POSE_CB}, "
-                             f"{kernels.POSE_SB}, the solver's pose layout has {POSE_CB}, {POSE_SB}")
+        layout = ("POSE_X", "POSE_Y", "POSE_Z", "POSE_CA", "POSE_SA", "POSE_CG", "POSE_SG", "POSE_CB", "POSE_SB")
+        theirs = tuple(getattr(kernels, name, None) for name in layout)
+        if theirs != tuple(range(9)):
+            raise ValueError(f"kernels module {kernels.__name__}: pose layout {dict(zip(layout, theirs))}, "
+                             f"the solver's (_trig_pose) is X, Y, Z, ca, sa, cg, sg, cb, sb = 0..8")
         self.kernels = kernels
 
     def __repr__(self):
@@ -321,23 +334,32 @@ class PythonSolver:
 
     def _polish_arm3(self, trig, k, root):
         """Newton on D and E in (beta, q3) from root (the cosine and sine of root.beta in trig, k
-        the arm-3 kernel there)."""
-        converged = False
-        for _ in range(POLISH_MAX_ITERATIONS):
+        the arm-3 kernel there), stopping at the fewest steps the precision allows, as C's
+        gt_polish_arm3."""
+        converged, previous_step, shrink = False, 0.0, 1.0
+        for it in range(POLISH_MAX_ITERATIONS):
             r = _arm3_residuals(k, root.q3)
             det = r.dphi_d_dbeta * r.dphi_e_dq3 - r.dphi_d_dq3 * r.dphi_e_dbeta
             if abs(det) <= INVERSE_FLOOR:
                 break
-            step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) / det
-            step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) / det
+            inverse = 1.0 / det
+            step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) * inverse
+            step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) * inverse
             if abs(step_beta) > 0.5:
                 break
             root.beta += step_beta
             root.q3 += step_q3
             _rotate(trig, step_beta)
-            if abs(step_beta) <= 1e-12 and abs(step_q3) <= 1e-12:
+            step = max(abs(step_beta), abs(step_q3))
+            if step <= 1e-12:
                 converged = True
                 break
+            if it > 0 and step <= POLISH_FINAL_STEP:
+                rate = step / previous_step
+                if step * rate * rate <= POLISH_ROUNDING:
+                    shrink, converged = rate * rate, True  # the residuals this step leaves
+                    break
+            previous_step = step
             k = self.kernels.arm3_equations(trig)
         if not converged:
             r = _arm3_residuals(k, root.q3)
@@ -345,8 +367,9 @@ class PythonSolver:
         root.beta = wrap_angle(root.beta)
         root.cb, root.sb = trig[POSE_CB], trig[POSE_SB]
         # a cart beyond MAX_LENGTH is outside the model's range: no root
-        return (abs(r.phi_d) <= 2.0 * self.kernels.LINK_LENGTH_D * LENGTH_TOLERANCE
-                and abs(r.phi_e) <= 2.0 * self.kernels.LINK_LENGTH_E * LENGTH_TOLERANCE and abs(root.q3) <= MAX_LENGTH)
+        return (shrink * abs(r.phi_d) <= 2.0 * self.kernels.LINK_LENGTH_D * LENGTH_TOLERANCE
+                and shrink * abs(r.phi_e) <= 2.0 * self.kernels.LINK_LENGTH_E * LENGTH_TOLERANCE
+                and abs(root.q3) <= MAX_LENGTH)
 
     def _deflated_w_poly(self, pose_trig):
         """P(W) scaled and divided by (1 + W^2) (the quartic terms of eq. 2.42 cancel): the
@@ -575,14 +598,20 @@ class PythonSolver:
             if status != OK:
                 return NOT_CONVERGED, zeros, 0
             x = [home_pose5[0], home_pose5[1], home_pose5[2], home_pose5[3], home[0], home_pose5[4]]
+        def answer(x, steps):
+            if not _in_range(x[:3], MAX_LENGTH):  # beyond the model's range
+                return NOT_CONVERGED, zeros, FK_MAX_ITERATIONS
+            return OK, [v if i < 3 else wrap_angle(v) for i, v in enumerate(x)], steps
+
+        trig, previous_residual = None, 0.0
         for it in range(FK_MAX_ITERATIONS + 1):
-            trig = _trig_pose([x[0], x[1], x[2], x[3], x[5]], x[4])
+            if trig is None:
+                trig = _trig_pose([x[0], x[1], x[2], x[3], x[5]], x[4])
             out = self.kernels.constraints(trig, list(q))
             phi, dphi = out.phi, out.dphi_dpose
-            if max(abs(v) for v in phi) <= FK_RESIDUAL_TOLERANCE:
-                if not _in_range(x[:3], MAX_LENGTH):  # beyond the model's range
-                    break
-                return OK, [v if i < 3 else wrap_angle(v) for i, v in enumerate(x)], it
+            residual = max(abs(v) for v in phi)
+            if residual <= FK_RESIDUAL_TOLERANCE:
+                return answer(x, it)
             if it == FK_MAX_ITERATIONS:
                 break
             step = _solve6([dphi[6 * r:6 * r + 6] for r in range(6)], [-v for v in phi])
@@ -593,6 +622,19 @@ class PythonSolver:
             x = [xi + shrink * si for xi, si in zip(x, step)]
             if not _finite(x):
                 break
+            # the fewest steps the tolerance allows, as C's gt_fk: Newton's rate predicts the next residual
+            if it > 0 and shrink == 1.0 and residual <= FK_FINAL_RATE * previous_residual:
+                rate = residual / previous_residual
+                if residual * rate * rate <= 1e-3 * FK_RESIDUAL_TOLERANCE:
+                    return answer(x, it + 1)
+            previous_residual = residual
+            if max(abs(shrink * s) for s in step[3:]) < 1e-2:  # turn the cosines and sines
+                trig[POSE_X], trig[POSE_Y], trig[POSE_Z] = x[0], x[1], x[2]
+                _rotate_pair(trig, POSE_CA, POSE_SA, shrink * step[3])
+                _rotate_pair(trig, POSE_CB, POSE_SB, shrink * step[4])
+                _rotate_pair(trig, POSE_CG, POSE_SG, shrink * step[5])
+            else:
+                trig = None
         return NOT_CONVERGED, zeros, FK_MAX_ITERATIONS
 
 

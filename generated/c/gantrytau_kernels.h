@@ -36,6 +36,12 @@
 #ifndef GT_POLISH_MAX_ITERATIONS
 #define GT_POLISH_MAX_ITERATIONS 8  /* Newton on the D, E equations per root */
 #endif
+#ifndef GT_POLISH_FINAL_STEP
+#define GT_POLISH_FINAL_STEP 1e-08  /* rad or m: a Newton step this small may be the last, if the rate of the steps before says so */
+#endif
+#ifndef GT_POLISH_ROUNDING
+#define GT_POLISH_ROUNDING 1e-17  /* rad or m: the error a last step may leave (s^3 / s0^2 for steps s0, s) */
+#endif
 #ifndef GT_LENGTH_TOLERANCE
 #define GT_LENGTH_TOLERANCE 1e-11  /* m: a polished root must satisfy D and E to this */
 #endif
@@ -59,6 +65,9 @@
 #endif
 #ifndef GT_FK_MAX_STEP
 #define GT_FK_MAX_STEP 0.2  /* m or rad: a longer Newton step is cut back (far away Newton overshoots) */
+#endif
+#ifndef GT_FK_FINAL_RATE
+#define GT_FK_FINAL_RATE 0.01  /* residual ratio below which FK trusts Newton's quadratic rate to predict the next residual */
 #endif
 
 /* the geometry */

@@ -291,23 +291,30 @@ typedef struct {
     double beta, cb, sb, q3, x_d;
 } gt_arm3_root;
 
-/* (cos, sin) of beta + delta from those of beta. Newton steps near a root are tiny, and a
- * Taylor series to delta^7 is then exact to rounding and far cheaper than cos and sin. */
-static void gt_rotate(double trig[9], double delta)
+/* (cos, sin) of an angle + delta from those of the angle, in place. Newton steps near a root are
+ * tiny, and a Taylor series is then exact to rounding and far cheaper than cos and sin: below
+ * 1e-4 the first omitted terms are delta^4 / 24 < 5e-18 and delta^5 / 120 < 1e-22, below 1e-2
+ * (to delta^7) delta^8 / 40320 < 3e-21. */
+static void gt_rotate_pair(double *cosine, double *sine, double delta)
 {
-    double c, s, cb;
-    if (fabs(delta) < 1e-2) {
-        const double d2 = delta * delta;
+    double c, s;
+    const double c0 = *cosine, d2 = delta * delta;
+    if (fabs(delta) < 1e-4) {
+        c = 1.0 - 0.5 * d2;
+        s = delta * (1.0 - d2 / 6.0);
+    } else if (fabs(delta) < 1e-2) {
         c = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
         s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
     } else {
         c = cos(delta);
         s = sin(delta);
     }
-    cb = trig[GT_POSE_CB];
-    trig[GT_POSE_CB] = cb * c - trig[GT_POSE_SB] * s;
-    trig[GT_POSE_SB] = trig[GT_POSE_SB] * c + cb * s;
+    *cosine = c0 * c - *sine * s;
+    *sine = *sine * c + c0 * s;
 }
+
+/* beta's cosine and sine in trig turned by delta. */
+static void gt_rotate(double trig[9], double delta) { gt_rotate_pair(&trig[GT_POSE_CB], &trig[GT_POSE_SB], delta); }
 
 /* Links D and E at some q3: Phi_D, Phi_E and their derivatives in beta and in q3. */
 typedef struct {
@@ -315,7 +322,7 @@ typedef struct {
 } gt_arm3_residual;
 
 /* The residuals at q3 from the arm-3 kernel's values at q3 = 0 (k), in closed form. */
-static gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE], double q3)
+static inline gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE], double q3)
 {
     gt_arm3_residual r;
     r.phi_d = k[GT_ARM3_EQUATIONS_PHI_D] + q3 * (q3 - 2.0 * k[GT_ARM3_EQUATIONS_X_D]);
@@ -330,30 +337,48 @@ static gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE]
 /* Newton on the length equations of D and E in (beta, q3), from root->beta (its cosine and
  * sine in trig; k the arm-3 kernel there) and root->q3. Returns 1 when the result satisfies
  * both to GT_LENGTH_TOLERANCE with q3 within GT_MAX_LENGTH; trig then holds the result's
- * cosine and sine. */
+ * cosine and sine.
+ *
+ * It stops at the fewest steps the precision allows. Newton converges quadratically: a step s
+ * after a step s0 leaves an error about s^3 / s0^2 and residuals shrunk by (s / s0)^2 (the
+ * convergence-rate test of SUNDIALS' Newton solvers). Once that error is below rounding the
+ * result is final, without evaluating the kernel there again: tracking from the pose 1 ms
+ * before takes two kernel evaluations instead of three. */
 static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS_SIZE], gt_arm3_root *root)
 {
     double k[GT_ARM3_EQUATIONS_SIZE];
     gt_arm3_residual r;
+    double previous_step = 0.0, shrink = 1.0;
     int it, i, converged = 0;
     for (i = 0; i < GT_ARM3_EQUATIONS_SIZE; ++i) k[i] = k_start[i];
     for (it = 0; it < GT_POLISH_MAX_ITERATIONS; ++it) {
-        double det, step_beta, step_q3;
+        double det, inverse, step_beta, step_q3, step;
         r = gt_arm3_residuals(k, root->q3);
         det = r.dphi_d_dbeta * r.dphi_e_dq3 - r.dphi_d_dq3 * r.dphi_e_dbeta;
         if (fabs(det) <= GT_INVERSE_FLOOR) break;
-        step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) / det;
-        step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) / det;
+        inverse = 1.0 / det;
+        step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) * inverse;
+        step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) * inverse;
         if (fabs(step_beta) > 0.5) break; /* not near a root: leave it to the caller */
         root->beta += step_beta;
         root->q3 += step_q3;
         gt_rotate(trig, step_beta);
-        /* Newton converges quadratically: after a step this small the error left is ~1e-24, and
-         * the residuals just evaluated (before the step) already bound the result's */
-        if (fabs(step_beta) <= 1e-12 && fabs(step_q3) <= 1e-12) {
+        step = fmax(fabs(step_beta), fabs(step_q3));
+        /* after a step this small the error left is ~1e-24, and the residuals just evaluated
+         * (before the step) already bound the result's */
+        if (step <= 1e-12) {
             converged = 1;
             break;
         }
+        if (it > 0 && step <= GT_POLISH_FINAL_STEP) {
+            const double rate = step / previous_step;
+            if (step * rate * rate <= GT_POLISH_ROUNDING) {
+                shrink = rate * rate; /* the residuals this step leaves, from those before it */
+                converged = 1;
+                break;
+            }
+        }
+        previous_step = step;
         gt_kernel_arm3_equations(trig, k);
     }
     if (!converged) r = gt_arm3_residuals(k, root->q3);
@@ -362,8 +387,8 @@ static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS
     root->cb = trig[GT_POSE_CB];
     root->sb = trig[GT_POSE_SB];
     /* a cart beyond GT_MAX_LENGTH is outside the model's range: no root */
-    return fabs(r.phi_d) <= 2.0 * GT_LINK_LENGTH_D * GT_LENGTH_TOLERANCE
-        && fabs(r.phi_e) <= 2.0 * GT_LINK_LENGTH_E * GT_LENGTH_TOLERANCE && fabs(root->q3) <= GT_MAX_LENGTH;
+    return shrink * fabs(r.phi_d) <= 2.0 * GT_LINK_LENGTH_D * GT_LENGTH_TOLERANCE
+        && shrink * fabs(r.phi_e) <= 2.0 * GT_LINK_LENGTH_E * GT_LENGTH_TOLERANCE && fabs(root->q3) <= GT_MAX_LENGTH;
 }
 
 /* q3 for a beta estimate, from the arm-3 kernel there (k): eq. 2.41 (Phi_D = Phi_E, linear in
@@ -832,11 +857,31 @@ static int gt_solve6(double a[36], double b[6], double x[6])
     return 1;
 }
 
+/* FK's answer x after `steps` Newton steps: OK, or NOT_CONVERGED for a pose beyond GT_MAX_LENGTH
+ * (outside the model's range). */
+static gt_status gt_fk_answer(const double x[6], int steps, double pose6[6], int *iterations)
+{
+    int i;
+    if (!gt_in_range(x, 3, GT_MAX_LENGTH)) {
+        if (iterations != NULL) *iterations = GT_FK_MAX_ITERATIONS;
+        return GT_NOT_CONVERGED;
+    }
+    for (i = 0; i < 6; ++i) pose6[i] = (i >= 3) ? gt_wrap_angle(x[i]) : x[i];
+    if (iterations != NULL) *iterations = steps;
+    return GT_OK;
+}
+
+/* Newton on the six constraints. It takes the fewest steps the tolerance allows: once the
+ * residual falls by GT_FK_FINAL_RATE or more per step, Newton's quadratic rate predicts the next
+ * residual (residual * rate^2), and when that is far below the tolerance the step just taken is
+ * the last, without evaluating the constraints there (the convergence-rate test of SUNDIALS'
+ * Newton solvers). Angle steps below 1e-2 turn the cosines and sines (gt_rotate_pair) instead
+ * of computing them again. */
 gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int *iterations)
 {
-    double x[6], trig[9], out[GT_CONSTRAINTS_SIZE], step[6];
+    double x[6], trig[9], out[GT_CONSTRAINTS_SIZE], step[6], previous_residual = 0.0;
     double *const phi = out + GT_CONSTRAINTS_PHI, *const jacobian = out + GT_CONSTRAINTS_DPHI_DPOSE;
-    int it, i;
+    int it, i, fresh = 1;
     if (iterations != NULL) *iterations = 0;
     if (pose6 == NULL) return GT_INVALID_INPUT;
     gt_zero(pose6, 6);
@@ -855,18 +900,14 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
         x[5] = gt_home_pose5[4];
     }
     for (it = 0; it <= GT_FK_MAX_ITERATIONS; ++it) {
-        const double pose5[5] = { x[0], x[1], x[2], x[3], x[5] };
-        double residual = 0.0, largest = 0.0, shrink = 1.0;
-        gt_trig_pose(pose5, x[4], trig);
+        double residual = 0.0, largest = 0.0, largest_angle = 0.0, shrink = 1.0;
+        if (fresh) {
+            const double pose5[5] = { x[0], x[1], x[2], x[3], x[5] };
+            gt_trig_pose(pose5, x[4], trig);
+        }
         gt_kernel_constraints(trig, q, out);
         for (i = 0; i < 6; ++i) residual = fmax(residual, fabs(phi[i]));
-        if (residual <= GT_FK_RESIDUAL_TOLERANCE) {
-            /* a pose beyond GT_MAX_LENGTH is outside the model's range */
-            if (!gt_in_range(x, 3, GT_MAX_LENGTH)) break;
-            for (i = 0; i < 6; ++i) pose6[i] = (i >= 3) ? gt_wrap_angle(x[i]) : x[i];
-            if (iterations != NULL) *iterations = it;
-            return GT_OK;
-        }
+        if (residual <= GT_FK_RESIDUAL_TOLERANCE) return gt_fk_answer(x, it, pose6, iterations);
         if (it == GT_FK_MAX_ITERATIONS) break;
         for (i = 0; i < 6; ++i) phi[i] = -phi[i];
         if (!gt_solve6(jacobian, phi, step)) {
@@ -878,6 +919,21 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
         if (largest > GT_FK_MAX_STEP) shrink = GT_FK_MAX_STEP / largest;
         for (i = 0; i < 6; ++i) x[i] += shrink * step[i];
         if (!gt_all_finite(x, 6)) break;
+        if (it > 0 && shrink == 1.0 && residual <= GT_FK_FINAL_RATE * previous_residual) {
+            const double rate = residual / previous_residual;
+            if (residual * rate * rate <= 1e-3 * GT_FK_RESIDUAL_TOLERANCE) return gt_fk_answer(x, it + 1, pose6, iterations);
+        }
+        previous_residual = residual;
+        for (i = 3; i < 6; ++i) largest_angle = fmax(largest_angle, fabs(shrink * step[i]));
+        fresh = !(largest_angle < 1e-2);
+        trig[GT_POSE_X] = x[0];
+        trig[GT_POSE_Y] = x[1];
+        trig[GT_POSE_Z] = x[2];
+        if (!fresh) {
+            gt_rotate_pair(&trig[GT_POSE_CA], &trig[GT_POSE_SA], shrink * step[3]);
+            gt_rotate_pair(&trig[GT_POSE_CB], &trig[GT_POSE_SB], shrink * step[4]);
+            gt_rotate_pair(&trig[GT_POSE_CG], &trig[GT_POSE_SG], shrink * step[5]);
+        }
     }
     if (iterations != NULL) *iterations = GT_FK_MAX_ITERATIONS;
     return GT_NOT_CONVERGED;
