@@ -305,7 +305,44 @@ def ik_rows(source, kinematics, mode: str = "000", near_beta: float | None = Non
             yield row, None if row.error is not None else next(results)
 
 
+def _machine(machine):
+    from gantrytau.machine import resolve
+
+    return resolve(machine)
+
+
+def _three_dof(args):
+    """The machine's general 3-DoF model (C and F locked), for --dof 3: the Python solvers over
+    its generated 3-DoF kernels, whichever --backend."""
+    return _machine(args.machine).general_3dof
+
+
+def cmd_ik_3dof(args) -> int:
+    if args.input:
+        raise UsageError("--dof 3 solves one pose X Y Z; --input streams 5-DoF poses")
+    if len(args.values) != 3:
+        raise UsageError("ik --dof 3 takes X Y Z (m)")
+    if args.model == "simplified":
+        from gantrytau.three_dof import SimplifiedParameters, simplified_ik
+
+        if args.near_beta is not None:
+            raise UsageError("the simplified model has no branches to track: --near-beta needs --model general")
+        geometry = _machine(args.machine).geometry
+        result = simplified_ik(SimplifiedParameters.from_geometry(geometry), args.values, args.mode, args.all)
+    else:
+        result = _three_dof(args).ik(args.values, args.mode, args.near_beta, args.all)
+    if args.json:
+        print(_dump(result.as_dict()))
+    else:
+        _print_ik_text(result)
+    return 0 if result.status == "ok" else EXIT_NOT_SOLVED
+
+
 def cmd_ik(args) -> int:
+    if args.dof == 3:
+        return cmd_ik_3dof(args)
+    if args.model != "general":
+        raise UsageError("--model simplified is a 3-DoF model: give --dof 3")
     kinematics = _kinematics(args.backend, args.machine)
     if args.input:
         if args.values:
@@ -331,7 +368,24 @@ def cmd_ik(args) -> int:
     return 0 if result.status == "ok" else EXIT_NOT_SOLVED
 
 
+def cmd_jacobian_3dof(args) -> int:
+    if len(args.values) != 3:
+        raise UsageError("jacobian --dof 3 takes X Y Z (m)")
+    result = _three_dof(args).jacobian(args.values, args.mode, args.near_beta)
+    status = 0 if result.status == "ok" else EXIT_NOT_SOLVED
+    if args.json:
+        print(_dump(result.as_dict()))
+        return status
+    print(f"status {result.status}, beta {result.beta}, q {result.q}")
+    print("J3x3 = dq/d(X,Y,Z)")
+    for row in result.j3x3:
+        print("  " + " ".join(f"{v:+.6f}" for v in row))
+    return status
+
+
 def cmd_jacobian(args) -> int:
+    if args.dof == 3:
+        return cmd_jacobian_3dof(args)
     if len(args.values) != 5:
         raise UsageError("jacobian takes X Y Z ALPHA GAMMA (m, rad)")
     result = _kinematics(args.backend, args.machine).jacobian(args.values, args.mode, args.near_beta)
@@ -348,9 +402,27 @@ def cmd_jacobian(args) -> int:
     return status
 
 
+def cmd_fk_3dof(args) -> int:
+    if len(args.values) != 3:
+        raise UsageError("fk --dof 3 takes Q1 Q2 Q3 (m)")
+    if args.guess is not None and len(args.guess) != 4:
+        raise UsageError("fk --dof 3 --guess takes X Y Z BETA (m, rad)")
+    result = _three_dof(args).fk(args.values, args.guess)
+    if args.json:
+        print(_dump(result.as_dict()))
+    else:
+        print(f"status {result.status} after {result.iterations} iterations: pose (X,Y,Z) = "
+              + ", ".join(f"{v:.9f}" for v in result.pose) + f", beta = {result.beta:.9f}")
+    return 0 if result.status == "ok" else EXIT_NOT_SOLVED
+
+
 def cmd_fk(args) -> int:
+    if args.dof == 3:
+        return cmd_fk_3dof(args)
     if len(args.values) != 5:
         raise UsageError("fk takes Q1 Q2 Q3 Q4 Q5 (m)")
+    if args.guess is not None and len(args.guess) != 6:
+        raise UsageError("fk --guess takes X Y Z ALPHA BETA GAMMA (m, rad; with --dof 3: X Y Z BETA)")
     result = _kinematics(args.backend, args.machine).fk(args.values, args.guess)
     if args.json:
         print(_dump(result.as_dict()))
@@ -622,6 +694,11 @@ def build_parser() -> argparse.ArgumentParser:
     def backend(p):
         p.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
 
+    def dof(p):
+        p.add_argument("--dof", type=int, choices=(5, 3), default=5,
+                       help="3: the 3-DoF configuration, C and F locked (alpha = gamma = 0; X Y Z or Q1 Q2 Q3); "
+                            "Python solvers over the generated 3-DoF kernels")
+
     ik = sub.add_parser("ik", help="inverse kinematics of a pose or a CSV of poses")
     ik.add_argument("values", nargs="*", type=_number_argument, metavar="X Y Z ALPHA GAMMA")
     ik.add_argument("--input", metavar="POSES.csv",
@@ -631,6 +708,10 @@ def build_parser() -> argparse.ArgumentParser:
     ik.add_argument("--near-beta", type=_number_argument, default=None, help="track: the root nearest this beta (rad)")
     ik.add_argument("--all", action="store_true", help="every real solution")
     ik.add_argument("--json", action="store_true")
+    dof(ik)
+    ik.add_argument("--model", choices=("general", "simplified"), default="general",
+                    help="with --dof 3: general (the real machine, C and F locked; default) or simplified "
+                         "(seed 2.2.1: three links meeting in one point)")
     backend(ik)
     ik.set_defaults(run=cmd_ik)
 
@@ -639,13 +720,16 @@ def build_parser() -> argparse.ArgumentParser:
     jac.add_argument("--mode", default="000")
     jac.add_argument("--near-beta", type=_number_argument, default=None)
     jac.add_argument("--json", action="store_true")
+    dof(jac)
     backend(jac)
     jac.set_defaults(run=cmd_jacobian)
 
     fk = sub.add_parser("fk", help="forward kinematics from q1..q5")
     fk.add_argument("values", nargs="*", type=_number_argument, metavar="Q1 Q2 Q3 Q4 Q5")
-    fk.add_argument("--guess", nargs=6, type=_number_argument, default=None, metavar=("X", "Y", "Z", "ALPHA", "BETA", "GAMMA"))
+    fk.add_argument("--guess", nargs="+", type=_number_argument, default=None, metavar="X Y Z ALPHA BETA GAMMA",
+                    help="start here (default: the home pose); with --dof 3: X Y Z BETA")
     fk.add_argument("--json", action="store_true")
+    dof(fk)
     backend(fk)
     fk.set_defaults(run=cmd_fk)
 

@@ -136,6 +136,18 @@ def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c",
     }
 
 
+def locked_scene(scene: dict) -> dict:
+    """The scene in the 3-DoF configuration (C and F locked; alpha = gamma = 0): "dof": 3, q of
+    q1..q3, "locked": the lengths of C and F, and their link segments marked "locked"."""
+    pose = scene["pose"]
+    if pose[3] != 0.0 or pose[4] != 0.0:
+        raise UserError(f"the 3-DoF configuration keeps alpha = gamma = 0 (C and F locked), got alpha = {pose[3]:g}, "
+                        f"gamma = {pose[4]:g}")
+    q = scene["q"]
+    segments = [{**s, "locked": True} if s["kind"] == "link" and s.get("telescopic") else s for s in scene["segments"]]
+    return {**scene, "dof": 3, "q": q[:3], "locked": {"C": q[3], "F": q[4]}, "segments": segments}
+
+
 def _layout(count: int) -> tuple[int, int]:
     return {1: (1, 1), 2: (1, 2), 3: (1, 3)}.get(count, (2, (count + 1) // 2))
 
@@ -186,7 +198,7 @@ def _draw_view(ax, scene: dict, plane=None) -> None:
                     label += f"\n  q{segment['cart']}={segment['q']:+.4f} m"
                 ax.text(*place(segment["end"]), label, fontsize=7, va="center")
         elif kind == "link":
-            telescopic = segment["telescopic"]
+            telescopic = segment["telescopic"] and not segment.get("locked")
             ax.plot(*coords(segment), color="tab:red" if telescopic else _ARM_COLOURS[segment["cart"]],
                     linewidth=2.2, linestyle="--" if telescopic else "-", zorder=4)
             # labels apart along the link: B || C and D || F share a line in some views
@@ -242,15 +254,21 @@ def _figure(scene: dict, views: tuple[str, ...]):
             ax.grid(True, alpha=0.3)
     q = scene["q"]
     pose = scene["pose"]
-    figure.suptitle(
-        f"Gantry-Tau at X={pose[0]:.4f} Y={pose[1]:.4f} Z={pose[2]:.4f} m, alpha={pose[3]:.4f} "
-        f"gamma={pose[4]:.4f} rad, mode {scene['mode']}\n"
-        f"beta={scene['beta']:+.5f} rad   q1={q[0]:+.5f}  q2={q[1]:+.5f}  q3={q[2]:+.5f}  "
-        f"q4={q[3]:.5f}  q5={q[4]:.5f} m", fontsize=12)
+    if scene.get("dof") == 3:
+        locked = scene["locked"]
+        heading = (f"Gantry-Tau, 3 DoF (C, F locked at {locked['C']:.4f}, {locked['F']:.4f} m), at X={pose[0]:.4f} "
+                   f"Y={pose[1]:.4f} Z={pose[2]:.4f} m, mode {scene['mode']}")
+        actuators = f"q1={q[0]:+.5f}  q2={q[1]:+.5f}  q3={q[2]:+.5f} m"
+    else:
+        heading = (f"Gantry-Tau at X={pose[0]:.4f} Y={pose[1]:.4f} Z={pose[2]:.4f} m, alpha={pose[3]:.4f} "
+                   f"gamma={pose[4]:.4f} rad, mode {scene['mode']}")
+        actuators = f"q1={q[0]:+.5f}  q2={q[1]:+.5f}  q3={q[2]:+.5f}  q4={q[3]:.5f}  q5={q[4]:.5f} m"
+    figure.suptitle(f"{heading}\nbeta={scene['beta']:+.5f} rad   {actuators}", fontsize=12)
     legend = [Line2D([], [], color=_ARM_COLOURS[1], lw=2.2, label="arm 1: link A (fixed)"),
               Line2D([], [], color=_ARM_COLOURS[2], lw=2.2, label="arm 2: link B (fixed)"),
               Line2D([], [], color=_ARM_COLOURS[3], lw=2.2, label="arm 3: links D, E (fixed)"),
-              Line2D([], [], color="tab:red", lw=2.2, ls="--", label="telescopic: C = q4, F = q5"),
+              Line2D([], [], color="tab:red", lw=2.2, ls="--", label="telescopic: C = q4, F = q5")
+              if scene.get("dof") != 3 else Line2D([], [], color="0.3", lw=2.2, label="C, F locked (3 DoF)"),
               Line2D([], [], color="0.55", lw=5, alpha=0.6, label="tracks 1-3 (along X)"),
               Line2D([], [], color="black", lw=6, label="carts at q1, q2, q3"),
               Line2D([], [], color="darkmagenta", lw=2, label="platform"),
@@ -287,16 +305,20 @@ def cmd_draw(args) -> int:
     """`gantrytau draw`: the PNG (--out), the segments as JSON on stdout (--json), or both."""
     from .cli import UsageError, _dump
 
-    if len(args.values) != 5:
-        raise UsageError("draw takes X Y Z ALPHA GAMMA (m, rad)")
+    values = list(args.values)
+    if args.dof == 3 and len(values) == 3:
+        values += [0.0, 0.0]
+    if len(values) != 5:
+        raise UsageError("draw takes X Y Z ALPHA GAMMA (m, rad)" + (" or, with --dof 3, X Y Z" if args.dof == 3 else ""))
     if not args.out and not args.json:
         raise UsageError("draw needs --out FILE.png, --json, or both")
     machine = getattr(args, "machine", None)
     views = _check_views(args.views)
+    scene = machine_segments(values, args.mode, machine, args.backend)
+    if args.dof == 3:
+        scene = locked_scene(scene)
     if args.out:
-        scene = draw(args.values, args.mode, machine, args.out, views, args.backend)
-    else:
-        scene = machine_segments(args.values, args.mode, machine, args.backend)
+        draw(values, args.mode, machine, args.out, views, args.backend, scene=scene)
     if args.json:
         print(_dump(scene))
     else:
@@ -311,6 +333,8 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser("draw", help="draw the machine at a pose (PNG; segments as JSON)")
     parser.add_argument("values", nargs="*", type=_number_argument, metavar="X Y Z ALPHA GAMMA")
     parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
+    parser.add_argument("--dof", type=int, choices=(5, 3), default=5,
+                        help="3: the 3-DoF configuration (C and F locked, alpha = gamma = 0; X Y Z suffice)")
     parser.add_argument("--out", metavar="OUT.png", default=None, help="write the drawing here (PNG)")
     parser.add_argument("--views", default=",".join(VIEWS),
                         help=f"comma-separated panels among {','.join(VIEWS)} (default all four, a 2x2 grid)")

@@ -84,6 +84,16 @@ def machine_info(geometry: Geometry) -> dict:
     }
 
 
+def models(machine) -> dict:
+    """The 3-DoF models beside the 5-DoF one: the simplified model's parameters (with the seed
+    value each comes from) and the op count of every generated kernel of both configurations."""
+    from .three_dof import SimplifiedParameters
+
+    return {"simplified_3dof": SimplifiedParameters.from_geometry(machine.geometry).as_dict(),
+            "kernel_ops": {"5dof": dict(machine.kernels.OP_COUNTS),
+                           "3dof": dict(machine.general_3dof.kernels.OP_COUNTS)}}
+
+
 def _vector(values) -> str:
     return "(" + ", ".join(f"{v:g}" for v in values) + ")"
 
@@ -131,6 +141,17 @@ def format_info(info: dict) -> str:
     for table in list(sources["links"].values()) + list((sources["joints"] or {}).values()):
         for note in table.values():
             counts[note] = counts.get(note, 0) + 1
+    if "kernel_ops" in info:
+        ops = info["kernel_ops"]
+        lines.append("generated kernels, operations after CSE (5-DoF | 3-DoF, C and F locked):")
+        for name in sorted(set(ops["5dof"]) | set(ops["3dof"])):
+            five, three = ops["5dof"].get(name, "-"), ops["3dof"].get(name, "-")
+            lines.append(f"  {name:<22} {five:>5} | {three:>5}")
+    if "simplified_3dof" in info:
+        simple = info["simplified_3dof"]
+        parts = ", ".join(f"{n} = {v['length']:g} m (link {v['link']}, base Y {v['base_y']:g}, Z {v['base_z']:g})"
+                          for n, v in simple["links"].items())
+        lines.append(f"simplified 3-DoF model (seed 2.2.1): {parts}, y_offset {simple['y_offset']:g} m")
     lines.append("sources (values per note; --json lists each):")
     lines += [f"  {n:>3}  {note}" for note, n in sorted(counts.items())]
     return "\n".join(lines)
@@ -139,7 +160,9 @@ def format_info(info: dict) -> str:
 def cmd_info(args) -> int:
     from .machine import resolve
 
-    info = machine_info(resolve(getattr(args, "machine", None)).geometry)
+    machine = resolve(getattr(args, "machine", None))
+    info = machine_info(machine.geometry)
+    info.update(models(machine))
     if getattr(args, "json", False):
         print(json.dumps(info, allow_nan=False))
     else:

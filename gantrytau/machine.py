@@ -33,6 +33,7 @@ KERNELS_MODULE = "generated/python/kernels.py"
 MANIFEST = "manifest.json"
 FORMAT = "gantrytau-machine 1"
 FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml", "kernels": "python/kernels.py",
+                 "kernels_3dof": "python/kernels_3dof.py",
                  "library": "lib/libgantrytau.so", "fmu": "fmu"}
 FOLDER_SOURCES = ("src/gantrytau.c", "src/gantrytau_path.c", "src/gantrytau_batch.c")
 FOLDER_HEADERS = ("include/gantrytau.h", "include/gantrytau_path.h", "include/gantrytau_batch.h",
@@ -115,6 +116,22 @@ class Machine:
     def backend(self, name: str):
         """The functions of backend "c" or "python" (ik, ik_all, ik_track, jacobians, ...)."""
         return self.c_library() if name == "c" else self.python_solver()
+
+    @cached_property
+    def general_3dof(self):
+        """The machine in its 3-DoF configuration (gantrytau.three_dof.General3DoF over its
+        generated 3-DoF kernels; their geometry checked as the 5-DoF kernels')."""
+        from .three_dof import General3DoF
+
+        if self.folder is None:
+            from .generated.python import kernels_3dof as module
+            where = "generated/python/kernels_3dof.py"
+        else:
+            path = self.folder / FOLDER_LAYOUT["kernels_3dof"]
+            module = _import_kernels(path, hashlib.sha256(path.read_bytes()).hexdigest()[:16])
+            where = str(path)
+        check_same_geometry(module.GEOMETRY_HASH, where, self.kernels.GEOMETRY_HASH, self.kernels_where)
+        return General3DoF(module)
 
 
 def default_machine() -> Machine:

@@ -6,6 +6,7 @@ From a geometry file it derives and writes, all or nothing:
     src/gantrytau.c, src/gantrytau_path.c           the solvers and the planner (runtime/c)
     src/gantrytau_kernels.h                         the kernels for this geometry (generated)
     python/kernels.py                               the same kernels in Python (generated)
+    python/kernels_3dof.py                          the 3-DoF configuration's kernels (generated)
     geometry.toml, drive_train.toml                 copies of the inputs
     CMakeLists.txt, cmake/, gantrytau.pc.in         a static and a shared library with install
                                                     rules, a CMake package and a pkg-config file
@@ -37,7 +38,8 @@ CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra",
 # generated/ file -> place in the machine folder
 GENERATED_PLACES = {"c/gantrytau.h": "include/gantrytau.h", "c/gantrytau_path.h": "include/gantrytau_path.h",
                     "c/gantrytau_batch.h": "include/gantrytau_batch.h", "c/gantrytau_kernels.h": "src/gantrytau_kernels.h",
-                    "python/kernels.py": "python/kernels.py", "geometry.toml": "geometry.toml"}
+                    "python/kernels.py": "python/kernels.py", "python/kernels_3dof.py": "python/kernels_3dof.py",
+                    "geometry.toml": "geometry.toml"}
 RUNTIME_PLACES = {"gantrytau.c": "src/gantrytau.c", "gantrytau_path.c": "src/gantrytau_path.c",
                   "gantrytau_batch.c": "src/gantrytau_batch.c"}
 BUILD_TEMPLATES = {"machine/CMakeLists.txt.jinja": "CMakeLists.txt",

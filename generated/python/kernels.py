@@ -19,6 +19,17 @@ LINK_LENGTH_D = 1.25  # m, link D (scales the polish tolerance)
 LINK_LENGTH_E = 1.25  # m, link E
 HOME_POSE5 = (0.6542, 0.7964, 1.0886, 0.0, 0.0)  # X, Y, Z, alpha, gamma: forward kinematics starts here by default
 
+# operations of each kernel after its CSE (as the generated C counts them)
+OP_COUNTS = {
+    "w_poly_coefficients": 198,
+    "arm3_equations": 123,
+    "actuators": 104,
+    "jacobians": 581,
+    "constraints": 435,
+    "constraints_dq": 41,
+    "link_velocities": 884,
+}
+
 # the pose argument of the kernels: X, Y, Z, then the cosines and sines of alpha, gamma, beta
 POSE_X = 0
 POSE_Y = 1
