@@ -89,10 +89,10 @@ def _dump(obj) -> str:
     return json.dumps(_json_value(obj), allow_nan=False)
 
 
-def _kinematics(backend: str, machine=None):
+def _kinematics(backend: str | None, machine=None):
     from gantrytau.api import Kinematics
 
-    return Kinematics(backend, machine=machine)
+    return Kinematics(backend or "c", machine=machine)
 
 
 def _print_ik_text(result, prefix: str = "") -> None:
@@ -313,7 +313,10 @@ def _machine(machine):
 
 def _three_dof(args):
     """The machine's general 3-DoF model (C and F locked), for --dof 3: the Python solvers over
-    its generated 3-DoF kernels, whichever --backend."""
+    its generated 3-DoF kernels."""
+    if args.backend == "c":
+        raise UsageError("--dof 3 runs the Python solvers over the generated 3-DoF kernels; the C library has no "
+                         "3-DoF entry points: leave out --backend c (or give --backend python)")
     return _machine(args.machine).general_3dof
 
 
@@ -694,6 +697,11 @@ def build_parser() -> argparse.ArgumentParser:
     def backend(p):
         p.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
 
+    def backend_5dof(p):
+        # None: C for the 5-DoF model, Python for --dof 3 (so that an explicit c can be refused)
+        p.add_argument("--backend", choices=("c", "python"), default=None,
+                       help="generated C (default) or Python; --dof 3 runs Python")
+
     def dof(p):
         p.add_argument("--dof", type=int, choices=(5, 3), default=5,
                        help="3: the 3-DoF configuration, C and F locked (alpha = gamma = 0; X Y Z or Q1 Q2 Q3); "
@@ -712,7 +720,7 @@ def build_parser() -> argparse.ArgumentParser:
     ik.add_argument("--model", choices=("general", "simplified"), default="general",
                     help="with --dof 3: general (the real machine, C and F locked; default) or simplified "
                          "(seed 2.2.1: three links meeting in one point)")
-    backend(ik)
+    backend_5dof(ik)
     ik.set_defaults(run=cmd_ik)
 
     jac = sub.add_parser("jacobian", help="the 5x5 and 5x6 inverse Jacobians at a pose")
@@ -721,7 +729,7 @@ def build_parser() -> argparse.ArgumentParser:
     jac.add_argument("--near-beta", type=_number_argument, default=None)
     jac.add_argument("--json", action="store_true")
     dof(jac)
-    backend(jac)
+    backend_5dof(jac)
     jac.set_defaults(run=cmd_jacobian)
 
     fk = sub.add_parser("fk", help="forward kinematics from q1..q5")
@@ -730,7 +738,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="start here (default: the home pose); with --dof 3: X Y Z BETA")
     fk.add_argument("--json", action="store_true")
     dof(fk)
-    backend(fk)
+    backend_5dof(fk)
     fk.set_defaults(run=cmd_fk)
 
     regen = sub.add_parser("regenerate", help="derive and emit generated/ from a geometry file")

@@ -223,6 +223,7 @@ def test_cli_fk_and_jacobian_dof3(capsys, general):
     (["fk", "0.1", "0.2", "0.3", "1.0", "1.2", "--guess", "1", "2"], "X Y Z ALPHA BETA GAMMA"),
     (["jacobian", "0.9", "0.8", "--dof", "3"], "X Y Z"),
     (["draw", "0.9", "0.8", "1.0", "0.1", "0", "--dof", "3", "--json"], "alpha = gamma = 0"),
+    (["ik", "0.9", "0.8", "1.0", "--dof", "3", "--backend", "c"], "no 3-DoF entry points"),
 ])
 def test_cli_dof3_refuses_what_it_cannot_do(capsys, argv, message):
     code, out = run(capsys, *argv)
