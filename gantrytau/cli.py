@@ -663,6 +663,14 @@ def cmd_demo(args) -> int:
     animate(PATHS / "short_path.toml", animation_file, fps=10, duration=8.0, machine=args.machine,
             backend=args.backend, progress=False)
     print(f"  animated the SHORT PATH into {animation_file}")
+    # MuJoCo's view of the machine (issue 12), an extra: a machine without headless OpenGL says so
+    from gantrytau.mujoco_check import render
+
+    try:
+        image = render(output / "mujoco_home.png", machine=args.machine)
+        print(f"  rendered MuJoCo's model of the machine at the home pose into {image}")
+    except UserError as error:
+        print(f"  no MuJoCo image: {error}")
     # the main job: both FMUs built and co-simulated on the long path
     print("== co-simulation of the long path (controller and plant FMUs, FMI 2, fmpy)")
     csv_file, plot_file = output / "cosim_long_path.csv", output / "cosim_long_path.png"
@@ -779,12 +787,14 @@ def build_parser() -> argparse.ArgumentParser:
     backend(demo)
     demo.set_defaults(run=cmd_demo)
 
-    from gantrytau import animation, drawing, info, velocities
+    from gantrytau import animation, drawing, info, mjcf, mujoco_check, velocities
 
     velocities.register(sub)
     info.register(sub)
     drawing.register(sub)
     animation.register(sub)
+    mjcf.register(sub)
+    mujoco_check.register(sub)
     # argparse takes "-2e-1" for an option (its test for a negative number knows no exponent);
     # no option of ours looks like a number, so every negative number is a value
     for each in (parser, *sub.choices.values()):

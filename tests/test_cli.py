@@ -90,10 +90,12 @@ def test_demo_prints_the_seed_poses_and_plots_the_paths(tmp_path):
     assert "home pose" in out and "Simulation 1" in out and "Simulation 2" in out
     assert out.count("FK from these q: ok") == 3
     assert "-0.00000" not in out
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["cosim_long_path.csv", "cosim_long_path.png",
-                                                         "long_path.csv", "long_path.png", "robot_simulation1.png",
-                                                         "robot_simulation2.png", "short_path.csv",
-                                                         "short_path.gif", "short_path.png"]
+    # MuJoCo's image needs headless OpenGL; without it the demo says so and writes none
+    rendered = ["mujoco_home.png"] if "no MuJoCo image" not in out else []
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["cosim_long_path.csv", "cosim_long_path.png",
+                                                                "long_path.csv", "long_path.png", "robot_simulation1.png",
+                                                                "robot_simulation2.png", "short_path.csv",
+                                                                "short_path.gif", "short_path.png", *rendered])
     assert "long_path.toml: FMI 2, feed-forward 1, step 0.001 s: max TCP error" in out
 
 
