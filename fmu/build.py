@@ -39,6 +39,10 @@ TOKEN_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
 BASE_UNITS = {"1/s": (("s", -1),), "m": (("m", 1),), "m/s": (("m", 1), ("s", -1)), "rad": (("rad", 1),),
               "rad/s": (("rad", 1), ("s", -1)), "s": (("s", 1),)}
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+# FMI 3: each unit once, as a Float64Type the variables refer to by declaredType (as the
+# Reference-FMUs do; fmi-sim refuses a unit attribute on the variable itself)
+DECLARED_TYPES = {"1/s": "Frequency", "m": "Length", "m/s": "Speed", "rad": "Angle", "rad/s": "AngularVelocity",
+                  "s": "Time"}
 
 
 def fmi_headers() -> Path:
@@ -117,14 +121,24 @@ def _variable_context(model: Model):
             "initial": initial, "initial3": "calculated" if v.causality == "output" else None,
             "min_xml": None if v.min is None else _xml(v.min), "max_xml": None if v.max is None else _xml(v.max),
             "bounded": int(v.min is not None), "c_min": _c_bound(v.min), "c_max": _c_bound(v.max),
-            "c_unit": v.unit or "",
+            "c_unit": v.unit or "", "declared_type": DECLARED_TYPES[v.unit] if v.unit else None,
         })
     # config.h's variability enum has no "independent"-specific value: time is continuous
-    outputs = [r for r in rows if r["causality"] == "output"]
+    by_name = {v.name: (vr, v) for vr, v in enumerate(model.variables)}
+    outputs = []
+    for vr, v in enumerate(model.variables):
+        if v.causality != "output":
+            continue
+        for name in v.initial_dependencies:  # each must be an input or a parameter (initial exact)
+            if name not in by_name or by_name[name][1].causality not in ("input", "parameter"):
+                raise ValueError(f"{model.name}: {v.name} depends on {name!r}, not an input or parameter of it")
+        depends = sorted(by_name[name][0] for name in v.initial_dependencies)
+        outputs.append({"index": vr + 1, "vr": vr, "initial_indices": " ".join(str(d + 1) for d in depends),
+                        "initial_vrs": " ".join(str(d) for d in depends)})
     return {
-        "variables": rows, "counts": counts, "macros": macros, "starts": starts,
-        "output_indices": [rows.index(r) + 1 for r in outputs], "output_vrs": [r["vr"] for r in outputs],
+        "variables": rows, "counts": counts, "macros": macros, "starts": starts, "outputs": outputs,
         "units": [{"name": u, "base": BASE_UNITS[u]} for u in UNITS],
+        "declared_types": [{"name": DECLARED_TYPES[u], "unit": u} for u in UNITS],
     }
 
 

@@ -23,6 +23,14 @@ previous values) when one is not finite, as a huge step can make it:
     w_cmd[i] (plant)    [-1e6, 1e6] rad/s  the plant clips it to w_max
 
 Outputs carry no range: the models compute them.
+
+Dependencies (ModelStructure, FMI 2 and 3): no output depends on an input at the same
+communication point. The plant's outputs are its state, and the controller computes its
+commands for [t_k+1, t_k+2] from q_meas at t_k (fmu/c/controller.c), so `dependencies=""`
+everywhere in Outputs, and no master sees an algebraic loop. At initialization (InitialUnknowns)
+each output lists what its first value is computed from: the plant's q[i] from q_start[i], its
+tcp and status from all of q_start; the controller's w_cmd[i] from q_meas[i] with Kv,
+feedforward, belt_ratio[i], lead[i] and path, its references and status from path alone.
 """
 from __future__ import annotations
 
@@ -44,6 +52,7 @@ class Variable:
     unit: str | None = None
     min: float | int | None = None  # the range of a parameter or input (Real, Integer); both or neither
     max: float | int | None = None
+    initial_dependencies: tuple[str, ...] = ()  # an output's: the inputs and parameters its initial value uses
 
 
 @dataclass(frozen=True)
@@ -63,12 +72,22 @@ def _each(value, count):
     return list(value) if isinstance(value, (list, tuple)) else [value] * count
 
 
-def _vector(base, count, type_, causality, variability, description, unit, start=None, range_=(None, None)):
+def _vector(base, count, type_, causality, variability, description, unit, start=None, range_=(None, None),
+            depends=lambda i: ()):
+    """count variables base[1]..base[count]; depends(i) names the initial dependencies of element i."""
     units, starts = _each(unit, count), _each(start, count)
     lows, highs = _each(range_[0], count), _each(range_[1], count)
     return [Variable(f"{base}[{i + 1}]", type_, causality, variability, f"{description} {i + 1}", starts[i], units[i],
-                     lows[i], highs[i])
+                     lows[i], highs[i], tuple(depends(i)))
             for i in range(count)]
+
+
+def _element(base: str, i: int) -> str:
+    return f"{base}[{i + 1}]"
+
+
+PATH_ONLY = ("path",)
+ALL_Q_START = tuple(_element("q_start", i) for i in range(5))
 
 
 # The ranges (the module's docstring says why these)
@@ -117,14 +136,20 @@ def controller_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
         *_drive_parameters(drive),
         *_vector("q_meas", 5, "Real", "input", "continuous", "measured actuator position", "m", list(home),
                  ACTUATOR_RANGE),
-        *_vector("w_cmd", 5, "Real", "output", "discrete", "motor speed command, actuator", "rad/s"),
-        *_vector("q_ref", 5, "Real", "output", "discrete", "reference actuator position", "m"),
-        *_vector("qd_ref", 5, "Real", "output", "discrete", "reference actuator speed", "m/s"),
+        *_vector("w_cmd", 5, "Real", "output", "discrete", "motor speed command, actuator", "rad/s",
+                 depends=lambda i: (_element("q_meas", i), "Kv", "feedforward", _element("belt_ratio", i),
+                                    _element("lead", i), "path")),
+        *_vector("q_ref", 5, "Real", "output", "discrete", "reference actuator position", "m",
+                 depends=lambda i: PATH_ONLY),
+        *_vector("qd_ref", 5, "Real", "output", "discrete", "reference actuator speed", "m/s",
+                 depends=lambda i: PATH_ONLY),
         *_vector("tcp_ref", 5, "Real", "output", "discrete", "reference tool pose (X, Y, Z, alpha, gamma), component",
-                 ["m", "m", "m", "rad", "rad"]),
-        Variable("beta_ref", "Real", "output", "discrete", "platform rotation beta of the reference", None, "rad"),
-        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of the failing IK"),
-        Variable("done", "Boolean", "output", "discrete", "the path is finished"),
+                 ["m", "m", "m", "rad", "rad"], depends=lambda i: PATH_ONLY),
+        Variable("beta_ref", "Real", "output", "discrete", "platform rotation beta of the reference", None, "rad",
+                 initial_dependencies=PATH_ONLY),
+        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of the failing IK",
+                 initial_dependencies=PATH_ONLY),
+        Variable("done", "Boolean", "output", "discrete", "the path is finished", initial_dependencies=PATH_ONLY),
     ]
     return Model("GantryTauController", "Gantry-Tau controller: path planner, tracking IK, feed-forward through the "
                  "5x5 Jacobian, P position loop per actuator", tuple(variables), "controller", "controller", 85.1)
@@ -142,11 +167,13 @@ def plant_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
                  ACTUATOR_RANGE),
         *_vector("w_cmd", 5, "Real", "input", "continuous", "motor speed command, actuator", "rad/s", 0.0,
                  W_CMD_RANGE),
-        *_vector("q", 5, "Real", "output", "continuous", "actuator position", "m"),
+        *_vector("q", 5, "Real", "output", "continuous", "actuator position", "m",
+                 depends=lambda i: (_element("q_start", i),)),
         *_vector("tcp", 6, "Real", "output", "continuous",
                  "tool pose by forward kinematics (X, Y, Z, alpha, beta, gamma), component",
-                 ["m", "m", "m", "rad", "rad", "rad"]),
-        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of forward kinematics"),
+                 ["m", "m", "m", "rad", "rad", "rad"], depends=lambda i: ALL_Q_START),
+        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of forward kinematics",
+                 initial_dependencies=ALL_Q_START),
     ]
     return Model("GantryTauPlant", "Gantry-Tau plant: five servo axes (first-order velocity loop, speed limit, belt, "
                  "ball screw) and forward kinematics as the laser tracker", tuple(variables), "plant", "plant", 85.1)
