@@ -232,7 +232,8 @@ def test_unknown_path_program_fails_initialization(fmus, fmi, capfd):
     slave.setString([vr["path"]], ["no_such_path"])
     with pytest.raises(FMICallException):
         slave.exitInitializationMode()
-    assert "no_such_path" in capfd.readouterr().out
+    out = capfd.readouterr().out
+    assert "no_such_path" in out and "available: short_path, long_path" in out
     slave.freeInstance()
 
 

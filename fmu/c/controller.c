@@ -58,8 +58,8 @@ static fmu_status load_path(fmu_instance *m, const char *file)
     int readable;
     FILE *handle = fopen(file, "r");
     if (handle == NULL) {
-        fmu_log(m, FMU_ERROR, "path: cannot open %s (is \"%s\" a path program in the resources?)", file,
-                m->strings[FMU_STRING_path]);
+        fmu_log(m, FMU_ERROR, "path: no path program \"%s\" in the resources (cannot open %s); available: %s",
+                m->strings[FMU_STRING_path], file, FMU_PATH_PROGRAMS);
         return FMU_ERROR;
     }
     readable = read_program(handle, &m->model.program);
