@@ -99,10 +99,55 @@ def _names(base, count):
     return [f"{base}[{i}]" for i in range(1, count + 1)]
 
 
+def parameter_settings(controller, plant, params: dict[str, str]) -> list[tuple[object, object, object]]:
+    """The (model, variable, value) to set for each NAME=VALUE of `params`: NAME is a parameter
+    (causality parameter, not `path`) of either FMU, "controller.NAME" or "plant.NAME" for one of
+    them; a bare name both have (T_v, belt_ratio[i], lead[i]) is set in both. VALUE is checked
+    against the variable's type and range here, so that a wrong one is named before any step."""
+    models = {"controller": controller, "plant": plant}
+    settings = []
+    for key, text in params.items():
+        scope, _, name = key.rpartition(".")
+        if name in ("feedforward", "path"):  # they have their own arguments, and the result reports them
+            raise UserError(f"--param {key}: give {name} as its own option (--{name} / the path file)")
+        chosen = [models[scope]] if scope in models else list(models.values())
+        if scope and scope not in models:
+            raise UserError(f"--param {key}: the scope must be controller or plant, got {scope!r}")
+        found = [(m, v) for m in chosen for v in m.description.modelVariables
+                 if v.name == name and v.causality == "parameter" and v.type in ("Real", "Float64", "Integer", "Int32")]
+        if not found:
+            available = sorted({f"{label}.{v.name}" for label, m in models.items() for v in m.description.modelVariables
+                                if v.causality == "parameter" and v.name != "path"})
+            raise UserError(f"--param {key}: no such parameter; the FMUs have {', '.join(available)}")
+        for model, variable in found:
+            integer = variable.type in ("Integer", "Int32")
+            try:
+                value = int(text) if integer else float(text)
+            except ValueError:
+                raise UserError(f"--param {key}={text}: {variable.name} is {'an integer' if integer else 'a number'}") from None
+            low, high = variable.min, variable.max
+            if not math.isfinite(value) or (low is not None and not float(low) <= value <= float(high)):
+                raise UserError(f"--param {key}={text}: {variable.name} must be within [{low}, {high}]"
+                                + (f" {variable.unit}" if variable.unit else ""))
+            settings.append((model, variable, value))
+    return settings
+
+
+def _apply(settings) -> None:
+    for model, variable, value in settings:
+        integer = variable.type in ("Integer", "Int32")
+        if model.fmi == 2:
+            (model.slave.setInteger if integer else model.slave.setReal)([variable.valueReference], [value])
+        else:
+            (model.slave.setInt32 if integer else model.slave.setFloat64)([variable.valueReference], [value])
+
+
 def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
-               kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None, machine=None) -> CosimResult:
+               kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None, machine=None,
+               params: dict[str, str] | None = None) -> CosimResult:
     """Co-simulate `path` (default the SHORT PATH) to its end, or to stop_time, with the FMUs in
-    `folder`; `machine` (default the package's) plans the reference with its C library."""
+    `folder`; `machine` (default the package's) plans the reference with its C library. `params`:
+    NAME=VALUE of any parameter of either FMU (parameter_settings), set after feedforward and Kv."""
     if not (step > 0.0 and math.isfinite(step)):
         raise UserError(f"the communication step must be a positive number of seconds, got {step}")
     if fmi not in (2, 3):
@@ -125,6 +170,7 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         plant = _Model(fmu_path("GantryTauPlant", fmi, folder), fmi, "plant", workdir)
         resource = "cosim_path"
         Path(controller.unzipdir, "resources", f"{resource}.path").write_text(program.resource_text())
+        settings = parameter_settings(controller, plant, params or {})
         for model in (controller, plant):
             model.slave.instantiate()
             if fmi == 2:
@@ -141,6 +187,7 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
             c.setString([controller.vr["path"]], [resource])
             c.setInt32([controller.vr["feedforward"]], [feedforward])
             c.setFloat64([controller.vr["Kv"]], [kv])
+        _apply(settings)
         for model in (controller, plant):
             model.slave.exitInitializationMode()
 

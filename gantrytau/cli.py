@@ -566,7 +566,8 @@ def cmd_plan(args) -> int:
 
 
 def cosimulate_path(pathfile: str | Path | None = None, *, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
-                    csv: str | Path | None = None, plot: str | Path | None = None, machine=None) -> CosimResult:
+                    csv: str | Path | None = None, plot: str | Path | None = None, machine=None,
+                    params: dict[str, str] | None = None) -> CosimResult:
     """Co-simulate the controller and plant FMUs (FMI `fmi`) of `machine` (a machine folder;
     default the package's own, its FMUs rebuilt first if out of date) on the path program in
     `pathfile` (default the seed's SHORT PATH); the result, also written to `csv` and plotted
@@ -577,7 +578,7 @@ def cosimulate_path(pathfile: str | Path | None = None, *, step: float = 0.001, 
 
     machine = resolve(machine)
     result = cosimulate(pathfile, step=step, fmi=fmi, feedforward=feedforward, folder=fmus_for(machine, (fmi,)),
-                        machine=machine)
+                        machine=machine, params=params)
     if csv:
         _write_csv(result.data, result.columns, csv)
     if plot:
@@ -603,9 +604,19 @@ def _print_cosim(result: CosimResult, as_json: bool) -> int:
     return 0
 
 
+def _params(pairs) -> dict[str, str]:
+    params = {}
+    for pair in pairs or ():
+        name, equals, value = pair.partition("=")
+        if not equals or not name or not value:
+            raise UsageError(f"--param {pair}: give NAME=VALUE (for example Kv=80 or plant.T_v=0.002)")
+        params[name] = value
+    return params
+
+
 def cmd_cosim(args) -> int:
     result = cosimulate_path(args.pathfile, step=args.step, fmi=args.fmi, feedforward=args.feedforward,
-                             csv=args.csv, plot=args.plot, machine=args.machine)
+                             csv=args.csv, plot=args.plot, machine=args.machine, params=_params(args.param))
     return _print_cosim(result, as_json=args.json)
 
 
@@ -776,6 +787,9 @@ def build_parser() -> argparse.ArgumentParser:
     cosim.add_argument("--step", type=_number_argument, default=0.001, help="communication step, s (default 0.001)")
     cosim.add_argument("--fmi", type=int, choices=(2, 3), default=2)
     cosim.add_argument("--feedforward", type=int, choices=(0, 1, 2), default=1)
+    cosim.add_argument("--param", action="append", metavar="NAME=VALUE",
+                       help="set a parameter of the FMUs (Kv, T_v, w_max, belt_ratio[i], lead[i], q_start[i], ...); "
+                            "controller.NAME or plant.NAME for one of them; repeatable")
     cosim.add_argument("--csv", metavar="OUT")
     cosim.add_argument("--plot", metavar="OUT.png")
     cosim.add_argument("--json", action="store_true")
