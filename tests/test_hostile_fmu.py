@@ -61,6 +61,9 @@ def hostile_fmus(tmp_path_factory):
             for model, fmi in ALL}
 
 
+
+_PROXIED_LOGGERS: list = []  # see Instance.__init__
+
 class Instance:
     """One instance of a built FMU through fmpy, its log collected (a new slave per instance:
     freeInstance unloads the library)."""
@@ -89,6 +92,9 @@ class Instance:
             self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             addLoggerProxy(byref(self._callbacks))  # formats FMI 2's printf-style message
+            # fmpy's proxy keeps the last logger given in a global, which every FMI 2 instance with
+            # fmpy's default callbacks logs through: it must outlive this instance
+            _PROXIED_LOGGERS.append(self._callbacks)
             self.slave.instantiate(callbacks=self._callbacks)
         else:
             self.slave.instantiate(logMessage=lambda env, status, category, message:

@@ -171,45 +171,38 @@ static fmi2Status unsupported(fmi2Component c, const char *function)
     return fmi2Error;
 }
 
+/* FMU state: fmu_core.c's copy of the instance (fmi2FMUstate is a fmu_state *) */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
-    (void)state;
-    return unsupported(c, "fmi2GetFMUstate");
+    return (fmi2Status)fmu_get_state(core_of(c), "fmi2GetFMUstate", (fmu_state **)state);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
-    (void)state;
-    return unsupported(c, "fmi2SetFMUstate");
+    return (fmi2Status)fmu_set_state(core_of(c), "fmi2SetFMUstate", (const fmu_state *)state);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
-    (void)state;
-    return unsupported(c, "fmi2FreeFMUstate");
+    return (fmi2Status)fmu_free_state(core_of(c), "fmi2FreeFMUstate", (fmu_state **)state);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size)
 {
-    (void)state;
-    (void)size;
-    return unsupported(c, "fmi2SerializedFMUstateSize");
+    return (fmi2Status)fmu_serialized_state_size(core_of(c), "fmi2SerializedFMUstateSize", (const fmu_state *)state,
+                                                 size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size)
 {
-    (void)state;
-    (void)bytes;
-    (void)size;
-    return unsupported(c, "fmi2SerializeFMUstate");
+    return (fmi2Status)fmu_serialize_state(core_of(c), "fmi2SerializeFMUstate", (const fmu_state *)state,
+                                           (unsigned char *)bytes, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state)
 {
-    (void)bytes;
-    (void)size;
-    (void)state;
-    return unsupported(c, "fmi2DeSerializeFMUstate");
+    return (fmi2Status)fmu_deserialize_state(core_of(c), "fmi2DeSerializeFMUstate", (const unsigned char *)bytes, size,
+                                             (fmu_state **)state);
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t nUnknown,

@@ -283,35 +283,39 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
     return unsupported(instance, "fmi3GetVariableDependencies");
 }
 
+/* FMU state: fmu_core.c's copy of the instance (fmi3FMUState is a fmu_state *) */
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    return unsupported(instance, "fmi3GetFMUState");
+    return (fmi3Status)fmu_get_state(core_of(instance), "fmi3GetFMUState", (fmu_state **)FMUState);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState)
 {
-    return unsupported(instance, "fmi3SetFMUState");
+    return (fmi3Status)fmu_set_state(core_of(instance), "fmi3SetFMUState", (const fmu_state *)FMUState);
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState)
 {
-    return unsupported(instance, "fmi3FreeFMUState");
+    return (fmi3Status)fmu_free_state(core_of(instance), "fmi3FreeFMUState", (fmu_state **)FMUState);
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
 {
-    return unsupported(instance, "fmi3SerializedFMUStateSize");
+    return (fmi3Status)fmu_serialized_state_size(core_of(instance), "fmi3SerializedFMUStateSize",
+                                                 (const fmu_state *)FMUState, size);
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size)
 {
-    return unsupported(instance, "fmi3SerializeFMUState");
+    return (fmi3Status)fmu_serialize_state(core_of(instance), "fmi3SerializeFMUState", (const fmu_state *)FMUState,
+                                           (unsigned char *)serializedState, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *FMUState)
 {
-    return unsupported(instance, "fmi3DeserializeFMUState");
+    return (fmi3Status)fmu_deserialize_state(core_of(instance), "fmi3DeserializeFMUState",
+                                             (const unsigned char *)serializedState, size, (fmu_state **)FMUState);
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,

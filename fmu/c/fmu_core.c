@@ -364,3 +364,143 @@ fmu_status fmu_set(fmu_instance *instance, const char *function, fmu_type type, 
     if (nvr > 0 && instance->phase == FMU_INITIALIZATION) instance->initial_outputs_stale = 1;
     return FMU_OK;
 }
+
+/* ---------------------------------------------------------------- FMU state */
+
+struct fmu_state {
+    fmu_phase phase;
+    double time, stop_time;
+    int stop_time_defined, initial_outputs_stale;
+    double reals[FMU_N_REALS + 1];
+    int integers[FMU_N_INTEGERS + 1];
+    int booleans[FMU_N_BOOLEANS + 1];
+    char strings[FMU_N_STRINGS + 1][FMU_STRING_CAPACITY];
+    model_state model;
+};
+
+#define FMU_STATE_FORMAT "gantrytau-fmu-state 1"
+#define FMU_STATE_HEADER 128 /* the format, the token (NUL-padded) and the size, in this many bytes */
+
+static void state_of(const fmu_instance *m, fmu_state *s)
+{
+    s->phase = m->phase;
+    s->time = m->time;
+    s->stop_time = m->stop_time;
+    s->stop_time_defined = m->stop_time_defined;
+    s->initial_outputs_stale = m->initial_outputs_stale;
+    memcpy(s->reals, m->reals, sizeof s->reals);
+    memcpy(s->integers, m->integers, sizeof s->integers);
+    memcpy(s->booleans, m->booleans, sizeof s->booleans);
+    memcpy(s->strings, m->strings, sizeof s->strings);
+    memcpy(&s->model, &m->model, sizeof s->model);
+}
+
+fmu_status fmu_get_state(fmu_instance *m, const char *function, fmu_state **state)
+{
+    if (!fmu_allowed(m, function, FMU_INITIALIZATION | FMU_STEP_MODE | FMU_TERMINATED)) return FMU_ERROR;
+    if (state == NULL) {
+        fmu_log(m, FMU_ERROR, "%s: the state argument is NULL", function);
+        return FMU_ERROR;
+    }
+    if (*state == NULL) *state = (fmu_state *)calloc(1, sizeof **state); /* else: overwrite the one given */
+    if (*state == NULL) {
+        fmu_log(m, FMU_ERROR, "%s: out of memory for a state of %lu bytes", function, (unsigned long)sizeof **state);
+        return FMU_ERROR;
+    }
+    state_of(m, *state);
+    return FMU_OK;
+}
+
+fmu_status fmu_set_state(fmu_instance *m, const char *function, const fmu_state *s)
+{
+    if (!fmu_allowed(m, function, FMU_INSTANTIATED | FMU_INITIALIZATION | FMU_STEP_MODE | FMU_TERMINATED)) {
+        return FMU_ERROR;
+    }
+    if (s == NULL) {
+        fmu_log(m, FMU_ERROR, "%s: the state is NULL", function);
+        return FMU_ERROR;
+    }
+    m->phase = s->phase;
+    m->time = s->time;
+    m->stop_time = s->stop_time;
+    m->stop_time_defined = s->stop_time_defined;
+    m->initial_outputs_stale = s->initial_outputs_stale;
+    memcpy(m->reals, s->reals, sizeof m->reals);
+    memcpy(m->integers, s->integers, sizeof m->integers);
+    memcpy(m->booleans, s->booleans, sizeof m->booleans);
+    memcpy(m->strings, s->strings, sizeof m->strings);
+    memcpy(&m->model, &s->model, sizeof m->model);
+    return FMU_OK;
+}
+
+fmu_status fmu_free_state(fmu_instance *m, const char *function, fmu_state **state)
+{
+    if (m == NULL) return FMU_ERROR;
+    if (state == NULL) {
+        fmu_log(m, FMU_ERROR, "%s: the state argument is NULL", function);
+        return FMU_ERROR;
+    }
+    free(*state);
+    *state = NULL;
+    return FMU_OK;
+}
+
+fmu_status fmu_serialized_state_size(fmu_instance *m, const char *function, const fmu_state *state, size_t *size)
+{
+    if (m == NULL) return FMU_ERROR;
+    if (state == NULL || size == NULL) {
+        fmu_log(m, FMU_ERROR, "%s: the state or the size argument is NULL", function);
+        return FMU_ERROR;
+    }
+    *size = FMU_STATE_HEADER + sizeof(fmu_state);
+    return FMU_OK;
+}
+
+static void state_header(unsigned char header[FMU_STATE_HEADER])
+{
+    const unsigned long long size = (unsigned long long)sizeof(fmu_state);
+    int k;
+    memset(header, 0, FMU_STATE_HEADER);
+    memcpy(header, FMU_STATE_FORMAT, strlen(FMU_STATE_FORMAT));
+    memcpy(header + 32, FMU_INSTANTIATION_TOKEN, strlen(FMU_INSTANTIATION_TOKEN));
+    for (k = 0; k < 8; ++k) header[FMU_STATE_HEADER - 8 + k] = (unsigned char)((size >> (8 * k)) & 0xffu);
+}
+
+fmu_status fmu_serialize_state(fmu_instance *m, const char *function, const fmu_state *state, unsigned char *bytes,
+                               size_t size)
+{
+    if (m == NULL) return FMU_ERROR;
+    if (state == NULL || bytes == NULL || size != FMU_STATE_HEADER + sizeof(fmu_state)) {
+        fmu_log(m, FMU_ERROR, "%s: needs a state and %lu bytes (SerializedFMUstateSize), got %lu", function,
+                (unsigned long)(FMU_STATE_HEADER + sizeof(fmu_state)), (unsigned long)size);
+        return FMU_ERROR;
+    }
+    state_header(bytes);
+    memcpy(bytes + FMU_STATE_HEADER, state, sizeof(fmu_state));
+    return FMU_OK;
+}
+
+fmu_status fmu_deserialize_state(fmu_instance *m, const char *function, const unsigned char *bytes, size_t size,
+                                 fmu_state **state)
+{
+    unsigned char expected[FMU_STATE_HEADER];
+    if (m == NULL) return FMU_ERROR;
+    if (bytes == NULL || state == NULL) {
+        fmu_log(m, FMU_ERROR, "%s: the bytes or the state argument is NULL", function);
+        return FMU_ERROR;
+    }
+    state_header(expected);
+    if (size != FMU_STATE_HEADER + sizeof(fmu_state) || memcmp(bytes, expected, FMU_STATE_HEADER) != 0) {
+        fmu_log(m, FMU_ERROR, "%s: these %lu bytes are not a state serialized by this FMU (" FMU_STATE_FORMAT
+                ", token " FMU_INSTANTIATION_TOKEN ", %lu bytes)", function, (unsigned long)size,
+                (unsigned long)(FMU_STATE_HEADER + sizeof(fmu_state)));
+        return FMU_ERROR;
+    }
+    *state = (fmu_state *)calloc(1, sizeof **state);
+    if (*state == NULL) {
+        fmu_log(m, FMU_ERROR, "%s: out of memory for a state of %lu bytes", function, (unsigned long)sizeof **state);
+        return FMU_ERROR;
+    }
+    memcpy(*state, bytes + FMU_STATE_HEADER, sizeof(fmu_state));
+    return FMU_OK;
+}

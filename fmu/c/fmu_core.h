@@ -96,4 +96,21 @@ fmu_status fmu_get(fmu_instance *instance, const char *function, fmu_type type, 
 fmu_status fmu_set(fmu_instance *instance, const char *function, fmu_type type, const unsigned int *vr, size_t nvr,
                    const void *values, size_t nvalues);
 
+
+/* FMU state (FMI 2 and 3 GetFMUstate and friends): a copy of everything an instance computes
+ * with (phase, time, every variable, the model's state), not of who it is (name, resources,
+ * logger), so a state restores into any instance of the same FMU. Serialized as a header (the
+ * format, the FMU's token, the size) and the copy's bytes: only the same FMU binary reads it
+ * back, and anything else is refused with a message. */
+typedef struct fmu_state fmu_state;
+fmu_status fmu_get_state(fmu_instance *instance, const char *function, fmu_state **state);
+fmu_status fmu_set_state(fmu_instance *instance, const char *function, const fmu_state *state);
+fmu_status fmu_free_state(fmu_instance *instance, const char *function, fmu_state **state);
+fmu_status fmu_serialized_state_size(fmu_instance *instance, const char *function, const fmu_state *state,
+                                     size_t *size);
+fmu_status fmu_serialize_state(fmu_instance *instance, const char *function, const fmu_state *state,
+                               unsigned char *bytes, size_t size);
+fmu_status fmu_deserialize_state(fmu_instance *instance, const char *function, const unsigned char *bytes,
+                                 size_t size, fmu_state **state);
+
 #endif
