@@ -89,3 +89,28 @@ def test_fmi3_units_are_declared_once_and_referred_to(descriptions, model):
         else:
             assert fmi2_units[v.get("name")] is None
     assert typed > 10
+
+
+def _fmi_sim():
+    import os
+    import shutil
+
+    return shutil.which("fmi-sim") or shutil.which(os.path.expanduser("~/.cargo/bin/fmi-sim"))
+
+
+@pytest.mark.skipif(_fmi_sim() is None, reason="fmi-sim is not installed here (cargo install fmi-sim; it needs libclang)")
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("fmi", (2, 3))
+def test_fmi_sim_runs_each_fmu(tmp_path, model, fmi):
+    """fmi-sim 0.7.0 (Rust) refused the FMI 3 FMUs while their variables carried units of their own."""
+    import csv
+    import subprocess
+
+    folder = tmp_path / "fmu"
+    build_all(folder, versions=(fmi,))
+    out = tmp_path / "out.csv"
+    ran = subprocess.run([_fmi_sim(), "--model", str(fmu_path(model, fmi, folder)), "-o", str(out), "co-simulation",
+                          "--step", "0.001", "-f", "0.05", "-n", "0"], capture_output=True, text=True, timeout=120)
+    assert ran.returncode == 0, ran.stderr[-2000:]
+    rows = list(csv.reader(out.open()))
+    assert rows[0][0] == "time" and ("q[1]" in rows[0] or "w_cmd[1]" in rows[0]) and len(rows) == 52
