@@ -284,8 +284,16 @@ if __name__ == "__main__":
     import argparse
 
     parser = argparse.ArgumentParser(description="build the default machine's FMUs")
-    parser.add_argument("versions", nargs="*", type=int, choices=(2, 3), default=(2, 3))
+    parser.add_argument("versions", nargs="*", type=int, help="FMI versions, 2 and/or 3 (default both)")
     parser.add_argument("--out", type=Path, default=BUILD, help="folder for the FMUs (default build/fmu)")
     arguments = parser.parse_args()
-    for path in build_all(arguments.out, versions=tuple(arguments.versions)):
+    # checked here: this Python's argparse tests an empty list against choices
+    arguments.versions = tuple(arguments.versions or (2, 3))
+    if not set(arguments.versions) <= {2, 3}:
+        parser.error(f"FMI versions are 2 and 3, got {' '.join(map(str, arguments.versions))}")
+    for path in build_all(arguments.out, versions=arguments.versions):
         print(f"wrote {path}")
+    if 2 in arguments.versions:  # the system of the FMI 2 pair (fmu/ssp.py)
+        from .ssp import build_ssp
+
+        print(f"wrote {build_ssp(arguments.out)}")
