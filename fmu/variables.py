@@ -123,14 +123,18 @@ def _drive_parameters(drive: DriveTrain):
 TIME = Variable("time", "Real", "independent", "continuous", "simulation time", None, "s")
 
 
-def controller_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
+SHORT_PATH_TIME = 85.1  # s, the SHORT PATH's length: the default experiment of the shipped FMUs
+
+
+def controller_model(drive: DriveTrain, home: tuple[float, ...], path_name: str = "short_path",
+                     stop_time: float = SHORT_PATH_TIME) -> Model:
     variables = [
         TIME,
         Variable("Kv", "Real", "parameter", "fixed", "position loop gain", 50.0, "1/s", *KV_RANGE),
         Variable("feedforward", "Integer", "parameter", "fixed",
                  "0: none, 1: velocity, 2: velocity and acceleration (through J5x5)", 1, None, *FEEDFORWARD_RANGE),
         Variable("path", "String", "parameter", "fixed", "path program in the FMU's resources (without .path)",
-                 "short_path"),
+                 path_name),
         Variable("T_v", "Real", "parameter", "fixed", "drives' velocity-loop time constant (acceleration feed-forward)",
                  drive.velocity_loop_time_constant, "s", *CONTROLLER_T_V_RANGE),
         *_drive_parameters(drive),
@@ -152,10 +156,10 @@ def controller_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
         Variable("done", "Boolean", "output", "discrete", "the path is finished", initial_dependencies=PATH_ONLY),
     ]
     return Model("GantryTauController", "Gantry-Tau controller: path planner, tracking IK, feed-forward through the "
-                 "5x5 Jacobian, P position loop per actuator", tuple(variables), "controller", "controller", 85.1)
+                 "5x5 Jacobian, P position loop per actuator", tuple(variables), "controller", "controller", stop_time)
 
 
-def plant_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
+def plant_model(drive: DriveTrain, home: tuple[float, ...], stop_time: float = SHORT_PATH_TIME) -> Model:
     w_max = drive.max_speed_rpm * 2.0 * math.pi / 60.0
     variables = [
         TIME,
@@ -176,4 +180,4 @@ def plant_model(drive: DriveTrain, home: tuple[float, ...]) -> Model:
                  initial_dependencies=ALL_Q_START),
     ]
     return Model("GantryTauPlant", "Gantry-Tau plant: five servo axes (first-order velocity loop, speed limit, belt, "
-                 "ball screw) and forward kinematics as the laser tracker", tuple(variables), "plant", "plant", 85.1)
+                 "ball screw) and forward kinematics as the laser tracker", tuple(variables), "plant", "plant", stop_time)

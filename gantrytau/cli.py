@@ -693,6 +693,40 @@ def cmd_demo(args) -> int:
     return status
 
 
+def cmd_fmu(args) -> int:
+    """`gantrytau fmu --path FILE [--geometry FILE] --out DIR`: the four FMUs and the SSP with a
+    user's path program, which the controller runs by default and whose length is their default
+    experiment; --geometry builds them for that geometry (through a machine folder made for it)."""
+    import tempfile
+
+    from gantrytau.fmu.build import build_all, user_path
+    from gantrytau.fmu.ssp import build_ssp
+    from gantrytau.machine import load_machine, resolve
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: not a folder")
+    with tempfile.TemporaryDirectory(prefix="gantrytau-fmu-") as work:
+        if args.geometry is not None:
+            from gantrytau.drive_train import DEFAULT_DRIVE_TRAIN_FILE
+            from gantrytau.machine_folder import generate_machine
+
+            folder = Path(work) / "machine"
+            generate_machine(args.geometry, folder, DEFAULT_DRIVE_TRAIN_FILE)
+            machine = load_machine(folder)
+        else:
+            machine = resolve(args.machine)
+        program = user_path(args.path, machine)
+        out.mkdir(parents=True, exist_ok=True)
+        written = build_all(out, machine=machine, program=program)
+        written.append(build_ssp(out, stop_time=program.total_time))
+    for path in written:
+        print(f"wrote {path}")
+    print(f"path {program.name!r} ({program.total_time:.3f} s) is the controller's default; the shipped "
+          "short_path and long_path are there too")
+    return 0
+
+
 def cmd_generate(args) -> int:
     from gantrytau.drive_train import DEFAULT_DRIVE_TRAIN_FILE
     from gantrytau.machine_folder import generate_machine
@@ -794,6 +828,13 @@ def build_parser() -> argparse.ArgumentParser:
     cosim.add_argument("--plot", metavar="OUT.png")
     cosim.add_argument("--json", action="store_true")
     cosim.set_defaults(run=cmd_cosim)
+
+    fmu = sub.add_parser("fmu", help="the controller and plant FMUs (FMI 2 and 3) and GantryTau.ssp with your path "
+                                     "program built in")
+    fmu.add_argument("--path", required=True, metavar="PATH.toml", help="path program; its file's stem names it")
+    fmu.add_argument("--geometry", metavar="FILE", help="build for this geometry (default: the machine's)")
+    fmu.add_argument("--out", required=True, metavar="DIR")
+    fmu.set_defaults(run=cmd_fmu)
 
     demo = sub.add_parser("demo", help="IK, Jacobian and FK of the seed's test poses and home pose; the shipped "
                                         "paths planned, checked and plotted")
