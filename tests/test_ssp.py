@@ -35,6 +35,22 @@ def test_the_ssd_is_valid_and_complete(built):
     assert {c.name for c in ssd.system.connectors} == {f"tcp[{i}]" for i in range(1, 7)}
 
 
+def test_each_component_carries_its_parameter_set(built):
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+    root = ET.fromstring(zipfile.ZipFile(built[1]).read("SystemStructure.ssd"))
+    values = {}
+    for component in root.iterfind(".//ssd:Component", ns):
+        for parameter in component.iterfind(".//ssv:Parameter", ns):
+            values[(component.get("name"), parameter.get("name"))] = parameter[0].get("value")
+    assert values[("controller", "Kv")] == "50.0" and values[("controller", "path")] == "short_path"
+    assert float(values[("plant", "w_max")]) == pytest.approx(3000 * 2 * np.pi / 60)
+    assert ("plant", "q_start[1]") in values and ("controller", "lead[5]") in values
+
+
 def test_rebuilt_ssp_is_byte_identical(built, tmp_path):
     folder, ssp = built
     first = ssp.read_bytes()
