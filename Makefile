@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 CC     ?= gcc
 CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2
 
-.PHONY: venv demo test property regenerate check-generated lib example bench fmu dist install-check clean
+.PHONY: venv demo test fmi-sim property regenerate check-generated lib example bench fmu dist install-check clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,10 @@ demo: $(STAMP)
 ## the controller and plant FMUs, FMI 2.0 and 3.0: build/fmu/GantryTau{Controller,Plant}-fmi{2,3}.fmu, and build/fmu/GantryTau.ssp
 fmu: $(STAMP)
 	$(BIN)/python -m gantrytau.fmu.build
+
+## fmi-sim (Rust) for the tests, where cargo can build it (optional: its tests skip without it)
+fmi-sim: $(STAMP)
+	packaging/build_fmi_sim.sh
 
 ## the tests (pytest), including the golden check of generated/
 test: $(STAMP)

@@ -92,13 +92,17 @@ def test_fmi3_units_are_declared_once_and_referred_to(descriptions, model):
 
 
 def _fmi_sim():
+    """make fmi-sim's build (build/tools), else one on PATH or in ~/.cargo/bin."""
     import os
     import shutil
+    from pathlib import Path
 
-    return shutil.which("fmi-sim") or shutil.which(os.path.expanduser("~/.cargo/bin/fmi-sim"))
+    built = Path(__file__).resolve().parents[1] / "build" / "tools" / "bin" / "fmi-sim"
+    return (str(built) if built.exists() else None) or shutil.which("fmi-sim") \
+        or shutil.which(os.path.expanduser("~/.cargo/bin/fmi-sim"))
 
 
-@pytest.mark.skipif(_fmi_sim() is None, reason="fmi-sim is not installed here (cargo install fmi-sim; it needs libclang)")
+@pytest.mark.skipif(_fmi_sim() is None, reason="fmi-sim is not built here (make fmi-sim)")
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("fmi", (2, 3))
 def test_fmi_sim_runs_each_fmu(tmp_path, model, fmi):
