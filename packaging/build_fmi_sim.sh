@@ -13,7 +13,7 @@ fi
 LIBCLANG_PATH=$(.venv/bin/python -c "import clang, os; print(os.path.join(os.path.dirname(clang.__file__), 'native'))")
 STDDEF_DIR=$(dirname "$(gcc -print-file-name=include/stddef.h)")
 mkdir -p build
-if LIBCLANG_PATH="$LIBCLANG_PATH" BINDGEN_EXTRA_CLANG_ARGS="-I$STDDEF_DIR" timeout 900 \
+if LIBCLANG_PATH="$LIBCLANG_PATH" BINDGEN_EXTRA_CLANG_ARGS="-I$STDDEF_DIR" timeout 600 \
     cargo install fmi-sim --version 0.7.0 --locked --root build/tools > build/fmi-sim-build.log 2>&1; then
   echo "fmi-sim: built $TOOL"
 else
