@@ -85,3 +85,27 @@ def random_poses(c_kinematics):
         if c_kinematics.ik(pose).status == "ok":
             poses.append(tuple(float(v) for v in pose))
     return poses
+
+
+_FMPY_LOGGERS: list = []  # every logger handed to fmpy's proxy stays alive: the proxy keeps it in a global
+
+
+def proxy_fmi2_logger(callbacks) -> None:
+    """Route FMI 2 logging through fmpy's formatting proxy to callbacks.logger, kept alive."""
+    from ctypes import byref
+
+    from fmpy.logging import addLoggerProxy
+
+    addLoggerProxy(byref(callbacks))
+    _FMPY_LOGGERS.append(callbacks)
+
+
+def restore_fmpy_logging() -> None:
+    """fmpy's FMI 2 logger proxy keeps the last logger it was given in a global, and fmpy's default
+    callbacks log through it: after a test module that gave it its own, point it back to fmpy's
+    printLogMessage (what tests that read the FMU's messages on stdout expect)."""
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(printLogMessage)
+    proxy_fmi2_logger(callbacks)

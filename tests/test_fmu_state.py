@@ -12,27 +12,30 @@ from fmpy.fmi3 import FMU3Slave
 
 from gantrytau.fmu.build import build_all, fmu_path
 
+from conftest import proxy_fmi2_logger, restore_fmpy_logging
+
 STEP, SAVE_AT, RUN_ON = 0.001, 500, 700  # steps: save after 0.5 s, compare 0.7 s further
-_PROXIED_LOGGERS: list = []  # fmpy's FMI 2 logger proxy keeps the last logger in a global: keep ours alive
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fmpy_logging():
+    yield
+    restore_fmpy_logging()
 
 
 def _instantiate(slave, fmi, messages):
     """Instantiate with a logger of our own that collects (status, message)."""
     if fmi == 2:
-        from ctypes import byref
-
         from fmpy import calloc, free
         from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, message:
                                                   messages.append((status, message.decode())))
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(callbacks))
-        _PROXIED_LOGGERS.append(callbacks)
+        proxy_fmi2_logger(callbacks)
         slave.instantiate(callbacks=callbacks)
     else:
         slave.instantiate(logMessage=lambda env, status, category, message: messages.append((status, message.decode())))

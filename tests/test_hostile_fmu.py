@@ -21,13 +21,14 @@ import shutil
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
-from ctypes import byref, c_uint
+from ctypes import c_uint
 from pathlib import Path
 
 import pytest
 from hypothesis import strategies as st
 from hypothesis import given
 
+from conftest import proxy_fmi2_logger, restore_fmpy_logging
 from gantrytau.machine import default_machine
 from gantrytau.fmu.build import build_all, fmi_headers, fmu_path, models, render_fmu
 
@@ -62,7 +63,10 @@ def hostile_fmus(tmp_path_factory):
 
 
 
-_PROXIED_LOGGERS: list = []  # see Instance.__init__
+@pytest.fixture(scope="module", autouse=True)
+def fmpy_logging():
+    yield
+    restore_fmpy_logging()
 
 class Instance:
     """One instance of a built FMU through fmpy, its log collected (a new slave per instance:
@@ -84,17 +88,13 @@ class Instance:
             from fmpy import calloc, free
             from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                                    fmi2CallbackLoggerTYPE)
-            from fmpy.logging import addLoggerProxy
 
             self._callbacks = fmi2CallbackFunctions()
             self._callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, message:
                                                             self.messages.append((status, message.decode())))
             self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            addLoggerProxy(byref(self._callbacks))  # formats FMI 2's printf-style message
-            # fmpy's proxy keeps the last logger given in a global, which every FMI 2 instance with
-            # fmpy's default callbacks logs through: it must outlive this instance
-            _PROXIED_LOGGERS.append(self._callbacks)
+            proxy_fmi2_logger(self._callbacks)  # formats FMI 2's printf-style message; kept alive
             self.slave.instantiate(callbacks=self._callbacks)
         else:
             self.slave.instantiate(logMessage=lambda env, status, category, message:

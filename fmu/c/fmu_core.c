@@ -381,19 +381,17 @@ struct fmu_state {
 #define FMU_STATE_FORMAT "gantrytau-fmu-state 1"
 #define FMU_STATE_HEADER 128 /* the format, the token (NUL-padded) and the size, in this many bytes */
 
-static void state_of(const fmu_instance *m, fmu_state *s)
-{
-    s->phase = m->phase;
-    s->time = m->time;
-    s->stop_time = m->stop_time;
-    s->stop_time_defined = m->stop_time_defined;
-    s->initial_outputs_stale = m->initial_outputs_stale;
-    memcpy(s->reals, m->reals, sizeof s->reals);
-    memcpy(s->integers, m->integers, sizeof s->integers);
-    memcpy(s->booleans, m->booleans, sizeof s->booleans);
-    memcpy(s->strings, m->strings, sizeof s->strings);
-    memcpy(&s->model, &m->model, sizeof s->model);
-}
+/* The fields a state holds, in one list for both directions of the copy (each has the same
+ * type in fmu_instance and in fmu_state). */
+#define FMU_STATE_FIELDS(COPY)                                                                                   \
+    COPY(phase) COPY(time) COPY(stop_time) COPY(stop_time_defined) COPY(initial_outputs_stale) COPY(reals)       \
+    COPY(integers) COPY(booleans) COPY(strings) COPY(model)
+#define FMU_TO_STATE(field) memcpy(&s->field, &m->field, sizeof s->field);
+#define FMU_TO_INSTANCE(field) memcpy(&m->field, &s->field, sizeof m->field);
+
+static void state_of(const fmu_instance *m, fmu_state *s) { FMU_STATE_FIELDS(FMU_TO_STATE) }
+
+static void restore(fmu_instance *m, const fmu_state *s) { FMU_STATE_FIELDS(FMU_TO_INSTANCE) }
 
 fmu_status fmu_get_state(fmu_instance *m, const char *function, fmu_state **state)
 {
@@ -420,16 +418,7 @@ fmu_status fmu_set_state(fmu_instance *m, const char *function, const fmu_state 
         fmu_log(m, FMU_ERROR, "%s: the state is NULL", function);
         return FMU_ERROR;
     }
-    m->phase = s->phase;
-    m->time = s->time;
-    m->stop_time = s->stop_time;
-    m->stop_time_defined = s->stop_time_defined;
-    m->initial_outputs_stale = s->initial_outputs_stale;
-    memcpy(m->reals, s->reals, sizeof m->reals);
-    memcpy(m->integers, s->integers, sizeof m->integers);
-    memcpy(m->booleans, s->booleans, sizeof m->booleans);
-    memcpy(m->strings, s->strings, sizeof m->strings);
-    memcpy(&m->model, &s->model, sizeof m->model);
+    restore(m, s);
     return FMU_OK;
 }
 
