@@ -72,6 +72,21 @@ def unsolved(result) -> str:
     return message + (f" (link {result.link})" if result.link else "")
 
 
+def joint_positions(geometry, pose5, beta: float, q) -> tuple[dict, dict]:
+    """Every base joint (on its cart at q) and platform joint (R p + TCP, R = Rx Rz Ry) in world
+    coordinates at an IK solution: ({link: [x, y, z]}, {link: [x, y, z]})."""
+    x, y, z, alpha, gamma = (float(v) for v in pose5)
+    r = _rotation(alpha, float(beta), gamma)
+    base, platform = {}, {}
+    for name in LINK_NAMES:
+        link = geometry.link(name)
+        offset = [float(v) for v in link.base_offset]
+        base[name] = [offset[0] + float(q[link.cart - 1]), offset[1], offset[2]]
+        p = [float(v) for v in link.platform_offset]
+        platform[name] = [r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + (x, y, z)[i] for i in range(3)]
+    return base, platform
+
+
 def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c", near_beta: float | None = None) -> dict:
     """The machine at `pose5` = (X, Y, Z, alpha, gamma) in assembly `mode`, as segments (see the
     module docstring): {"pose", "mode", "beta", "q", "tcp", "segments"}. A pose the IK cannot
@@ -86,19 +101,13 @@ def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c",
         raise UserError(unsolved(result) + ": nothing to draw")
     solution = result.solutions[0]
     geometry = kinematics.machine.geometry
-    x, y, z, alpha, gamma = result.pose
+    x, y, z = result.pose[:3]
     beta, q = float(solution.beta), [float(v) for v in solution.q]
     tcp = [float(x), float(y), float(z)]
-    r = _rotation(alpha, beta, gamma)
-
-    base, platform, carts = {}, {}, {1: [], 2: [], 3: []}
+    base, platform = joint_positions(geometry, result.pose, beta, q)
+    carts = {1: [], 2: [], 3: []}
     for name in LINK_NAMES:
-        link = geometry.link(name)
-        offset = [float(v) for v in link.base_offset]
-        base[name] = [offset[0] + q[link.cart - 1], offset[1], offset[2]]
-        p = [float(v) for v in link.platform_offset]
-        platform[name] = [r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + tcp[i] for i in range(3)]
-        carts[link.cart].append(name)
+        carts[geometry.link(name).cart].append(name)
 
     links = []
     for name in LINK_NAMES:

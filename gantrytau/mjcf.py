@@ -47,7 +47,7 @@ def _vector(values) -> str:
     return " ".join(_number(v) for v in values)
 
 
-def _quat_z_to(u) -> list[float]:
+def quat_z_to(u) -> list[float]:
     """The unit quaternion (w, x, y, z) turning +Z onto the unit vector u."""
     ux, uy, uz = u
     # half-angle form: q = (1 + z.u, z x u) normalised; z x u = (-uy, ux, 0)
@@ -58,7 +58,7 @@ def _quat_z_to(u) -> list[float]:
     return [w / norm, -uy / norm, ux / norm, 0.0]
 
 
-def _quat_of_matrix(r) -> list[float]:
+def quat_of_matrix(r) -> list[float]:
     """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
     trace = r[0][0] + r[1][1] + r[2][2]
     if trace > 0.0:
@@ -106,19 +106,14 @@ def assembly(pose5, mode: str = "000", machine=None, solution=None) -> dict:
 
             raise UserError(unsolved(result) + ": no MuJoCo model to assemble there")
         solution = result.solutions[0]
+    from .drawing import joint_positions
+
     geometry = kinematics.machine.geometry
-    x, y, z, alpha, gamma = (float(v) for v in pose5)
+    pose = [float(v) for v in pose5]
     beta, q = float(solution.beta), [float(v) for v in solution.q]
-    r = rotation(alpha, beta, gamma)
-    base, platform = {}, {}
-    for name in LINK_NAMES:
-        link = geometry.link(name)
-        offset = [float(v) for v in link.base_offset]
-        base[name] = [offset[0] + q[link.cart - 1], offset[1], offset[2]]
-        p = [float(v) for v in link.platform_offset]
-        platform[name] = [r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + (x, y, z)[i] for i in range(3)]
-    return {"geometry": geometry, "pose": [x, y, z, alpha, gamma], "beta": beta, "q": q, "mode": solution.mode,
-            "rotation": r, "base": base, "platform": platform}
+    base, platform = joint_positions(geometry, pose, beta, q)  # as `gantrytau draw` places them
+    return {"geometry": geometry, "pose": pose, "beta": beta, "q": q, "mode": solution.mode,
+            "rotation": rotation(pose[3], beta, pose[4]), "base": base, "platform": platform}
 
 
 _LINK_COLOURS = {1: "0.12 0.47 0.71 1", 2: "1.0 0.5 0.05 1", 3: "0.17 0.63 0.17 1"}
@@ -141,7 +136,7 @@ def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
             fixed = None if link.telescopic else float(link.length)
             modelled = length if fixed is None else fixed
             inertia = max(settings.link_mass * modelled ** 2 / 12.0, 1e-4)
-            links.append({"name": name, "base": _vector(start), "quat": _vector(_quat_z_to([v / length for v in vector])),
+            links.append({"name": name, "base": _vector(start), "quat": _vector(quat_z_to([v / length for v in vector])),
                           "length": _number(modelled), "half": _number(modelled / 2.0), "telescopic": link.telescopic,
                           "actuator": TELESCOPIC_LINKS.get(name), "rgba": _LINK_COLOURS[cart],
                           "inertia": _vector([inertia, inertia, 1e-4])})
@@ -152,7 +147,7 @@ def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
     low, high = min(everything_x) - TRACK_MARGIN, max(everything_x) + TRACK_MARGIN
     tracks = [{"cart": c["number"], "fromto": _vector([low, *c["track_yz"], high, *c["track_yz"]])} for c in carts]
     pose = placed["pose"]
-    platform_quat = _quat_of_matrix(placed["rotation"])
+    platform_quat = quat_of_matrix(placed["rotation"])
     keyframe += [*pose[:3], *platform_quat]
     joints = [{"name": name, "offset": _vector([float(v) for v in geometry.link(name).platform_offset])}
               for name in LINK_NAMES]

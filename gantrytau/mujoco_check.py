@@ -31,7 +31,7 @@ import numpy as np
 
 from .errors import UserError
 from .geometry import LINK_NAMES, TELESCOPIC_LINKS
-from .mjcf import Settings, _quat_z_to, assembly, mjcf_text, rotation
+from .mjcf import Settings, assembly, mjcf_text, quat_of_matrix, quat_z_to, rotation
 
 SETTLED_SPEED = 1e-11      # m/s and rad/s: every joint slower than this is at rest
 SETTLE_CHUNK = 50          # steps between two looks at the speeds
@@ -107,15 +107,13 @@ class MuJoCoMachine:
             u = np.subtract(placed["platform"][name], placed["base"][name])
             length = float(np.linalg.norm(u))
             # the body turned from its home frame onto the new link direction (spin is free)
-            ball = _quat_multiply(_conjugate(self.home_quat[name]), _quat_z_to(u / length))
+            ball = _quat_multiply(_conjugate(self.home_quat[name]), quat_z_to(u / length))
             d.qpos[self.ball_address[name]:self.ball_address[name] + 4] = ball
             if name in self.slide_address:
                 d.qpos[self.slide_address[name]] = length
-        from .mjcf import _quat_of_matrix
-
         a = self.platform_address
         d.qpos[a:a + 3] = placed["pose"][:3]
-        d.qpos[a + 3:a + 7] = _quat_of_matrix(placed["rotation"])
+        d.qpos[a + 3:a + 7] = quat_of_matrix(placed["rotation"])
         d.ctrl[:] = q
         self.mujoco.mj_forward(self.model, d)
 
@@ -245,22 +243,17 @@ def check_modes(engine: MuJoCoMachine, poses) -> dict:
 
 def _sequence(engine: MuJoCoMachine, samples, figures: Figures) -> None:
     """Drive MuJoCo through (q, pose5, beta) samples, each settled from the one before."""
+    from .api import Solution
+
     first = True
     for q, pose, beta in samples:
         if first:
-            placed = assembly(pose, machine=engine.machine, solution=_Solution(beta, q))
+            placed = assembly(pose, machine=engine.machine, solution=Solution("000", beta, tuple(q)))
             engine.place(placed)
             first = False
         engine.data.ctrl[:] = q
         steps = engine.settle()
         figures.add(*_errors(engine, pose, beta), steps)
-
-
-@dataclass(frozen=True)
-class _Solution:
-    beta: float
-    q: list
-    mode: str = "000"
 
 
 def path_samples(engine: MuJoCoMachine, path, dt: float, stop: float | None):
