@@ -165,7 +165,7 @@ def build_harness(expanded: list, functions: dict[str, ca.Function]) -> Path:
     binary = BUILD / "harness"
     # CasADi's file as CasADi writes it (its unused parameters warn); ours warning-free
     compile_c(["-c", "-w", str(BUILD / "casadi_peers.c"), "-o", str(BUILD / "casadi_peers.o")])
-    sources = [BENCH / "peers" / name for name in ("harness.c", "seed.c", "casadi_newton.c")]
+    sources = [BENCH / "peers" / name for name in ("harness.c", "seed.c", "casadi_newton.c", "unlimited.c")]
     compile_c(["-Wall", "-Wextra", "-Werror", "-Wno-unused-function", "-I", str(GENERATED_C),
                "-I", str(BENCH / "peers"), "-I", str(BUILD), "-I", scipy_openblas32.get_include_dir(),
                *map(str, sources), *map(str, C_SOURCES), str(BUILD / "casadi_peers.o"),
@@ -352,6 +352,10 @@ LABELS = {
     "gt_jacobians_5x5": "`gt_jacobians` J5x5 (j5x6 NULL)",
     "gt_jacobians_5x5_5x6": "`gt_jacobians` J5x5 + J5x6",
     "gt_fk_warm": "`gt_fk` (from the pose 1 ms before)",
+    "gt_ik_unlimited": "`gt_ik` without limits (-DGT_HAS_LIMITS=0)",
+    "gt_ik_all_unlimited": "`gt_ik_all` without limits",
+    "gt_ik_track_unlimited": "`gt_ik_track` without limits",
+    "gt_limit_margins": "`gt_limit_margins` (all 38 margins)",
     "seed_ik": "seed's way in C: expanded coefficients + LAPACK dhseqr",
     "seed_ik_all": "seed's way in C, every solution",
     "casadi_track": "CasADi's C: Newton on the D/E residual + Jacobian",
@@ -409,6 +413,12 @@ ROWS = (
     Row("gt_jacobians_5x5", "casadi_j5x5", "speedup", 2),
     Row("gt_jacobians_5x5_5x6", "casadi_j5x5_j5x6"),
     Row("gt_fk_warm", "gt_ik_track", "at_most", 3),
+    # what the limit checks cost (the difference), and the kinematics alone beside the peers
+    Row("gt_ik", "gt_ik_unlimited"),
+    Row("gt_ik_all", "gt_ik_all_unlimited"),
+    Row("gt_ik_track", "gt_ik_track_unlimited"),
+    Row("gt_ik_track_unlimited", "casadi_track"),
+    Row("gt_fk_warm", "gt_ik_track_unlimited"),
     Row("api_c_ik", "ctypes_gt_ik", "overhead_ns", 2000),
     Row("api_c_ik", "numpy_roots"),
     Row("api_python_ik", "numpy_roots"),

@@ -138,7 +138,8 @@ def _preamble(template: str, comment: str) -> str:
 
 
 def _constants_context(constants: list[GeometryConstant]) -> list[dict]:
-    return [{"name": g.name, "doc": g.doc, "values": [float_literal(v) for v in g.values]} for g in constants]
+    return [{"name": g.name, "doc": g.doc, "values": [float_literal(v) for v in g.values], "overridable": g.overridable}
+            for g in constants]
 
 
 def _locked_lengths(geometry: Geometry) -> list[GeometryConstant]:
@@ -162,6 +163,7 @@ def render_all(geometry: Geometry) -> dict[str, str]:
         "settings": _settings_context(),
         "status_names": abi.STATUS_NAMES,
         "link_labels": [abi.LINK_LABELS[code] or "" for code in sorted(abi.LINK_LABELS) if code >= 0],
+        "limit_labels": [abi.LIMIT_LABELS[code] for code in sorted(abi.LIMIT_LABELS) if code >= 0],
         **_interface_context(),
     }
     env = environment()

@@ -12,12 +12,14 @@ guarded (radicand, pivot, determinant), so the caller decides the status. Hence 
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import sympy as sp
 
 from gantrytau.geometry import CART_OF_LINK, LINK_NAMES, Geometry
+from gantrytau.geometry_limits import LINK_PAIRS
 
 from . import model, w_polynomial
 from .model import POSE5, POSE6, X, Y, Z, alpha, beta, ca, cb, cg, gamma, q1, q2, q3, q4, q5, sa, sb, sg
@@ -82,6 +84,7 @@ class GeometryConstant:
     name: str
     values: tuple[float, ...]
     doc: str
+    overridable: bool = False   # C: a -D on the command line may replace it (#ifndef)
 
 
 def _d(expr, variable):
@@ -289,10 +292,29 @@ def constraints_dq_kernel(geometry: Geometry) -> Kernel:
     )
 
 
+def joints_kernel(geometry: Geometry) -> Kernel:
+    """Where every joint is at an IK solution, and the platform's rotation R = Rx Rz Ry: what the
+    limit checks need besides the q themselves (the cones turn their platform axes by R, the
+    collision model measures the segments between the joints; runtime/c/gantrytau.c gt_limits).
+    """
+    platform, base = [], []
+    for name in LINK_NAMES:
+        platform += [model.to_trig_symbols(c) for c in model.platform_joint(geometry, name)]
+        base += list(model.base_joint(geometry, name))
+    rotation = [model.to_trig_symbols(c) for c in model.rotation()]
+    return Kernel(
+        name="joints",
+        doc="At an IK solution: the platform and base joints of A..F (6x3 row-major, world frame) and the "
+            "platform's rotation R = Rx(alpha) Rz(gamma) Ry(beta) (3x3 row-major).",
+        inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
+        outputs=(vector("platform_joints", platform), vector("base_joints", base), vector("rotation", rotation)),
+    )
+
+
 def all_kernels(geometry: Geometry) -> list[Kernel]:
     return [w_poly_kernel(geometry), arm3_kernel(geometry), actuators_kernel(geometry),
             jacobians_kernel(geometry), constraints_kernel(geometry), constraints_dq_kernel(geometry),
-            link_velocities_kernel(geometry)]
+            link_velocities_kernel(geometry), joints_kernel(geometry)]
 
 
 def geometry_constants(geometry: Geometry) -> list[GeometryConstant]:
@@ -302,4 +324,46 @@ def geometry_constants(geometry: Geometry) -> list[GeometryConstant]:
         GeometryConstant("link_length_e", (float(geometry.link("E").length),), "m, link E"),
         GeometryConstant("home_pose5", tuple(float(v) for v in geometry.home_pose),
                          "X, Y, Z, alpha, gamma: forward kinematics starts here by default"),
+        *limit_constants(geometry),
+    ]
+
+
+def _unit(vector) -> tuple[float, float, float]:
+    norm = math.sqrt(sum(float(v) ** 2 for v in vector))
+    return tuple(float(v) / norm for v in vector)
+
+
+def limit_constants(geometry: Geometry) -> list[GeometryConstant]:
+    """The limits the IK checks (gantrytau.geometry_limits). A geometry without limits gets ones
+    that never bind: ranges of the whole input range, cones of pi, radii of 0 (has_limits 0)."""
+    from gantrytau.abi import MAX_LENGTH
+
+    limits = geometry.limits
+    if limits is None:
+        lower, upper = (-float(MAX_LENGTH),) * 5, (float(MAX_LENGTH),) * 5
+        angles, radii, hub, exempt = (math.pi,) * 12, (0.0,) * 6, 0.0, ()
+    else:
+        lower = tuple(float(lo) for lo, _ in limits.actuators)
+        upper = tuple(float(hi) for _, hi in limits.actuators)
+        angles = tuple(float(c.max_angle) for c in limits.cones)
+        radii, hub = tuple(float(r) for r in limits.link_radius), float(limits.platform_radius)
+        exempt = limits.collision_exempt
+    # a cone binds where the deflection's cosine is below this; -2 never (rounding can give -1 - eps)
+    cosines = tuple(-2.0 if a >= math.pi else math.cos(a) for a in angles)
+    axes = ((1.0, 0.0, 0.0),) * 12 if limits is None else tuple(_unit(c.axis) for c in limits.cones)
+    return [
+        GeometryConstant("has_limits", (0.0 if limits is None else 1.0,),
+                         "1 when the geometry has a [limits] table and the IK enforces it; -DGT_HAS_LIMITS=0 "
+                         "builds the mechanism's kinematics alone (the margins are still measured)", overridable=True),
+        GeometryConstant("actuator_lower", lower, "m: lowest q1..q5 (cart strokes, telescopic ranges)"),
+        GeometryConstant("actuator_upper", upper, "m: highest q1..q5"),
+        GeometryConstant("cone_max_angle", angles, "rad: largest deflection at the joints A..F base, A..F platform"),
+        GeometryConstant("cone_min_cosine", cosines, "cos(cone_max_angle); -2 for a cone of pi (never binds)"),
+        GeometryConstant("cone_axes", tuple(v for axis in axes for v in axis),
+                         "unit axes of the cones (12x3): base joints in the world frame, platform joints in the "
+                         "platform frame, each from the joint along its link"),
+        GeometryConstant("link_radius", radii, "m: links A..F as capsules"),
+        GeometryConstant("platform_radius", (hub,), "m: the platform's hub, a sphere about the TCP"),
+        GeometryConstant("pair_checked", tuple(0.0 if p in exempt else 1.0 for p in LINK_PAIRS),
+                         "1 for each link pair A-B .. E-F the collision verdict checks (0: exempt)"),
     ]

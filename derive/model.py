@@ -41,17 +41,19 @@ def rotation(a=alpha, b=beta, g=gamma) -> sp.Matrix:
     return rx * rz * ry
 
 
-def _exact(vector) -> sp.Matrix:
+def exact_vector(vector) -> sp.Matrix:
+    """A vector of Fractions as an exact column."""
     return sp.Matrix([sp.Rational(v.numerator, v.denominator) for v in vector])
+
 
 
 def platform_joint(geometry: Geometry, name: str) -> sp.Matrix:
     """Platform joint of link `name` in global coordinates (eq. 2.36), in angle symbols."""
-    return rotation() * _exact(geometry.link(name).platform_offset) + sp.Matrix([X, Y, Z])
+    return rotation() * exact_vector(geometry.link(name).platform_offset) + sp.Matrix([X, Y, Z])
 
 
 def base_joint(geometry: Geometry, name: str) -> sp.Matrix:
-    return _exact(geometry.link(name).base_offset) + sp.Matrix([CART_POSITION[CART_OF_LINK[name]], 0, 0])
+    return exact_vector(geometry.link(name).base_offset) + sp.Matrix([CART_POSITION[CART_OF_LINK[name]], 0, 0])
 
 
 def link_length(geometry: Geometry, name: str):

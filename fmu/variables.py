@@ -151,7 +151,7 @@ def controller_model(drive: DriveTrain, home: tuple[float, ...], path_name: str 
                  ["m", "m", "m", "rad", "rad"], depends=lambda i: PATH_ONLY),
         Variable("beta_ref", "Real", "output", "discrete", "platform rotation beta of the reference", None, "rad",
                  initial_dependencies=PATH_ONLY),
-        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of the failing IK",
+        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of the failing IK (7 joint_limit, 8 collision: past a limit)",
                  initial_dependencies=PATH_ONLY),
         Variable("done", "Boolean", "output", "discrete", "the path is finished", initial_dependencies=PATH_ONLY),
     ]

@@ -47,6 +47,9 @@ CAPACITIES = {
         Constant("MAX_LENGTH", MAX_LENGTH, "m: |X|, |Y|, |Z| and |q_i| beyond this are GT_INVALID_INPUT"),
         Constant("MAX_ANGLE", MAX_ANGLE, "rad: |alpha|, |gamma| and an input |beta| beyond this are "
                  "GT_INVALID_INPUT (beta_previous: any finite value)"),
+        Constant("LIMIT_COUNT", 38, "limits of a solution: 5 actuator ranges, 12 joint cones, 15 link pairs, "
+                 "6 links against the platform (gt_limit)"),
+        Constant("FIRST_COLLISION_LIMIT", 17, "gt_limit values from here on are overlaps (GT_COLLISION)"),
     ),
     "gantrytau_path.h": (
         Constant("PATH_MAX_POINTS", PATH_MAX_POINTS, "points of a path, after expanding the loops"),
@@ -78,12 +81,34 @@ STATUSES = (
     Member("invalid_input", 4, "NaN, inf, or an out-of-range argument"),
     Member("not_converged", 5, "forward kinematics did not converge"),
     Member("too_many_points", 6, "a path longer than the planner's fixed capacity"),
+    Member("joint_limit", 7, "the solution breaks an actuator range or a joint cone: solution->limit, ->excess"),
+    Member("collision", 8, "two links, or a link and the platform, overlap: solution->limit, ->excess"),
 )
 LINKS = (
     Member("none", -1, "", ""),
     *(Member(name.lower(), code, "", name) for code, name in enumerate("ABCDEF")),
     Member("arm3", 6, "D and E together admit no platform rotation", "D/E"),
 )
+
+# The limits a solution is checked against (gantrytau.geometry_limits), in the order they are
+# checked: the first one broken names the solution's status (actuator ranges and cones:
+# joint_limit; overlaps: collision). Labels are what gt_limit_name prints.
+_LETTERS = "ABCDEF"
+_PAIRS = tuple((a, b) for i, a in enumerate(_LETTERS) for b in _LETTERS[i + 1:])
+LIMITS = (
+    Member("none", -1, "", ""),
+    *(Member(f"range_q{i + 1}", i, "", f"q{i + 1}") for i in range(5)),
+    *(Member(f"cone_{n.lower()}_base", 5 + i, "", f"{n}_base") for i, n in enumerate(_LETTERS)),
+    *(Member(f"cone_{n.lower()}_platform", 11 + i, "", f"{n}_platform") for i, n in enumerate(_LETTERS)),
+    *(Member(f"collision_{a.lower()}_{b.lower()}", 17 + i, "", f"{a}-{b}") for i, (a, b) in enumerate(_PAIRS)),
+    *(Member(f"collision_{n.lower()}_platform", 32 + i, "", f"{n}-platform") for i, n in enumerate(_LETTERS)),
+)
+LIMIT_COUNT = len(LIMITS) - 1
+FIRST_COLLISION_LIMIT = 17         # limits from here on are overlaps (status collision)
+assert (LIMIT_COUNT, FIRST_COLLISION_LIMIT) == (38, LIMITS[1 + 17].value) and LIMITS[18].name == "collision_a_b"
+LIMIT_LABELS = {m.value: (m.label or None) for m in LIMITS}
+LINK_PAIRS = _PAIRS
+
 STATUS = {m.name: m.value for m in STATUSES}
 LINK = {m.name: m.value for m in LINKS}
 STATUS_NAMES = tuple(m.name for m in sorted(STATUSES, key=lambda m: m.value))
@@ -132,6 +157,9 @@ SOLUTION = Struct("gt_solution", (
     Field("beta", "double", (), "rad, in (-pi, pi]"),
     Field("q", "double", (5,), "q1, q2, q3 (cart positions), q4, q5 (telescopic lengths), m"),
     Field("mode", "int", (), "ba1*4 + ba2*2 + ba3"),
+    Field("limit", "int", (), "the first limit it breaks (gt_limit), GT_LIMIT_NONE when it keeps them all"),
+    Field("excess", "double", (), "by how much: m past an actuator's range or of overlap, rad past a cone; "
+          "0 when it keeps them all"),
 ))
 PATH_OPTIONS = Struct("gt_path_options", (
     Field("ori_speed", "double", (), "rad/s, times moves that only turn"),
@@ -218,10 +246,20 @@ FUNCTIONS = {
                   Param("dphi_dpose", "double", (36,)), Param("dphi_dq", "double", (30,))),
                  "Constraint residuals and Jacobians at (pose6, q): Phi (A..F), dPhi/dpose6 (6x6), dPhi/dq "
                  "(6x5), row-major. Any output may be NULL."),
+        Function("gt_limit_margins", "gt_status",
+                 (_pose(), Param("solution", "gt_solution", pointer=True, const=True),
+                  Param("margins", "double", ("LIMIT_COUNT",))),
+                 "The margin of every limit (gt_limit order) at an IK solution of pose5: positive inside, "
+                 "negative past it. m for actuator ranges (to the nearer end) and overlaps (the clearance: "
+                 "distance minus radii), rad for cones (max_angle minus the deflection). Returns the verdict, "
+                 "as gt_ik would: GT_OK, GT_JOINT_LIMIT or GT_COLLISION (the first broken in gt_limit order)."),
         Function("gt_geometry_hash", "const char *", (),
                  "GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use."),
         Function("gt_status_name", "const char *", (Param("status", "gt_status"),), "The status's name, e.g. \"ok\"."),
         Function("gt_link_name", "const char *", (Param("link", "int"),), "\"A\"..\"F\", \"D/E\", or \"\"."),
+        Function("gt_limit_name", "const char *", (Param("limit", "int"),),
+                 "\"q1\"..\"q5\", \"A_base\"..\"F_platform\" (cones), \"A-B\"..\"E-F\", \"A-platform\"..\"F-platform\" "
+                 "(overlaps), or \"\"."),
     ),
     "gantrytau_path.h": (
         Function("gt_path_plan", "gt_status",
@@ -278,6 +316,11 @@ FUNCTIONS["gantrytau_batch.h"] = (
              "gt_fk along a trajectory: q[i] starts from the pose of the last q solved before it (q[0] from "
              "guess6, or the home pose when it is NULL). iterations may be NULL. In the caller, one after the "
              "other. " + _BATCH_RULES),
+    Function("gt_limit_margins_batch", "gt_status",
+             (_rows("poses", 5, const=True), _rows("solutions", 0, const=True, type_="gt_solution"), _N, _THREADS,
+              _rows("margins", "LIMIT_COUNT"), _STATUS_ROWS),
+             "gt_limit_margins of each pose at its solution (from gt_ik_batch). " + _THREAD_RULES + " "
+             + _BATCH_RULES),
     Function("gt_constraints_batch", "gt_status",
              (_rows("poses6", 6, const=True), _rows("q", 5, const=True), _N, _THREADS, _rows("phi", 6),
               _rows("dphi_dpose", 36), _rows("dphi_dq", 30), _STATUS_ROWS),
@@ -294,6 +337,14 @@ zeroed), and GT_OK means they satisfy their equations (the IK: all six link equa
 better than 1e-9 m). GT_INVALID_INPUT: NaN or inf, a length (X, Y, Z, q) beyond
 GT_MAX_LENGTH m, an angle (alpha, gamma, an input beta) beyond GT_MAX_ANGLE rad, a mode
 outside 0..7, or NULL for a pointer that may not be NULL.
+
+Limits (the geometry's [limits] table; none when it has none): the IK checks every solution
+against the actuator ranges, the joint cones and the collision model (links as capsules, the
+platform's hub as a sphere about the TCP), in gt_limit order. A solution that breaks one is
+not GT_OK but GT_JOINT_LIMIT or GT_COLLISION: gt_ik and gt_ik_track zero it as any failure,
+but for solution->limit naming the first broken limit and solution->excess by how much.
+gt_ik_all keeps every solution and marks each so; it is GT_OK when one of them keeps every
+limit, else the first one's verdict. gt_limit_margins gives every margin.
 
 Pose5 = (X, Y, Z, alpha, gamma) in m and rad; pose6 = (X, Y, Z, alpha, beta, gamma).
 R = Rx(alpha) Rz(gamma) Ry(beta); beta follows from links D and E.
@@ -312,7 +363,7 @@ HEADERS["gantrytau_batch.h"] = """Gantry-Tau kinematics over arrays of poses: th
 poses, each with its own status; optionally on several threads (POSIX threads; the results do
 not depend on their number). With threads <= 1: C99, no allocation, no I/O, bounded loops."""
 GEOMETRY_HEADER = "gantrytau.h"  # the header that records the geometry's hash
-ENUMS = {"gantrytau.h": (("gt_status", "", STATUSES), ("gt_link", "LINK_", LINKS))}
+ENUMS = {"gantrytau.h": (("gt_status", "", STATUSES), ("gt_link", "LINK_", LINKS), ("gt_limit", "LIMIT_", LIMITS))}
 INCLUDES = {"gantrytau.h": (), "gantrytau_path.h": ("gantrytau.h",), "gantrytau_batch.h": ("gantrytau.h",)}
 
 # ---------------------------------------------------------------- numerical settings

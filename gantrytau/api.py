@@ -11,6 +11,7 @@ angle. A wrong number of values, or a value that is not a number, is a UserError
 """
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -21,6 +22,7 @@ from .errors import UserError
 
 STATUS_NAMES = abi.STATUS_NAMES   # status code -> name
 LINK_NAMES = abi.LINK_LABELS      # link code -> "A".."F", "D/E", or None
+LIMIT_NAMES = abi.LIMIT_LABELS    # limit code -> "q1", "A_base", "B-C", "A-platform", ..., or None
 BACKENDS = {"c": "gantrytau.c_backend", "python": "gantrytau.solver"}
 
 
@@ -46,6 +48,20 @@ _MODE_NAMES = tuple(format(m, "03b") for m in range(8))
 _MODES = {name: m for m, name in enumerate(_MODE_NAMES)}
 
 
+def limit_text(limit: str, excess: float) -> str:
+    """A broken limit as messages name it: "the range of q1 by 0.0123 m", "the cone of joint
+    A_base by 2.1 deg", "A-C overlapping by 3.2 mm"."""
+    code = _LIMIT_CODES[limit]
+    if code < 5:
+        return f"the range of {limit} by {excess:.6g} m"
+    if code < abi.FIRST_COLLISION_LIMIT:
+        return f"the cone of joint {limit} by {math.degrees(excess):.4g} deg"
+    return f"{limit} overlapping by {1e3 * excess:.4g} mm"
+
+
+_LIMIT_CODES = {label: code for code, label in abi.LIMIT_LABELS.items() if label}
+
+
 def mode_to_int(mode: str) -> int:
     m = _MODES.get(mode) if isinstance(mode, str) else None
     if m is None:
@@ -61,25 +77,40 @@ def mode_to_str(mode: int) -> str:
 # scalar API's budget over its C call); treat them as read-only
 @dataclass(slots=True)
 class Solution:
+    """An IK solution; limit names the first limit it breaks ("q1", "A_base", "B-C", "A-platform",
+    ...; None when it keeps them all) and excess by how much (m, or rad for a cone)."""
     mode: str
     beta: float
     q: tuple[float, ...]
+    limit: str | None = None
+    excess: float = 0.0
 
     def as_dict(self) -> dict:
-        return {"mode": self.mode, "beta": self.beta, "q": list(self.q)}
+        out = {"mode": self.mode, "beta": self.beta, "q": list(self.q)}
+        if self.limit is not None:
+            out["limit"], out["excess"] = self.limit, self.excess
+        return out
 
 
 @dataclass(slots=True)
 class IKResult:
+    """The IK of a pose. With status joint_limit or collision (one branch asked for), limit names
+    the limit its solution broke and excess by how much (m, or rad for a cone); the solution is
+    refused (solutions is empty) as for any failure. With all_solutions every solution is kept,
+    each marked with its own limit."""
     pose: tuple[float, ...]
     status: str
     link: str | None = None
     solutions: list[Solution] = field(default_factory=list)
+    limit: str | None = None
+    excess: float = 0.0
 
     def as_dict(self) -> dict:
         out = {"pose": list(self.pose), "status": self.status, "solutions": [s.as_dict() for s in self.solutions]}
         if self.link is not None:
             out["link"] = self.link
+        if self.limit is not None:
+            out["limit"], out["excess"] = self.limit, self.excess
         return out
 
 
@@ -97,6 +128,7 @@ class JacobianResult:
 
 
 LINK_LETTERS = ("A", "B", "C", "D", "E", "F")
+LIMIT_STATUSES = ("joint_limit", "collision")   # a solution past a limit: kept, and marked
 
 
 @dataclass(slots=True)
@@ -146,33 +178,42 @@ class Kinematics:
     machine: the package's default machine, or a folder written by `gantrytau generate` (its
     manifest is checked first)."""
 
-    def __init__(self, backend: str = "c", machine=None):
+    def __init__(self, backend: str = "c", machine=None, limits: bool = True):
         if backend not in BACKENDS:
             raise UserError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
         from .machine import resolve
 
         self.backend = backend
         self.machine = resolve(machine)
-        self._impl = self.machine.backend(backend)
+        # limits=False: the mechanism's kinematics alone, nothing refused past the geometry's
+        # [limits] (design and workspace studies; their margins are still measured)
+        self.limits = bool(limits)
+        self._impl = self.machine.backend(backend, self.limits)
 
     @staticmethod
     def _solution(raw) -> Solution:
         beta, q, mode = raw
-        return Solution(_MODE_NAMES[mode], beta, tuple(q))
+        return Solution(_MODE_NAMES[mode], beta, tuple(q), LIMIT_NAMES[raw.limit], raw.excess)
 
     def ik(self, pose, mode: str = "000", near_beta: float | None = None, all_solutions: bool = False) -> IKResult:
         pose = _vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)")
+        limit, excess = None, 0.0
         if all_solutions:
             status, link, raw = self._impl.ik_all(pose)
             solutions = [self._solution(r) for r in raw]
+            if STATUS_NAMES[status] in LIMIT_STATUSES:  # every solution past a limit: the first one's
+                limit, excess = solutions[0].limit, solutions[0].excess
         else:
             m = mode_to_int(mode)
             if near_beta is None:
-                status, link, raw = self._impl.ik(pose, m)
+                answer = self._impl.ik(pose, m)
             else:
-                status, link, raw = self._impl.ik_track(pose, m, _scalar(near_beta, "near_beta"))
+                answer = self._impl.ik_track(pose, m, _scalar(near_beta, "near_beta"))
+            status, link, raw = answer
             solutions = [] if raw is None else [self._solution(raw)]
-        return IKResult(pose, STATUS_NAMES[status], LINK_NAMES[link], solutions)
+            if hasattr(answer, "limit"):  # refused past a limit (limit_check.Refused)
+                limit, excess = LIMIT_NAMES[answer.limit], answer.excess
+        return IKResult(pose, STATUS_NAMES[status], LINK_NAMES[link], solutions, limit, excess)
 
     def beta_roots(self, pose):
         status, roots = self._impl.beta_roots(_vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)"))
@@ -208,6 +249,14 @@ class Kinematics:
             status, *values = self._impl.link_velocities(result.pose, beta, q, rates)
         return VelocityResult(result.pose, rates, STATUS_NAMES[status], result.link, beta, q, *values)
 
+    def limit_margins(self, pose, beta: float, q) -> tuple[str, dict[str, float]]:
+        """Every limit's margin at a solution (beta, q) of pose: (verdict, {name: margin}), names in
+        abi.LIMIT_LABELS order, margins positive inside (m; rad for the cones); the verdict is "ok",
+        "joint_limit" or "collision" (the first broken limit's), as the IK's."""
+        status, margins = self._impl.limit_margins(_vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)"),
+                                                   _scalar(beta, "beta"), _vector(q, 5, "q is q1..q5"))
+        return STATUS_NAMES[status], {LIMIT_NAMES[i]: m for i, m in enumerate(margins)}
+
     def constraints(self, pose6, q):
         status, phi, dpose, dq = self._impl.constraints(
             _vector(pose6, 6, "a pose6 is (X, Y, Z, alpha, beta, gamma)"), _vector(q, 5, "q is q1..q5"))
@@ -224,11 +273,11 @@ class Kinematics:
 
     def _batch_backend(self):
         if self.backend == "c":
-            return self.machine.c_library()
+            return self.machine.c_library(self.limits)
         from .batch import PythonBatch
         from .c_backend import SOLUTION_DTYPE
 
-        return PythonBatch(self.machine.python_solver(), SOLUTION_DTYPE)
+        return PythonBatch(self.machine.python_solver(self.limits), SOLUTION_DTYPE)
 
     def ik_batch(self, poses, mode: str = "000", near_beta: float | None = None, threads: int | None = None,
                  all_solutions: bool = False):
@@ -258,14 +307,23 @@ class Kinematics:
         batch = self.ik_batch(poses, mode, all_solutions=all_solutions, threads=1)
         statuses, links = batch.status.tolist(), batch.link.tolist()
         beta, q, modes = batch.beta.tolist(), batch.q.tolist(), batch.mode.tolist()
+        limits, excess = batch.limit.tolist(), batch.excess.tolist()
         results = []
         for i, pose in enumerate(poses):
             if all_solutions:
-                rows = zip(beta[i][:batch.count[i]], q[i][:batch.count[i]], modes[i][:batch.count[i]])
+                n = batch.count[i]
+                rows = zip(beta[i][:n], q[i][:n], modes[i][:n], limits[i][:n], excess[i][:n])
+            elif statuses[i] == abi.STATUS["ok"]:
+                rows = [(beta[i], q[i], modes[i], limits[i], excess[i])]
             else:
-                rows = [(beta[i], q[i], modes[i])] if statuses[i] == abi.STATUS["ok"] else []
+                rows = []
+            solutions = [Solution(mode_to_str(m), b, tuple(v), LIMIT_NAMES[k], e) for b, v, m, k, e in rows]
+            limit, past = None, 0.0
+            if STATUS_NAMES[statuses[i]] in LIMIT_STATUSES:
+                limit, past = ((solutions[0].limit, solutions[0].excess) if all_solutions
+                               else (LIMIT_NAMES[limits[i]], excess[i]))
             results.append(IKResult(pose=tuple(pose), status=STATUS_NAMES[statuses[i]], link=LINK_NAMES[links[i]],
-                                    solutions=[Solution(mode_to_str(m), b, tuple(v)) for b, v, m in rows]))
+                                    solutions=solutions, limit=limit, excess=past))
         return results
 
     def jacobian_batch(self, poses, mode: str = "000", near_beta: float | None = None, threads: int | None = None):
@@ -282,8 +340,24 @@ class Kinematics:
             solutions, status, _ = backend.ik_track_batch(poses, m, _scalar(near_beta, "near_beta"))
         j5, j6, jacobian_status = backend.jacobians_batch(poses, solutions, threads)
         status = np.where(status == abi.STATUS["ok"], jacobian_status, status).astype(status.dtype)
-        beta, q, _ = solutions_as_arrays(solutions)
+        beta, q, *_ = solutions_as_arrays(solutions)
         return JacobianBatch(status, beta, q, j5, j6)
+
+    def limit_margins_batch(self, poses, beta, q, threads: int | None = None):
+        """Every limit's margin at the solution (beta[i], q[i]) of each row of poses (N, 5): a
+        LimitBatch (margins (N, abi.LIMIT_COUNT), positive inside; the verdict per row)."""
+        from .batch import LimitBatch
+        from .c_backend import SOLUTION_DTYPE
+
+        poses = _rows(poses, 5, "poses are an (N, 5) array of (X, Y, Z, alpha, gamma)")
+        q = _rows(q, 5, "q is an (N, 5) array of q1..q5")
+        beta = np.ascontiguousarray(beta, dtype=np.float64).reshape(-1)
+        if not len(poses) == len(beta) == len(q):
+            raise UserError(f"poses, beta and q need as many rows, got {len(poses)}, {len(beta)} and {len(q)}")
+        solutions = np.zeros(len(poses), SOLUTION_DTYPE)
+        solutions["beta"], solutions["q"] = beta, q
+        margins, status = self._batch_backend().limit_margins_batch(poses, solutions, _threads(threads))
+        return LimitBatch(status, margins)
 
     def fk_batch(self, q, guess=None):
         """Forward kinematics along the rows of q (N, 5), each row started from the pose of the

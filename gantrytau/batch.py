@@ -15,6 +15,7 @@ from . import abi
 
 STATUS_NAMES = abi.STATUS_NAMES
 LINK_NAMES = abi.LINK_LABELS
+LIMIT_NAMES = abi.LIMIT_LABELS
 
 
 class _Named:
@@ -31,24 +32,34 @@ class _Named:
 @dataclass(frozen=True)
 class IKBatch(_Named):
     """One solution per pose: beta (N,), q (N, 5), mode (N,); link (N,) the failing link code
-    (abi.LINK_LABELS), -1 where none."""
+    (abi.LINK_LABELS), -1 where none; limit (N,) the first limit the solution breaks
+    (abi.LIMIT_LABELS, -1 where none: status joint_limit or collision, the solution kept) and
+    excess (N,) by how much (m, or rad for a cone)."""
     status: np.ndarray
     link: np.ndarray
     beta: np.ndarray
     q: np.ndarray
     mode: np.ndarray
+    limit: np.ndarray
+    excess: np.ndarray
+
+    def limit_names(self) -> list[str | None]:
+        return [LIMIT_NAMES[code] for code in self.limit.tolist()]
 
 
 @dataclass(frozen=True)
 class IKAllBatch(_Named):
     """Every real solution per pose: count (N,), and beta (N, M), q (N, M, 5), mode (N, M) with
-    M = abi.MAX_SOLUTIONS, of which the first count[i] are pose i's."""
+    M = abi.MAX_SOLUTIONS, of which the first count[i] are pose i's; limit (N, M) and excess
+    (N, M) mark each solution past a limit, as IKBatch's (-1 and 0 within them all)."""
     status: np.ndarray
     link: np.ndarray
     count: np.ndarray
     beta: np.ndarray
     q: np.ndarray
     mode: np.ndarray
+    limit: np.ndarray
+    excess: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -61,6 +72,19 @@ class JacobianBatch(_Named):
 
 
 @dataclass(frozen=True)
+class LimitBatch(_Named):
+    """Every limit's margin at each pose's solution: margins (N, abi.LIMIT_COUNT) in
+    abi.LIMIT_LABELS order, positive inside (m; rad for the cones), and the verdict per pose
+    (status ok, joint_limit or collision)."""
+    status: np.ndarray
+    margins: np.ndarray
+
+    @staticmethod
+    def names() -> list[str]:
+        return [LIMIT_NAMES[code] for code in range(abi.LIMIT_COUNT)]
+
+
+@dataclass(frozen=True)
 class FKBatch(_Named):
     status: np.ndarray
     pose: np.ndarray      # (N, 6) X, Y, Z, alpha, beta, gamma
@@ -68,9 +92,8 @@ class FKBatch(_Named):
 
 
 def solutions_as_arrays(solutions: np.ndarray):
-    """(beta, q, mode) of a structured array of gt_solution (c_backend.SOLUTION_DTYPE)."""
-    return np.ascontiguousarray(solutions["beta"]), np.ascontiguousarray(solutions["q"]), \
-        np.ascontiguousarray(solutions["mode"])
+    """(beta, q, mode, limit, excess) of a structured array of gt_solution (c_backend.SOLUTION_DTYPE)."""
+    return tuple(np.ascontiguousarray(solutions[name]) for name in ("beta", "q", "mode", "limit", "excess"))
 
 
 class PythonBatch:
@@ -81,20 +104,30 @@ class PythonBatch:
         self.solver, self.dtype = solver, solution_dtype
 
     def _solutions(self, shape):
-        return np.zeros(shape, self.dtype)
+        solutions = np.zeros(shape, self.dtype)
+        solutions["limit"] = -1
+        return solutions
 
     @staticmethod
     def _put(solutions, index, raw):
         if raw is not None:
             beta, q, mode = raw
-            solutions[index] = (beta, q, mode)
+            solutions[index] = (beta, q, mode, raw.limit, raw.excess)
+
+    @staticmethod
+    def _put_refusal(solutions, index, answer):
+        """The limit a refused solution broke (limit_check.Refused), as C leaves it in the zeroed row."""
+        if hasattr(answer, "limit"):
+            solutions[index]["limit"], solutions[index]["excess"] = answer.limit, answer.excess
 
     def ik_batch(self, poses, mode, threads):
         n = len(poses)
         solutions, status, link = self._solutions(n), np.zeros(n, np.intc), np.zeros(n, np.intc)
         for i, pose in enumerate(poses.tolist()):
-            status[i], link[i], raw = self.solver.ik(pose, mode)
+            answer = self.solver.ik(pose, mode)
+            status[i], link[i], raw = answer
             self._put(solutions, i, raw)
+            self._put_refusal(solutions, i, answer)
         return solutions, status, link
 
     def ik_all_batch(self, poses, threads):
@@ -113,8 +146,10 @@ class PythonBatch:
         solutions, status, link = self._solutions(n), np.zeros(n, np.intc), np.zeros(n, np.intc)
         beta = beta_start
         for i, pose in enumerate(poses.tolist()):
-            status[i], link[i], raw = self.solver.ik_track(pose, mode, beta)
+            answer = self.solver.ik_track(pose, mode, beta)
+            status[i], link[i], raw = answer
             self._put(solutions, i, raw)
+            self._put_refusal(solutions, i, answer)
             if status[i] == abi.STATUS["ok"]:
                 beta = raw[0]
         return solutions, status, link
@@ -125,6 +160,13 @@ class PythonBatch:
         for i, (pose, beta, q) in enumerate(zip(poses.tolist(), solutions["beta"].tolist(), solutions["q"].tolist())):
             status[i], j5[i], j6[i] = self.solver.jacobians(pose, beta, q)
         return j5, (j6 if with_j5x6 else None), status
+
+    def limit_margins_batch(self, poses, solutions, threads):
+        n = len(poses)
+        margins, status = np.zeros((n, abi.LIMIT_COUNT)), np.zeros(n, np.intc)
+        for i, (pose, beta, q) in enumerate(zip(poses.tolist(), solutions["beta"].tolist(), solutions["q"].tolist())):
+            status[i], margins[i] = self.solver.limit_margins(pose, beta, q)
+        return margins, status
 
     def fk_track_batch(self, q, guess6):
         n = len(q)

@@ -24,6 +24,7 @@ import numpy as np
 from . import abi, resources
 from .compiler import run_compiler
 from .errors import UserError
+from .limit_check import Refused, Solved
 from .generated.python import kernels
 from .machine import check_same_geometry
 from .path_program import PathProgram, PathProgramError
@@ -84,13 +85,19 @@ def _argument_type(param: abi.Param):
     return ctypes.POINTER(base) if param.pointer else base
 
 
-def library_identity(sources=C_SOURCES, headers=C_HEADERS) -> str:
-    """A hash of the C the library is compiled from (names and bytes): its file name carries it, so
-    a changed source is never served by a library built before the change. The wheel build
-    (CMakeLists.txt) names the packaged library with the same hash."""
+# what -D makes of a library without the machine's limits: the mechanism's kinematics alone
+UNLIMITED = ("-DGT_HAS_LIMITS=0",)
+
+
+def library_identity(sources=C_SOURCES, headers=C_HEADERS, defines=()) -> str:
+    """A hash of the C the library is compiled from (names and bytes, and any -D): its file name
+    carries it, so a changed source is never served by a library built before the change. The
+    wheel build (CMakeLists.txt) names the packaged library with the same hash."""
     digest = hashlib.sha256()
     for path in (*sources, *headers):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    for define in defines:  # none: the identity it always had
+        digest.update(define.encode() + b"\0")
     return digest.hexdigest()[:16]
 
 
@@ -98,11 +105,11 @@ def library_name(identity: str) -> str:
     return f"libgantrytau-{identity}.so"
 
 
-def build_library(folder: Path | None = None) -> Path:
-    """Compile the default machine's C into folder (default: the user cache, outside the
-    installed package), once per source identity, and return its path."""
+def build_library(folder: Path | None = None, defines=(), sources=C_SOURCES, headers=C_HEADERS) -> Path:
+    """Compile a machine's C (default: the default machine's) into folder (default: the user
+    cache, outside the installed package), once per source identity, and return its path."""
     folder = resources.cache_folder("lib") if folder is None else folder
-    target = folder / library_name(library_identity())
+    target = folder / library_name(library_identity(sources, headers, defines))
     if target.exists():
         return target
     try:
@@ -113,7 +120,7 @@ def build_library(folder: Path | None = None) -> Path:
                         f"({error.strerror or error}): point {resources.CACHE_VARIABLE} at a writable folder, "
                         "or use --backend python") from None
     os.close(fd)
-    arguments = [*CFLAGS, "-I", str(GENERATED_C), *map(str, C_SOURCES), "-o", temporary, "-lm"]
+    arguments = [*CFLAGS, *defines, "-I", str(Path(headers[0]).parent), *map(str, sources), "-o", temporary, "-lm"]
     try:
         result = run_compiler(arguments, "the C backend")
         if result.returncode != 0:
@@ -170,13 +177,19 @@ class CLibrary:
         scratch = self._scratch
         scratch.pose[:] = pose5
         status = self._gt_ik(scratch.pose, int(mode), scratch.solution, scratch.link)
-        return status, scratch.link.value, (_solution_tuple(scratch.solution) if status == 0 else None)
+        return _answer(status, scratch)
 
     def ik_track(self, pose5, mode, beta_previous):
         scratch = self._scratch
         scratch.pose[:] = pose5
         status = self._gt_ik_track(scratch.pose, int(mode), float(beta_previous), scratch.solution, scratch.link)
-        return status, scratch.link.value, (_solution_tuple(scratch.solution) if status == 0 else None)
+        return _answer(status, scratch)
+
+    def limit_margins(self, pose5, beta, q):
+        solution = _Solution(float(beta), _doubles(q, 5), 0)
+        margins = (ctypes.c_double * abi.LIMIT_COUNT)()
+        status = self.library.gt_limit_margins(_doubles(pose5, 5), ctypes.byref(solution), margins)
+        return status, list(margins)
 
     def jacobians(self, pose5, beta, q):
         solution = _Solution(float(beta), _doubles(q, 5), 0)
@@ -242,6 +255,14 @@ class CLibrary:
                     "gt_jacobians_batch")
         return j5, j6, status
 
+    def limit_margins_batch(self, poses, solutions, threads):
+        n = len(poses)
+        margins, status = np.zeros((n, abi.LIMIT_COUNT)), np.zeros(n, STATUS_DTYPE)
+        _batch_call(self.library.gt_limit_margins_batch(_rows_pointer(poses, 5), _solutions_pointer(solutions), n,
+                                                        int(threads), _rows_pointer(margins, abi.LIMIT_COUNT),
+                                                        _int_pointer(status)), "gt_limit_margins_batch")
+        return margins, status
+
     def fk_track_batch(self, q, guess6):
         n = len(q)
         poses6, iterations, status = np.zeros((n, 6)), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
@@ -265,6 +286,14 @@ class CLibrary:
 def default() -> CLibrary:
     """The default machine's library (generated/c/gantrytau.h's geometry)."""
     return CLibrary(default_library(), kernels.GEOMETRY_HASH, "the C library of the default machine")
+
+
+@lru_cache(maxsize=None)
+def unlimited(sources=C_SOURCES, headers=C_HEADERS, geometry_hash=kernels.GEOMETRY_HASH) -> CLibrary:
+    """A machine's library built without its limits (-DGT_HAS_LIMITS=0; compiled into the cache,
+    so it needs a C compiler): the mechanism's kinematics, for studies beyond the machine's limits."""
+    return CLibrary(build_library(defines=UNLIMITED, sources=sources, headers=headers), geometry_hash,
+                    "the C library without limits")
 
 
 class CTrajectory:
@@ -340,7 +369,20 @@ def _doubles(values, size):
 
 def _solution_tuple(solution: _Solution):
     values = _BETA_AND_Q(solution)
-    return (values[0], values[1:], solution.mode)
+    return Solved(values[0], values[1:], solution.mode, solution.limit, solution.excess)
+
+
+_PAST_LIMIT = frozenset(abi.STATUS[name] for name in ("joint_limit", "collision"))
+
+
+def _answer(status, scratch):
+    """A single-solution IK's (status, link, solution or None), with the limit past which a
+    solution was refused (limit_check.Refused)."""
+    if status == 0:
+        return status, scratch.link.value, _solution_tuple(scratch.solution)
+    if status in _PAST_LIMIT:
+        return Refused(status, scratch.link.value, scratch.solution.limit, scratch.solution.excess)
+    return status, scratch.link.value, None
 
 
 # the default machine's functions, for gantrytau.api and the tests

@@ -89,21 +89,26 @@ def _dump(obj) -> str:
     return json.dumps(_json_value(obj), allow_nan=False)
 
 
-def _kinematics(backend: str | None, machine=None):
+def _kinematics(backend: str | None, machine=None, limits: bool = True):
     from gantrytau.api import Kinematics
 
-    return Kinematics(backend or "c", machine=machine)
+    return Kinematics(backend or "c", machine=machine, limits=limits)
 
 
 def _print_ik_text(result, prefix: str = "") -> None:
+    from gantrytau.api import limit_text
+
     pose = ", ".join(f"{v:.6g}" for v in result.pose)
     line = f"{prefix}pose ({pose}): {result.status}"
     if result.link:
         line += f" (link {result.link})"
+    if result.limit:
+        line += f": past {limit_text(result.limit, result.excess)}"
     print(line)
     for s in result.solutions:
         q = "  ".join(f"q{i + 1}={v:+.6f}" for i, v in enumerate(s.q))
-        print(f"  mode {s.mode}  beta={s.beta:+.6f} rad  {q} m")
+        past = f"  past {limit_text(s.limit, s.excess)}" if s.limit else ""
+        print(f"  mode {s.mode}  beta={s.beta:+.6f} rad  {q} m{past}")
 
 
 def parse_number(text: str) -> float:
@@ -317,7 +322,12 @@ def _three_dof(args):
     if args.backend == "c":
         raise UsageError("--dof 3 runs the Python solvers over the generated 3-DoF kernels; the C library has no "
                          "3-DoF entry points: leave out --backend c (or give --backend python)")
-    return _machine(args.machine).general_3dof
+    machine = _machine(args.machine)
+    if getattr(args, "no_limits", False):
+        from gantrytau.three_dof import General3DoF
+
+        return General3DoF(machine.general_3dof.kernels, limits=False)
+    return machine.general_3dof
 
 
 def cmd_ik_3dof(args) -> int:
@@ -346,7 +356,7 @@ def cmd_ik(args) -> int:
         return cmd_ik_3dof(args)
     if args.model != "general":
         raise UsageError("--model simplified is a 3-DoF model: give --dof 3")
-    kinematics = _kinematics(args.backend, args.machine)
+    kinematics = _kinematics(args.backend, args.machine, not args.no_limits)
     if args.input:
         if args.values:
             raise UsageError("give either a pose X Y Z ALPHA GAMMA or --input POSES.csv, not both")
@@ -391,7 +401,8 @@ def cmd_jacobian(args) -> int:
         return cmd_jacobian_3dof(args)
     if len(args.values) != 5:
         raise UsageError("jacobian takes X Y Z ALPHA GAMMA (m, rad)")
-    result = _kinematics(args.backend, args.machine).jacobian(args.values, args.mode, args.near_beta)
+    result = _kinematics(args.backend, args.machine, not args.no_limits).jacobian(args.values, args.mode,
+                                                                                   args.near_beta)
     status = 0 if result.status == "ok" else EXIT_NOT_SOLVED
     if args.json:
         print(_dump(result.as_dict()))
@@ -755,6 +766,11 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--backend", choices=("c", "python"), default=None,
                        help="generated C (default) or Python; --dof 3 runs Python")
 
+    def no_limits(p):
+        p.add_argument("--no-limits", action="store_true",
+                       help="the mechanism's kinematics alone: refuse nothing past the geometry's [limits] (the C is "
+                            "then compiled with -DGT_HAS_LIMITS=0)")
+
     def dof(p):
         p.add_argument("--dof", type=int, choices=(5, 3), default=5,
                        help="3: the 3-DoF configuration, C and F locked (alpha = gamma = 0; X Y Z or Q1 Q2 Q3); "
@@ -770,6 +786,7 @@ def build_parser() -> argparse.ArgumentParser:
     ik.add_argument("--all", action="store_true", help="every real solution")
     ik.add_argument("--json", action="store_true")
     dof(ik)
+    no_limits(ik)
     ik.add_argument("--model", choices=("general", "simplified"), default="general",
                     help="with --dof 3: general (the real machine, C and F locked; default) or simplified "
                          "(seed 2.2.1: three links meeting in one point)")
@@ -782,6 +799,7 @@ def build_parser() -> argparse.ArgumentParser:
     jac.add_argument("--near-beta", type=_number_argument, default=None)
     jac.add_argument("--json", action="store_true")
     dof(jac)
+    no_limits(jac)
     backend_5dof(jac)
     jac.set_defaults(run=cmd_jacobian)
 

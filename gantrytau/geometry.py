@@ -18,6 +18,9 @@ that drives it if any, and a source note per value ("seed", "seed, <where in the
 actuators q1..q5 at most once each and only on a one-freedom joint, and every body joined to
 the ground (so "ground" and "platform" must appear). A geometry without the table loads as
 before (`Geometry.joints` is None) and hashes as before.
+
+The optional `[limits]` table (gantrytau.geometry_limits) holds the actuator ranges, the joint
+cones and the collision radii; without it the machine has no limits (`Geometry.limits` is None).
 """
 from __future__ import annotations
 
@@ -31,6 +34,7 @@ from pathlib import Path
 
 from . import resources
 from .errors import UserError
+from .geometry_limits import Limits, parse_limits
 from .toml_files import read_toml
 
 # The machine's topology is fixed: which cart carries which link, and which links are the
@@ -103,6 +107,7 @@ class Geometry:
     source_text: str = field(default="", compare=False)  # the file as read, for the copy in generated/
     joints: tuple[Joint, ...] | None = None  # the joint table in file order, None when the file has none
     home_source: str | None = field(default=None, compare=False)  # the home pose's source note
+    limits: Limits | None = None  # the [limits] table (gantrytau.geometry_limits), None when the file has none
 
     def link(self, name: str) -> Link:
         return self.links[LINK_NAMES.index(name)]
@@ -120,6 +125,9 @@ class Geometry:
         # source notes, of links and joints alike, are not values and are not hashed
         for joint in self.joints or ():
             rows.append(f"joint {joint.name} kind={joint.kind} bodies={list(joint.bodies)} actuator={joint.actuator}")
+        # the limits likewise (a geometry without them keeps its hash)
+        if self.limits is not None:
+            rows += self.limits.canonical_rows()
         return "\n".join(rows) + "\n"
 
     def content_hash(self) -> str:
@@ -375,8 +383,8 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
             raise GeometryError("top level: expected a table")
         _check_keys(data, "top level")
         for key in sorted(data):
-            if key not in ("links", "home", "joints"):
-                raise GeometryError(f"{key}: unknown key (allowed: home, joints, links)")
+            if key not in ("links", "home", "joints", "limits"):
+                raise GeometryError(f"{key}: unknown key (allowed: home, joints, limits, links)")
         if "links" not in data or not isinstance(data["links"], dict):
             raise GeometryError("links: missing (expected tables links.A .. links.F)")
         table = data["links"]
@@ -391,10 +399,12 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
         _check_arm3_triangle(links)
         home, home_source = _parse_home(data.get("home"))
         joints = _parse_joints(data["joints"]) if "joints" in data else None
+        limits = (parse_limits(data["limits"], GeometryError, _exact_number, _check_keys, _joint_source, _shown)
+                  if "limits" in data else None)
     except GeometryError as error:
         raise GeometryError(where + str(error)) from None
     return Geometry(links=tuple(links[n] for n in LINK_NAMES), home_pose=home, source_file=source_file,
-                    joints=joints, home_source=home_source)
+                    joints=joints, home_source=home_source, limits=limits)
 
 
 def load_geometry(path: str | Path = DEFAULT_GEOMETRY_FILE) -> Geometry:

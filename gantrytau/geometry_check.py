@@ -29,7 +29,10 @@ The checks, in order, with their bounds (metres, radians):
    columns divided by the platform radius (so that all five columns are m/m), at most
    MAX_HOME_CONDITION (100). The platform radius is half the largest side of the box around
    the platform joints: 0.125 m for the default geometry, which has 9.99 at home and at most
-   10.0 along the SHORT PATH.
+   10.0 along the SHORT PATH;
+8. home within the limits (when the geometry has a [limits] table): every actuator within its
+   range, every joint within its cone, no two links (but an exempt pair) and no link and the
+   platform's hub overlapping at the home solution, so the machine can start there.
 
 The model is evaluated here for the candidate geometry, not taken from generated code (which is
 not written yet): the W polynomial and the D, E equations in numpy (the joint coordinates are
@@ -62,8 +65,9 @@ CHECK_REACH = "link reach"
 CHECK_HOME = "home pose reachable"
 CHECK_HOME_LENGTHS = "home link lengths"
 CHECK_CONDITION = "home conditioning"
+CHECK_HOME_LIMITS = "home within the limits"
 CHECKS = (CHECK_PLATFORM_JOINTS, CHECK_BASE_JOINTS, CHECK_ARM3, CHECK_REACH, CHECK_HOME, CHECK_HOME_LENGTHS,
-          CHECK_CONDITION)
+          CHECK_CONDITION, CHECK_HOME_LIMITS)
 
 # Numerical settings of the home solve (not bounds on the geometry).
 _IMAGINARY_TOLERANCE = 1e-6   # a root of the W polynomial with |Im W| <= this (1 + |W|) is a real candidate
@@ -330,7 +334,49 @@ def _solve_home(geometry: Geometry) -> HomeSolution:
               f"the 5x5 Jacobian at the home pose {shown_home} (beta = {beta:.6g}) has condition number "
               f"{condition:.4g} with its angle columns divided by the platform radius {_m(radius)}; at most "
               f"{MAX_HOME_CONDITION:g} allowed (the default geometry has 10)")
+    if geometry.limits is not None:
+        _check_home_limits(geometry, home, beta, q, shown_home)
     return HomeSolution(beta=beta, q=tuple(float(v) for v in q), condition=condition, platform_radius=radius)
+
+
+def _check_home_limits(geometry: Geometry, home, beta: float, q, shown_home: str) -> None:
+    from .limit_check import point_segment_distance_squared, segment_distance_squared
+
+    limits = geometry.limits
+    where = f"at the home pose {shown_home} (beta = {beta:.6g})"
+    for i, (lo, hi) in enumerate(limits.actuators):
+        if not float(lo) <= q[i] <= float(hi):
+            _fail(geometry, CHECK_HOME_LIMITS, f"q{i + 1} = {_m(q[i])} {where} is outside limits.actuators.q{i + 1} "
+                                               f"[{_m(lo)}, {_m(hi)}]")
+    rotation = _rotation(home[3], beta, home[4])
+    tcp = np.array(home[:3])
+    platform = {n: rotation @ _vector(geometry.link(n).platform_offset) + tcp for n in LINK_NAMES}
+    base = {n: _vector(geometry.link(n).base_offset) + np.array([q[CART_OF_LINK[n] - 1], 0.0, 0.0])
+            for n in LINK_NAMES}
+    for cone in limits.cones:
+        name, end = cone.joint.split("_")
+        u = platform[name] - base[name]
+        axis = _vector(cone.axis)
+        if end == "platform":
+            u, axis = -u, rotation @ axis
+        angle = math.acos(max(-1.0, min(1.0, float(u @ axis / np.linalg.norm(u) / np.linalg.norm(axis)))))
+        if angle > float(cone.max_angle):
+            _fail(geometry, CHECK_HOME_LIMITS, f"link {name} deflects {math.degrees(angle):.2f} deg from the cone axis "
+                                               f"of joint {cone.joint} {where}: more than its max_angle "
+                                               f"{math.degrees(float(cone.max_angle)):.2f} deg")
+    radius = dict(zip(LINK_NAMES, (float(r) for r in limits.link_radius)))
+    for a, b in itertools.combinations(LINK_NAMES, 2):
+        gap = math.sqrt(segment_distance_squared(base[a], platform[a], base[b], platform[b])) - radius[a] - radius[b]
+        if gap < 0.0 and f"{a}-{b}" not in limits.collision_exempt:
+            _fail(geometry, CHECK_HOME_LIMITS, f"links {a} and {b} overlap by {_mm(-gap)} {where} (link radii "
+                                               f"{_mm(radius[a])}, {_mm(radius[b])}); exempt the pair in "
+                                               f"limits.collision_exempt if the real machine keeps them apart")
+    for name in LINK_NAMES:
+        gap = (math.sqrt(point_segment_distance_squared(tcp, base[name], platform[name])) - radius[name]
+               - float(limits.platform_radius))
+        if gap < 0.0:
+            _fail(geometry, CHECK_HOME_LIMITS, f"link {name} overlaps the platform's hub by {_mm(-gap)} {where} "
+                                               f"(limits.platform_radius = {_mm(limits.platform_radius)})")
 
 
 def check_geometry_model(geometry: Geometry) -> HomeSolution:

@@ -11,12 +11,16 @@ strokes, so `info` says so and shows what it has instead: the carts, their axis 
 from __future__ import annotations
 
 import json
+import math
 
 from .geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, Geometry
 from .mobility import SPATIAL, configurations, telescopic_joints
 
 POSE_NAMES = ("X", "Y", "Z", "alpha", "gamma")
 CART_AXIS = [1.0, 0.0, 0.0]  # every cart moves along the global X axis (NOTES.md)
+LIMITED = ("the geometry's [limits] table: cart strokes (track ends) for q1..q3 and telescopic ranges for "
+           "q4, q5, a cone at every joint, links as capsules and the platform's hub as a sphere; the IK refuses "
+           "a solution past any of them (joint_limit, collision)")
 NO_STROKES = ("the geometry gives no track lengths and no telescopic strokes: the carts move along X and "
               "the telescopic links C and F change length without limits in the model")
 
@@ -77,11 +81,32 @@ def machine_info(geometry: Geometry) -> dict:
         "joints": joints,
         "carts": carts,
         "tracks": None,
-        "strokes": None,
-        "strokes_note": NO_STROKES,
+        "strokes": _strokes(geometry),
+        "strokes_note": NO_STROKES if geometry.limits is None else LIMITED,
+        "limits": _limits(geometry),
         "home": {"pose": _floats(geometry.home_pose), "names": list(POSE_NAMES), "source": geometry.home_source},
         "sources": sources,
     }
+
+
+def _strokes(geometry: Geometry) -> dict | None:
+    """The actuator ranges of the [limits] table, {"q1": [lowest, highest], ...} m, or None."""
+    if geometry.limits is None:
+        return None
+    return {f"q{i + 1}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(geometry.limits.actuators)}
+
+
+def _limits(geometry: Geometry) -> dict | None:
+    limits = geometry.limits
+    if limits is None:
+        return None
+    return {"actuators": _strokes(geometry),
+            "cones": {c.joint: {"axis": _floats(c.axis), "max_angle": float(c.max_angle), "source": c.source}
+                      for c in limits.cones},
+            "link_radius": dict(zip(LINK_NAMES, _floats(limits.link_radius))),
+            "platform_radius": float(limits.platform_radius),
+            "collision_exempt": list(limits.collision_exempt),
+            "sources": dict(limits.sources)}
 
 
 def models(machine) -> dict:
@@ -133,6 +158,16 @@ def format_info(info: dict) -> str:
     carts = ", ".join(f"cart {n} ({c['actuator']}: {' '.join(c['links'])})" for n, c in info["carts"].items())
     lines.append(f"carts, along X: {carts}")
     lines.append(f"tracks and strokes: {info['strokes_note']}")
+    limits = info.get("limits")
+    if limits is not None:
+        ranges = ", ".join(f"{name} [{lo:g}, {hi:g}]" for name, (lo, hi) in limits["actuators"].items())
+        lines.append(f"  actuator ranges (m): {ranges}")
+        cones = ", ".join(f"{name} {math.degrees(c['max_angle']):.0f}" for name, c in limits["cones"].items())
+        lines.append(f"  joint cones (deg): {cones}")
+        radii = sorted(set(limits["link_radius"].values()))
+        exempt = ", ".join(limits["collision_exempt"]) or "none"
+        lines.append(f"  collisions: links of radius {', '.join(f'{1e3 * r:g}' for r in radii)} mm, the platform's "
+                     f"hub {1e3 * limits['platform_radius']:g} mm about the TCP; exempt pairs: {exempt}")
     home = info["home"]
     pose = ", ".join(f"{n} = {v:g}" for n, v in zip(home["names"], home["pose"]))
     lines.append(f"home: {pose} ({home['source']})")

@@ -95,10 +95,13 @@ class Machine:
     def drive_train(self) -> DriveTrain:
         return load_drive_train(self.drive_train_file)
 
-    def c_library(self):
-        """The C library (gantrytau.c_backend.CLibrary), its geometry checked at load."""
+    def c_library(self, limits: bool = True):
+        """The C library (gantrytau.c_backend.CLibrary), its geometry checked at load; without
+        limits, one compiled from the same sources with -DGT_HAS_LIMITS=0 (the kinematics alone)."""
         from . import c_backend
 
+        if not limits:
+            return c_backend.unlimited(tuple(self.c_sources), tuple(self.c_headers), self.kernels.GEOMETRY_HASH)
         if self.library is None:
             return c_backend.default()
         return self._folder_library
@@ -108,14 +111,17 @@ class Machine:
         # once per machine: every Kinematics of it (a drawing per animation frame) shares it
         return _folder_library(self.library, self.kernels.GEOMETRY_HASH, self.name)
 
-    def python_solver(self):
+    def python_solver(self, limits: bool = True):
         from . import solver
 
+        if not limits:
+            return solver.PythonSolver(self.kernels, limits=False)
         return solver if self.kernels is kernels else solver.PythonSolver(self.kernels)
 
-    def backend(self, name: str):
-        """The functions of backend "c" or "python" (ik, ik_all, ik_track, jacobians, ...)."""
-        return self.c_library() if name == "c" else self.python_solver()
+    def backend(self, name: str, limits: bool = True):
+        """The functions of backend "c" or "python" (ik, ik_all, ik_track, jacobians, ...); without
+        limits, the mechanism's kinematics alone (no solution refused past the machine's limits)."""
+        return self.c_library(limits) if name == "c" else self.python_solver(limits)
 
     @cached_property
     def general_3dof(self):

@@ -2,8 +2,10 @@
 
 The path is sampled at the control period. Each sample is solved by tracking IK from the one
 before (the principal branch at the start), and the actuator speeds are J5x5 times the tool
-velocity. The first sample that is unreachable or singular, and any actuator faster than its
-drive allows, fail the path: a path that fails is not to be run.
+velocity. The first sample that is unreachable, singular or past a limit of the geometry (an
+actuator's range, a joint's cone, two links or a link and the platform overlapping: the failure
+names the time, the move, the limit and by how much), and any actuator faster than its drive
+allows, fail the path: a path that fails is not to be run.
 
 The samples are generated one at a time (`sample_times`), and a path that would need more than
 `MAX_SAMPLES` (1,000,000: 1000 s at dt = 1 ms, 10,000 s at 10 ms) is refused before any is
@@ -16,7 +18,7 @@ import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
-from .api import Kinematics
+from .api import Kinematics, limit_text
 from .drive_train import DriveTrain
 from .errors import UserError
 
@@ -95,7 +97,8 @@ def preflight(trajectory, kinematics: Kinematics, drive: DriveTrain, dt: float, 
         where = f"t = {t:.3f} s (moves[{trajectory.move_at(t)}]), pose {tuple(round(v, 5) for v in pose)}"
         if result.status != "ok":
             link = f", link {result.link}" if result.link else ""
-            failure = f"{where}: IK {result.status}{link}"
+            past = f": {limit_text(result.limit, result.excess)}" if result.limit else ""
+            failure = f"{where}: IK {result.status}{link}{past}"
             break
         solution = result.solutions[0]
         beta = solution.beta

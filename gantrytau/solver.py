@@ -11,8 +11,9 @@ Pose5 = (X, Y, Z, alpha, gamma); mode = ba1*4 + ba2*2 + ba3.
 import math
 from typing import NamedTuple
 
-from .abi import FK_MAX_ITERATIONS, LINK, MAX_ANGLE, MAX_BETA_ROOTS, MAX_LENGTH, SETTING, STATUS
+from .abi import FK_MAX_ITERATIONS, LIMIT_COUNT, LINK, MAX_ANGLE, MAX_BETA_ROOTS, MAX_LENGTH, SETTING, STATUS
 from .generated.python import kernels
+from .limit_check import Refused, Solved, check_limits, limit_status
 from .generated.python.kernels import POSE_CA, POSE_CB, POSE_CG, POSE_SA, POSE_SB, POSE_SG, POSE_X, POSE_Y, POSE_Z
 
 OK, UNREACHABLE, NO_SOLUTION_FOR_MODE, SINGULAR, INVALID_INPUT, NOT_CONVERGED = (
@@ -320,7 +321,7 @@ class PythonSolver:
     another machine's, from `gantrytau generate` or codegen.render.render_all): every kernel and
     geometry constant comes from self.kernels, the algorithm and the numerical settings are shared."""
 
-    def __init__(self, kernels):
+    def __init__(self, kernels, limits: bool = True):
         # the solver builds the kernels' pose argument itself (_trig_pose): the layout must be its own
         layout = ("POSE_X", "POSE_Y", "POSE_Z", "POSE_CA", "POSE_SA", "POSE_CG", "POSE_SG", "POSE_CB", "POSE_SB")
         theirs = tuple(getattr(kernels, name, None) for name in layout)
@@ -328,6 +329,7 @@ class PythonSolver:
             raise ValueError(f"kernels module {kernels.__name__}: pose layout {dict(zip(layout, theirs))}, "
                              f"the solver's (_trig_pose) is X, Y, Z, ca, sa, cg, sg, cb, sb = 0..8")
         self.kernels = kernels
+        self.limits = limits  # False: the mechanism's kinematics alone (as C with -DGT_HAS_LIMITS=0)
 
     def __repr__(self):
         return f"PythonSolver({self.kernels.__name__}, geometry {self.kernels.GEOMETRY_HASH})"
@@ -428,7 +430,13 @@ class PythonSolver:
         for value, link in ((out.q1, LINK_A), (out.q2, LINK_B), (out.q4, LINK_C), (out.q5, LINK_F)):
             if not abs(value) <= MAX_LENGTH:
                 return None, link
-        return (root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
+        return Solved(root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
+
+    def _mark_limits(self, pose_trig, root, solution):
+        """The solution marked with the first limit it breaks (as C's gt_mark_limits); its status."""
+        solution.limit, solution.excess, _ = check_limits(self.kernels, _trig_with_beta(pose_trig, root.cb, root.sb),
+                                                          solution[1], enforce=self.limits)
+        return limit_status(solution.limit)
 
     def beta_roots(self, pose5):
         """(status, [(beta, q3), ...])"""
@@ -458,15 +466,22 @@ class PythonSolver:
                     if any(s[0] == solution[0] and s[1][0] == solution[1][0] and s[1][1] == solution[1][1]
                            for s in solutions):
                         continue
+                    self._mark_limits(trig, root, solution)
                     solutions.append(solution)
         if not solutions:
             return UNREACHABLE, failed_link, []
-        return OK, LINK_NONE, solutions
+        # ok when a solution keeps every limit, else the first solution's verdict (as C)
+        if any(solution.limit < 0 for solution in solutions):
+            return OK, LINK_NONE, solutions
+        return limit_status(solutions[0].limit), LINK_NONE, solutions
 
     def _finish(self, trig, root, mode):
         solution, link = self._fill_solution(trig, root, mode)
         if solution is None:
             return UNREACHABLE, link, None
+        status = self._mark_limits(trig, root, solution)
+        if status != OK:  # refused as any failure is, saying which limit and by how much (as C)
+            return Refused(status, LINK_NONE, solution.limit, solution.excess)
         return OK, LINK_NONE, solution
 
     def _select(self, trig, mode, beta_previous):
@@ -529,6 +544,15 @@ class PythonSolver:
                     and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
                 return self._finish(trig, root, mode)
         return self._select(trig, mode, beta_previous)
+
+    def limit_margins(self, pose5, beta, q):
+        """(status, margins[LIMIT_COUNT]) at a solution, as C's gt_limit_margins: the verdict (ok,
+        joint_limit or collision) and every limit's margin, positive inside."""
+        if not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q):
+            return INVALID_INPUT, [0.0] * LIMIT_COUNT
+        first, _, margins = check_limits(self.kernels, _trig_pose(pose5, beta), list(q), with_margins=True,
+                                         enforce=self.limits)
+        return limit_status(first), margins
 
     def jacobians(self, pose5, beta, q):
         """(status, J5x5 rows, J5x6 rows); zeros unless ok."""
@@ -595,7 +619,7 @@ class PythonSolver:
         else:
             home_pose5 = self.kernels.HOME_POSE5
             status, _, home = self.ik(home_pose5, 0)
-            if status != OK:
+            if home is None:  # a home past a limit still starts FK
                 return NOT_CONVERGED, zeros, 0
             x = [home_pose5[0], home_pose5[1], home_pose5[2], home_pose5[3], home[0], home_pose5[4]]
         def answer(x, steps):
@@ -649,3 +673,4 @@ jacobians = _DEFAULT.jacobians
 link_velocities = _DEFAULT.link_velocities
 constraints = _DEFAULT.constraints
 fk = _DEFAULT.fk
+limit_margins = _DEFAULT.limit_margins

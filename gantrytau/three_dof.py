@@ -132,11 +132,12 @@ class General3DoF:
     """IK, FK and the 3x3 Jacobian of the machine with C and F locked, over a 3-DoF kernels module
     (default: the package's generated/python/kernels_3dof.py)."""
 
-    def __init__(self, kernels=None):
+    def __init__(self, kernels=None, limits: bool = True):
         if kernels is None:
             from .generated.python import kernels_3dof as kernels
         self.kernels = kernels
-        self.solver = PythonSolver(kernels)
+        # limits=False: the mechanism alone, nothing refused past the geometry's [limits]
+        self.solver = PythonSolver(kernels, limits=limits)
         self.locked = (kernels.LOCKED_LENGTH_C, kernels.LOCKED_LENGTH_F)
         home = self.ik(kernels.HOME_POSE5[:3])
         if home.status != "ok":
@@ -149,21 +150,28 @@ class General3DoF:
             raise UserError(f"3-DoF model: at alpha = gamma = 0 links C and F have lengths {q[3]:.9g}, {q[4]:.9g} m, "
                             f"not their locked {self.locked[0]:.9g}, {self.locked[1]:.9g} m: in this geometry B and C "
                             "(or D and F) are not parallel, so locking them does not keep the platform level")
-        return Solution(mode_to_str(mode), beta, tuple(q[:3]))
+        return Solution(mode_to_str(mode), beta, tuple(q[:3]), abi.LIMIT_LABELS[raw.limit], raw.excess)
 
     def ik(self, pose, mode: str = "000", near_beta: float | None = None, all_solutions: bool = False) -> IKResult:
         pose = _pose3(pose)
         pose5 = [*pose, 0.0, 0.0]
+        limit, excess = None, 0.0
         if all_solutions:
             if near_beta is not None:
                 raise UserError("all_solutions gives every branch; near_beta picks one: give either, not both")
             status, link, raws = self.solver.ik_all(pose5)
+            solutions = [self._solution(r) for r in raws]
+            if abi.STATUS_NAMES[status] in ("joint_limit", "collision"):  # every solution past a limit
+                limit, excess = solutions[0].limit, solutions[0].excess
         else:
             m = mode_to_int(mode)
-            status, link, raw = (self.solver.ik(pose5, m) if near_beta is None
-                                 else self.solver.ik_track(pose5, m, float(near_beta)))
-            raws = [] if raw is None else [raw]
-        return IKResult(pose, abi.STATUS_NAMES[status], abi.LINK_LABELS[link], [self._solution(r) for r in raws])
+            answer = (self.solver.ik(pose5, m) if near_beta is None
+                      else self.solver.ik_track(pose5, m, float(near_beta)))
+            status, link, raw = answer
+            solutions = [] if raw is None else [self._solution(raw)]
+            if hasattr(answer, "limit"):  # refused past a limit (limit_check.Refused)
+                limit, excess = abi.LIMIT_LABELS[answer.limit], answer.excess
+        return IKResult(pose, abi.STATUS_NAMES[status], abi.LINK_LABELS[link], solutions, limit, excess)
 
     def jacobian(self, pose, mode: str = "000", near_beta: float | None = None) -> Jacobian3Result:
         """J3x3 = dq/d(X, Y, Z) on the branch IK picks."""

@@ -64,14 +64,17 @@ def reference(geometry):
     return ReferenceModel(geometry)
 
 
+# The kinematics tests solve the mechanism: its IK without the geometry's [limits] (which
+# refuse solutions past a cart's track end, a joint's cone or a collision), as every test did
+# before the machine had limits; tests/test_limits.py tests the limits themselves.
 @pytest.fixture(scope="session")
 def c_kinematics():
-    return Kinematics("c")
+    return Kinematics("c", limits=False)
 
 
 @pytest.fixture(scope="session")
 def py_kinematics():
-    return Kinematics("python")
+    return Kinematics("python", limits=False)
 
 
 @pytest.fixture(scope="session")

@@ -190,7 +190,9 @@ def test_the_principal_fast_path_equals_the_full_search(tmp_path):
 
     root = Path(__file__).resolve().parent.parent
     binary = tmp_path / "principal"
-    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(root / "generated" / "c"),
+    # the mechanism alone (-DGT_HAS_LIMITS=0): the limits would refuse most of this box's poses
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-DGT_HAS_LIMITS=0",
+                    "-I", str(root / "generated" / "c"),
                     str(root / "tests" / "c" / "principal_equals_full_search.c"), "-lm", "-o", str(binary)], check=True)
     result = subprocess.run([str(binary), "100000", "20261214"], capture_output=True, text=True)
     assert result.returncode == 0, result.stdout

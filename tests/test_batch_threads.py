@@ -22,8 +22,9 @@ GENERATED_C = ROOT / "generated" / "c"
 RUNTIME = ROOT / "runtime" / "c"
 SOURCES = [RUNTIME / "gantrytau.c", RUNTIME / "gantrytau_path.c", RUNTIME / "gantrytau_batch.c"]
 DRIVER = ROOT / "tests" / "c" / "batch_threads_driver.c"
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wpedantic", "-Wshadow", "-O2"]
-TSAN = ["-std=c99", "-g", "-O1", "-fsanitize=thread", "-fno-omit-frame-pointer"]
+# the mechanism alone (-DGT_HAS_LIMITS=0): the driver's mode 011 is past the default limits' cones
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wpedantic", "-Wshadow", "-O2", "-DGT_HAS_LIMITS=0"]
+TSAN = ["-std=c99", "-g", "-O1", "-fsanitize=thread", "-fno-omit-frame-pointer", "-DGT_HAS_LIMITS=0"]
 # every report, not only the first; a report makes the exit code 66
 TSAN_ENV = dict(os.environ, TSAN_OPTIONS="halt_on_error=0 exitcode=66")
 FUNCTIONS = ("ik", "ik_all", "jacobians", "constraints", "ik_track", "fk_track")

@@ -36,7 +36,8 @@ def test_ik_all_and_near_beta():
     assert out["status"] == "ok" and len(out["solutions"]) == 16
     assert len({(s["mode"], s["beta"]) for s in out["solutions"]}) == 16
     assert all(-math.pi < s["beta"] <= math.pi for s in out["solutions"])
-    near = json.loads(run("ik", *HOME, "--near-beta", "2.7", "--mode", "001", "--json").stdout)
+    # the root near 2.7 is past the default limits' cones: the mechanism's IK alone (--no-limits)
+    near = json.loads(run("ik", *HOME, "--near-beta", "2.7", "--mode", "001", "--no-limits", "--json").stdout)
     assert near["solutions"][0]["beta"] == pytest.approx(2.72841, abs=1e-4)
 
 

@@ -66,7 +66,7 @@ def test_op_counts_are_reported_and_small():
     pattern = r"\n \* (\d+) operations after CSE\. \*/\nstatic void gt_kernel_(\w+)"
     counts = {name: int(n) for n, name in re.findall(pattern, text)}
     assert set(counts) == {"w_poly_coefficients", "arm3_equations", "actuators", "jacobians", "constraints",
-                           "constraints_dq", "link_velocities"}
+                           "constraints_dq", "link_velocities", "joints"}
     # expanded into monomials, as the seed's Appendix A did, the coefficients cost 2,283 (make bench)
     assert counts["w_poly_coefficients"] < 300
 

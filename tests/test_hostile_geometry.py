@@ -27,7 +27,7 @@ from gantrytau.geometry import (DEFAULT_GEOMETRY_FILE, HOME_ANGLE_LIMIT, HOME_PO
                                 LINK_LENGTH_MIN, LINK_NAMES, OFFSET_LIMIT, GeometryError, geometry_from_dict,
                                 load_geometry)
 from gantrytau.geometry_check import (CHECK_ARM3, CHECK_BASE_JOINTS, CHECK_CONDITION, CHECK_HOME,
-                                      CHECK_HOME_LENGTHS, CHECK_PLATFORM_JOINTS, CHECK_REACH, CHECKS,
+                                      CHECK_HOME_LENGTHS, CHECK_HOME_LIMITS, CHECK_PLATFORM_JOINTS, CHECK_REACH, CHECKS,
                                       MAX_HOME_CONDITION, ModelCheckError, check_geometry_model, platform_radius)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -63,6 +63,11 @@ def _write_toml(data: dict, path: Path) -> Path:
         lines += [f"{k} = {value(v)}" for k, v in table.items()]
     lines.append("[home]")
     lines += [f"{k} = {value(v)}" for k, v in data["home"].items()]
+    if "limits" in data:  # the limits too (the joint table is no input of the checks)
+        lines.append("[limits]")
+        lines += [f"{k} = {value(v)}" for k, v in data["limits"].items() if k != "cones"]
+        lines.append("[limits.cones]")
+        lines += [f"{k} = {value(v)}" for k, v in data["limits"]["cones"].items()]
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -148,6 +153,11 @@ MODEL_FAILURES = {
                                    "(0.6542, 0.7964, 1.0886, 0, 2.5) (beta = -1.27912) has condition number 240.7 "
                                    "with its angle columns divided by the platform radius 0.125 m; at most 100 "
                                    "allowed"),
+    "cart 1's track ends before home": (lambda data: data["limits"]["actuators"].__setitem__("q1", [0.0, 1.65]),
+                                        CHECK_HOME_LIMITS,
+                                        "home within the limits check failed: q1 = -0.154774 m at the home pose "
+                                        "(0.6542, 0.7964, 1.0886, 0, 0) (beta = 0.628504) is outside "
+                                        "limits.actuators.q1 [0 m, 1.65 m]"),
 }
 
 

@@ -30,7 +30,8 @@ from conftest import HOME
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOLERANCE = 1e-9  # m, on every link equation of an ok answer
 MAX_LENGTH, MAX_ANGLE, MAX_RATE = abi.MAX_LENGTH, abi.MAX_ANGLE, abi.PATH_MAX_RATE
-BACKENDS = {"c": c_backend, "python": solver}
+# the mechanism's kinematics, nothing refused past the geometry's limits (conftest.py says why)
+BACKENDS = {"c": c_backend.unlimited(), "python": solver.PythonSolver(solver.kernels, limits=False)}
 OK, INVALID = abi.STATUS["ok"], abi.STATUS["invalid_input"]
 
 
@@ -74,7 +75,7 @@ def test_tracking_from_any_finite_previous_beta_is_consistent(backend, previous,
     the root beta = -2.728: the previous beta was used unwrapped, and Newton's steps vanished in
     the rounding of 1e30. It is wrapped first now; any finite previous beta gives a root whose
     beta and q belong together."""
-    kinematics = Kinematics(backend)
+    kinematics = Kinematics(backend, limits=False)
     result = kinematics.ik(HOME, "000", near_beta=previous)
     assert result.status == "ok"
     solution = result.solutions[0]
@@ -520,7 +521,7 @@ def test_fuzz_harness_short_run(tmp_path):
     """A few seconds of tests/c/fuzz_kinematics.c under ASan and UBSan (`make fuzz` runs it
     long): no failure, and every public function exercised, ok and not."""
     binary = tmp_path / "fuzz_kinematics"
-    subprocess.run(["gcc", *FUZZ_FLAGS, "-I", str(c_backend.GENERATED_C), FUZZ_SOURCE,
+    subprocess.run(["gcc", *FUZZ_FLAGS, *c_backend.UNLIMITED, "-I", str(c_backend.GENERATED_C), FUZZ_SOURCE,
                     *map(str, c_backend.C_SOURCES), "-lm", "-pthread", "-o", str(binary)], check=True)
     result = subprocess.run([str(binary), "50000", "20261212"], capture_output=True, text=True, timeout=300,
                             env=dict(os.environ, ASAN_OPTIONS="detect_leaks=1", UBSAN_OPTIONS="print_stacktrace=1"))

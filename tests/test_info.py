@@ -184,7 +184,9 @@ def _check_info_shape(info):
     assert len(info["joints"]) == 17
     assert info["joints"][0] == {"name": "track1", "kind": "prismatic", "freedoms": 1,
                                  "bodies": ["ground", "cart1"], "actuator": "q1"}
-    assert info["strokes"] is None and "no track lengths" in info["strokes_note"]
+    # the default geometry has a [limits] table (issue 14): its strokes are the actuator ranges
+    assert info["strokes"]["q1"] == [-0.4, 1.65] and "[limits] table" in info["strokes_note"]
+    assert info["limits"]["collision_exempt"] == ["A-C"] and len(info["limits"]["cones"]) == 12
     assert info["carts"]["3"] == {"actuator": "q3", "axis": [1.0, 0.0, 0.0], "links": ["D", "E", "F"]}
     assert info["home"]["pose"] == [0.6542, 0.7964, 1.0886, 0.0, 0.0] and info["home"]["source"] == "seed"
     assert info["sources"]["links"]["D"]["length"] == "seed"
@@ -221,7 +223,8 @@ def test_cli_info_text(capsys):
     assert "5-DoF: l = 6 (13 - 1 - 17) + 35 = 5" in out
     assert "3-DoF, C_slide and F_slide locked: l = 6 (11 - 1 - 15) + 33 = 3" in out
     assert "5 prismatic x 1 + 6 universal x 2 + 6 spherical x 3 = 35 freedoms" in out
-    assert "no track lengths" in out
+    # the default geometry has a [limits] table (issue 14): its ranges, cones and radii are listed
+    assert "actuator ranges (m): q1 [-0.4, 1.65]" in out and "exempt pairs: A-C" in out
 
 
 def test_cli_info_on_a_missing_machine_folder_is_a_user_error(tmp_path):

@@ -20,7 +20,8 @@ MODES = [f"{m:03b}" for m in range(8)]
 
 @pytest.fixture(scope="module")
 def general():
-    return General3DoF()
+    # the mechanism, as conftest's c_kinematics: the limits refuse the left-hand modes' cones
+    return General3DoF(limits=False)
 
 
 @pytest.fixture(scope="module")

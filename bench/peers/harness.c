@@ -97,6 +97,51 @@ static double run_gt_jacobians_5x5_5x6(void)
     return n_poses;
 }
 
+/* the same without the limits (unlimited.c) */
+static double run_gt_ik_unlimited(void)
+{
+    gt_solution s;
+    int i, link;
+    for (i = 0; i < n_poses; ++i) {
+        gt_unlimited_ik(poses[i].pose, 0, &s, &link);
+        sink = s.q[0];
+    }
+    return n_poses;
+}
+
+static double run_gt_ik_all_unlimited(void)
+{
+    gt_solution all[GT_MAX_SOLUTIONS];
+    int i, count, link;
+    for (i = 0; i < n_poses; ++i) {
+        gt_unlimited_ik_all(poses[i].pose, all, &count, &link);
+        sink = all[0].q[0];
+    }
+    return n_poses;
+}
+
+static double run_gt_ik_track_unlimited(void)
+{
+    gt_solution s;
+    int i, link;
+    for (i = 0; i < n_poses; ++i) {
+        gt_unlimited_ik_track(poses[i].pose, 0, before[i].beta, &s, &link);
+        sink = s.q[0];
+    }
+    return n_poses;
+}
+
+static double run_gt_limit_margins(void)
+{
+    double margins[GT_LIMIT_COUNT];
+    int i;
+    for (i = 0; i < n_poses; ++i) {
+        gt_limit_margins(poses[i].pose, &solution[i], margins);
+        sink = margins[0];
+    }
+    return n_poses;
+}
+
 /* forward kinematics from the pose before (and its beta) */
 static void previous_pose6(int i, double guess6[6])
 {
@@ -220,6 +265,13 @@ static double run_kernel_constraints_dq(void)
     return n_poses;
 }
 
+static double run_kernel_joints(void)
+{
+    int i;
+    for (i = 0; i < n_poses; ++i) gt_kernel_joints(trig[i], solution[i].q, kernel_rows[i % KERNEL_ROWS]);
+    return n_poses;
+}
+
 static double run_seed_coefficients(void)
 {
     int i;
@@ -282,6 +334,10 @@ static const bench_entry entries[] = {
     { "gt_jacobians_5x5", run_gt_jacobians_5x5 },
     { "gt_jacobians_5x5_5x6", run_gt_jacobians_5x5_5x6 },
     { "gt_fk_warm", run_gt_fk_warm },
+    { "gt_ik_unlimited", run_gt_ik_unlimited },
+    { "gt_ik_all_unlimited", run_gt_ik_all_unlimited },
+    { "gt_ik_track_unlimited", run_gt_ik_track_unlimited },
+    { "gt_limit_margins", run_gt_limit_margins },
     { "seed_ik", run_seed_ik },
     { "seed_ik_all", run_seed_ik_all },
     { "casadi_track", run_casadi_track },
@@ -293,6 +349,7 @@ static const bench_entry entries[] = {
     { "kernel_jacobians", run_kernel_jacobians },
     { "kernel_constraints", run_kernel_constraints },
     { "kernel_constraints_dq", run_kernel_constraints_dq },
+    { "kernel_joints", run_kernel_joints },
     { "seed_coefficients", run_seed_coefficients },
     { "casadi_de_residual", run_casadi_de_residual },
     { "casadi_actuators", run_casadi_actuators },

@@ -20,4 +20,10 @@ void casadi_jacobians(const double pose5[5], double beta, const double signs[3],
 void casadi_de_residual_at(const double pose5[5], double beta, double q3, double phi[2], double jacobian[4]);
 void casadi_actuators_at(const double pose5[5], double beta, double q3, const double signs[2], double q[4]);
 
+/* the library without the machine's limits (unlimited.c): the cost of the checks, by difference */
+gt_status gt_unlimited_ik(const double pose5[5], int mode, gt_solution *solution, int *link);
+gt_status gt_unlimited_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTIONS], int *count, int *link);
+gt_status gt_unlimited_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution,
+                                int *link);
+
 #endif

@@ -99,9 +99,14 @@ static gt_status reference_at(fmu_instance *m, double t, controller_reference *r
                                   : gt_ik_track(r->pose, 0, m->model.beta, &solution, &link);
     if (status == GT_OK) status = gt_jacobians(r->pose, &solution, j5x5, NULL);
     if (status != GT_OK) {
-        fmu_log(m, FMU_WARNING, "t = %g: the reference pose (%g, %g, %g, %g, %g) has no usable IK: %s %s", t,
-                r->pose[0], r->pose[1], r->pose[2], r->pose[3], r->pose[4], gt_status_name(status),
-                gt_link_name(link));
+        if (status == GT_JOINT_LIMIT || status == GT_COLLISION) /* which limit, and by how much (m or rad) */
+            fmu_log(m, FMU_WARNING, "t = %g: the reference pose (%g, %g, %g, %g, %g) is past a limit: %s %s by %g", t,
+                    r->pose[0], r->pose[1], r->pose[2], r->pose[3], r->pose[4], gt_status_name(status),
+                    gt_limit_name(solution.limit), solution.excess);
+        else
+            fmu_log(m, FMU_WARNING, "t = %g: the reference pose (%g, %g, %g, %g, %g) has no usable IK: %s %s", t,
+                    r->pose[0], r->pose[1], r->pose[2], r->pose[3], r->pose[4], gt_status_name(status),
+                    gt_link_name(link));
         return status;
     }
     m->model.beta = solution.beta;

@@ -12,6 +12,14 @@
  * GT_MAX_LENGTH m, an angle (alpha, gamma, an input beta) beyond GT_MAX_ANGLE rad, a mode
  * outside 0..7, or NULL for a pointer that may not be NULL.
  *
+ * Limits (the geometry's [limits] table; none when it has none): the IK checks every solution
+ * against the actuator ranges, the joint cones and the collision model (links as capsules, the
+ * platform's hub as a sphere about the TCP), in gt_limit order. A solution that breaks one is
+ * not GT_OK but GT_JOINT_LIMIT or GT_COLLISION: gt_ik and gt_ik_track zero it as any failure,
+ * but for solution->limit naming the first broken limit and solution->excess by how much.
+ * gt_ik_all keeps every solution and marks each so; it is GT_OK when one of them keeps every
+ * limit, else the first one's verdict. gt_limit_margins gives every margin.
+ *
  * Pose5 = (X, Y, Z, alpha, gamma) in m and rad; pose6 = (X, Y, Z, alpha, beta, gamma).
  * R = Rx(alpha) Rz(gamma) Ry(beta); beta follows from links D and E.
  * Mode = assembly mode "ba1 ba2 ba3" of the seed (0 = right-hand, 1 = left-hand), encoded as
@@ -29,8 +37,10 @@ extern "C" {
 #define GT_FK_MAX_ITERATIONS 30  /* Newton iterations of forward kinematics */
 #define GT_MAX_LENGTH 100  /* m: |X|, |Y|, |Z| and |q_i| beyond this are GT_INVALID_INPUT */
 #define GT_MAX_ANGLE 100  /* rad: |alpha|, |gamma| and an input |beta| beyond this are GT_INVALID_INPUT (beta_previous: any finite value) */
+#define GT_LIMIT_COUNT 38  /* limits of a solution: 5 actuator ranges, 12 joint cones, 15 link pairs, 6 links against the platform (gt_limit) */
+#define GT_FIRST_COLLISION_LIMIT 17  /* gt_limit values from here on are overlaps (GT_COLLISION) */
 /* the geometry compiled in: gantry_tau_default.toml; a hash of its values (gantrytau/geometry.py) */
-#define GT_GEOMETRY_HASH "ffe248f587d0fcf0"
+#define GT_GEOMETRY_HASH "efa25ea400322263"
 
 typedef enum {
     GT_OK = 0,
@@ -39,7 +49,9 @@ typedef enum {
     GT_SINGULAR = 3,  /* Jacobian or constraint matrix singular at the pose */
     GT_INVALID_INPUT = 4,  /* NaN, inf, or an out-of-range argument */
     GT_NOT_CONVERGED = 5,  /* forward kinematics did not converge */
-    GT_TOO_MANY_POINTS = 6  /* a path longer than the planner's fixed capacity */
+    GT_TOO_MANY_POINTS = 6,  /* a path longer than the planner's fixed capacity */
+    GT_JOINT_LIMIT = 7,  /* the solution breaks an actuator range or a joint cone: solution->limit, ->excess */
+    GT_COLLISION = 8  /* two links, or a link and the platform, overlap: solution->limit, ->excess */
 } gt_status;
 
 typedef enum {
@@ -53,10 +65,54 @@ typedef enum {
     GT_LINK_ARM3 = 6  /* D and E together admit no platform rotation */
 } gt_link;
 
+typedef enum {
+    GT_LIMIT_NONE = -1,
+    GT_LIMIT_RANGE_Q1 = 0,
+    GT_LIMIT_RANGE_Q2 = 1,
+    GT_LIMIT_RANGE_Q3 = 2,
+    GT_LIMIT_RANGE_Q4 = 3,
+    GT_LIMIT_RANGE_Q5 = 4,
+    GT_LIMIT_CONE_A_BASE = 5,
+    GT_LIMIT_CONE_B_BASE = 6,
+    GT_LIMIT_CONE_C_BASE = 7,
+    GT_LIMIT_CONE_D_BASE = 8,
+    GT_LIMIT_CONE_E_BASE = 9,
+    GT_LIMIT_CONE_F_BASE = 10,
+    GT_LIMIT_CONE_A_PLATFORM = 11,
+    GT_LIMIT_CONE_B_PLATFORM = 12,
+    GT_LIMIT_CONE_C_PLATFORM = 13,
+    GT_LIMIT_CONE_D_PLATFORM = 14,
+    GT_LIMIT_CONE_E_PLATFORM = 15,
+    GT_LIMIT_CONE_F_PLATFORM = 16,
+    GT_LIMIT_COLLISION_A_B = 17,
+    GT_LIMIT_COLLISION_A_C = 18,
+    GT_LIMIT_COLLISION_A_D = 19,
+    GT_LIMIT_COLLISION_A_E = 20,
+    GT_LIMIT_COLLISION_A_F = 21,
+    GT_LIMIT_COLLISION_B_C = 22,
+    GT_LIMIT_COLLISION_B_D = 23,
+    GT_LIMIT_COLLISION_B_E = 24,
+    GT_LIMIT_COLLISION_B_F = 25,
+    GT_LIMIT_COLLISION_C_D = 26,
+    GT_LIMIT_COLLISION_C_E = 27,
+    GT_LIMIT_COLLISION_C_F = 28,
+    GT_LIMIT_COLLISION_D_E = 29,
+    GT_LIMIT_COLLISION_D_F = 30,
+    GT_LIMIT_COLLISION_E_F = 31,
+    GT_LIMIT_COLLISION_A_PLATFORM = 32,
+    GT_LIMIT_COLLISION_B_PLATFORM = 33,
+    GT_LIMIT_COLLISION_C_PLATFORM = 34,
+    GT_LIMIT_COLLISION_D_PLATFORM = 35,
+    GT_LIMIT_COLLISION_E_PLATFORM = 36,
+    GT_LIMIT_COLLISION_F_PLATFORM = 37
+} gt_limit;
+
 typedef struct {
     double beta;  /* rad, in (-pi, pi] */
     double q[5];  /* q1, q2, q3 (cart positions), q4, q5 (telescopic lengths), m */
     int mode;  /* ba1*4 + ba2*2 + ba3 */
+    int limit;  /* the first limit it breaks (gt_limit), GT_LIMIT_NONE when it keeps them all */
+    double excess;  /* by how much: m past an actuator's range or of overlap, rad past a cone; 0 when it keeps them all */
 } gt_solution;
 
 /*
@@ -105,6 +161,14 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
  */
 gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6], double dphi_dpose[36], double dphi_dq[30]);
 
+/*
+ * The margin of every limit (gt_limit order) at an IK solution of pose5: positive inside, negative
+ * past it. m for actuator ranges (to the nearer end) and overlaps (the clearance: distance minus
+ * radii), rad for cones (max_angle minus the deflection). Returns the verdict, as gt_ik would:
+ * GT_OK, GT_JOINT_LIMIT or GT_COLLISION (the first broken in gt_limit order).
+ */
+gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, double margins[GT_LIMIT_COUNT]);
+
 /* GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use. */
 const char *gt_geometry_hash(void);
 
@@ -113,6 +177,12 @@ const char *gt_status_name(gt_status status);
 
 /* "A".."F", "D/E", or "". */
 const char *gt_link_name(int link);
+
+/*
+ * "q1".."q5", "A_base".."F_platform" (cones), "A-B".."E-F", "A-platform".."F-platform" (overlaps),
+ * or "".
+ */
+const char *gt_limit_name(int limit);
 
 #ifdef __cplusplus
 }

@@ -65,6 +65,16 @@ gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solution
 gt_status gt_fk_track_batch(const double q[][5], int n, const double guess6[6], double poses6[][6], int iterations[], gt_status status[]);
 
 /*
+ * gt_limit_margins of each pose at its solution (from gt_ik_batch). threads <= 1 runs in the
+ * caller, with no allocation; more split the poses into that many contiguous parts on POSIX
+ * threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any thread count.
+ * Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose
+ * function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that may
+ * not be NULL.
+ */
+gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solutions[], int n, int threads, double margins[][GT_LIMIT_COUNT], gt_status status[]);
+
+/*
  * gt_constraints of each (poses6[i], q[i]). Any output but status may be NULL. threads <= 1 runs
  * in the caller, with no allocation; more split the poses into that many contiguous parts on POSIX
  * threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any thread count.

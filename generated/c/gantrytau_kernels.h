@@ -74,6 +74,17 @@
 #define GT_LINK_LENGTH_D 1.25  /* m, link D (scales the polish tolerance) */
 #define GT_LINK_LENGTH_E 1.25  /* m, link E */
 static const double gt_home_pose5[5] = { 0.6542, 0.7964, 1.0886, 0.0, 0.0 };  /* X, Y, Z, alpha, gamma: forward kinematics starts here by default */
+#ifndef GT_HAS_LIMITS
+#define GT_HAS_LIMITS 1.0  /* 1 when the geometry has a [limits] table and the IK enforces it; -DGT_HAS_LIMITS=0 builds the mechanism's kinematics alone (the margins are still measured) */
+#endif
+static const double gt_actuator_lower[5] = { -0.4, -0.55, -0.5, 1.0, 1.15 };  /* m: lowest q1..q5 (cart strokes, telescopic ranges) */
+static const double gt_actuator_upper[5] = { 1.65, 1.05, 1.3, 1.2, 1.35 };  /* m: highest q1..q5 */
+static const double gt_cone_max_angle[12] = { 0.785398, 0.523599, 0.610865, 0.523599, 0.610865, 0.610865, 0.785398, 0.698132, 0.698132, 0.610865, 0.610865, 0.610865 };  /* rad: largest deflection at the joints A..F base, A..F platform */
+static const double gt_cone_min_cosine[12] = { 0.7071068967259818, 0.8660252915835662, 0.8191521809137373, 0.8660252915835662, 0.8191521809137373, 0.8191521809137373, 0.7071068967259818, 0.766044250795433, 0.766044250795433, 0.8191521809137373, 0.8191521809137373, 0.8191521809137373 };  /* cos(cone_max_angle); -2 for a cone of pi (never binds) */
+static const double gt_cone_axes[36] = { 0.6777518274603338, 0.6371198378042823, -0.3670569065559493, 0.8725657311843538, 0.45541285969870493, -0.17671494555855155, 0.8725657311843538, 0.45541285969870493, -0.17671494555855155, 0.5659568788328899, 0.5371198850066734, 0.6254558660946044, 0.42022402448645463, 0.5371200312979851, 0.7313780426173998, 0.5659568788328899, 0.5371198850066734, 0.6254558660946044, -0.7640442449461298, -0.6371202042553548, -0.10155903255896781, -0.809722521594213, -0.45541273092994194, -0.3700657813552092, -0.809722521594213, -0.45541273092994194, -0.3700657813552092, -0.0900800091015044, -0.5371200542695388, -0.8386820847387648, 0.0900800091015044, -0.5371200542695388, -0.8386820847387648, -0.0900800091015044, -0.5371200542695388, -0.8386820847387648 };  /* unit axes of the cones (12x3): base joints in the world frame, platform joints in the platform frame, each from the joint along its link */
+static const double gt_link_radius[6] = { 0.0125, 0.0125, 0.0125, 0.0125, 0.0125, 0.0125 };  /* m: links A..F as capsules */
+#define GT_PLATFORM_RADIUS 0.04  /* m: the platform's hub, a sphere about the TCP */
+static const double gt_pair_checked[15] = { 1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0 };  /* 1 for each link pair A-B .. E-F the collision verdict checks (0: exempt) */
 
 /* the pose argument of the kernels: X, Y, Z, then the cosines and sines of alpha, gamma, beta */
 #define GT_POSE_X 0
@@ -87,8 +98,9 @@ static const double gt_home_pose5[5] = { 0.6542, 0.7964, 1.0886, 0.0, 0.0 };  /*
 #define GT_POSE_SB 8
 
 /* names as character arrays, not pointers: read-only data that needs no relocation */
-static const char gt_status_names[][21] = { "ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input", "not_converged", "too_many_points" };
+static const char gt_status_names[][21] = { "ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input", "not_converged", "too_many_points", "joint_limit", "collision" };
 static const char gt_link_labels[][4] = { "A", "B", "C", "D", "E", "F", "D/E" };
+static const char gt_limit_labels[][11] = { "q1", "q2", "q3", "q4", "q5", "A_base", "B_base", "C_base", "D_base", "E_base", "F_base", "A_platform", "B_platform", "C_platform", "D_platform", "E_platform", "F_platform", "A-B", "A-C", "A-D", "A-E", "A-F", "B-C", "B-D", "B-E", "B-F", "C-D", "C-E", "C-F", "D-E", "D-F", "E-F", "A-platform", "B-platform", "C-platform", "D-platform", "E-platform", "F-platform" };
 
 static inline double gt_safe_inverse(double x) { return fabs(x) > GT_INVERSE_FLOOR ? 1.0 / x : 0.0; }
 static inline double gt_safe_sqrt(double x) { return x > 0.0 ? sqrt(x) : 0.0; }
@@ -1215,6 +1227,123 @@ static void gt_kernel_link_velocities(const double pose[9], const double q[5], c
     out[GT_LINK_VELOCITIES_LINK_LENGTH_SQUARED + 3] = t213;
     out[GT_LINK_VELOCITIES_LINK_LENGTH_SQUARED + 4] = t217;
     out[GT_LINK_VELOCITIES_LINK_LENGTH_SQUARED + 5] = t220;
+}
+
+/* joints: outputs */
+#define GT_JOINTS_SIZE 45
+#define GT_JOINTS_PLATFORM_JOINTS 0
+#define GT_JOINTS_PLATFORM_JOINTS_SIZE 18
+#define GT_JOINTS_BASE_JOINTS 18
+#define GT_JOINTS_BASE_JOINTS_SIZE 18
+#define GT_JOINTS_ROTATION 36
+#define GT_JOINTS_ROTATION_SIZE 9
+
+/* At an IK solution: the platform and base joints of A..F (6x3 row-major, world frame) and the platform's rotation R = Rx(alpha) Rz(gamma) Ry(beta) (3x3 row-major).
+ * 101 operations after CSE. */
+static void gt_kernel_joints(const double pose[9], const double q[5], double out[GT_JOINTS_SIZE])
+{
+    (void)pose;
+    const double X = pose[0];
+    const double Y = pose[1];
+    const double Z = pose[2];
+    const double ca = pose[3];
+    const double sa = pose[4];
+    const double cg = pose[5];
+    const double sg = pose[6];
+    const double cb = pose[7];
+    const double sb = pose[8];
+    (void)q;
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double t0 = cg*sb;
+    const double t1 = (0.065)*t0;
+    const double t2 = X + t1;
+    const double t3 = cb*sa;
+    const double t4 = (0.065)*t3;
+    const double t5 = ca*sb;
+    const double t6 = sg*t5;
+    const double t7 = (0.065)*t6;
+    const double t8 = -t4 + t7;
+    const double t9 = Y + t8;
+    const double t10 = ca*cb;
+    const double t11 = (0.065)*t10;
+    const double t12 = sa*sb;
+    const double t13 = sg*t12;
+    const double t14 = (0.065)*t13;
+    const double t15 = t11 + t14;
+    const double t16 = Z + t15;
+    const double t17 = (0.0625)*sg;
+    const double t18 = cb*cg;
+    const double t19 = (0.1126)*t18;
+    const double t20 = -t19;
+    const double t21 = t2 + t20;
+    const double t22 = (0.1126)*t12;
+    const double t23 = ca*cg;
+    const double t24 = (0.0625)*t23;
+    const double t25 = sg*t10;
+    const double t26 = (0.1126)*t25;
+    const double t27 = cg*sa;
+    const double t28 = (0.0625)*t27;
+    const double t29 = (0.1126)*t5;
+    const double t30 = (0.1126)*sg*t3;
+    const double t31 = t29 - t30;
+    const double t32 = t16 + t31;
+    const double t33 = -Y;
+    const double t34 = t22 + t26;
+    const double t35 = t34 + t4 - t7;
+    const double t36 = X - t1;
+    const double t37 = t19 + t36;
+    const double t38 = Y + t35;
+    const double t39 = -Z + t15;
+    const double t40 = (0.125)*sg;
+    const double t41 = (0.125)*t23;
+    const double t42 = (0.125)*t27 - t29 + t30;
+    out[GT_JOINTS_PLATFORM_JOINTS + 0] = t2;
+    out[GT_JOINTS_PLATFORM_JOINTS + 1] = t9;
+    out[GT_JOINTS_PLATFORM_JOINTS + 2] = t16;
+    out[GT_JOINTS_PLATFORM_JOINTS + 3] = -t17 + t21;
+    out[GT_JOINTS_PLATFORM_JOINTS + 4] = -t22 + t24 - t26 + t9;
+    out[GT_JOINTS_PLATFORM_JOINTS + 5] = t28 + t32;
+    out[GT_JOINTS_PLATFORM_JOINTS + 6] = t17 + t21;
+    out[GT_JOINTS_PLATFORM_JOINTS + 7] = -t24 - t33 - t35;
+    out[GT_JOINTS_PLATFORM_JOINTS + 8] = -t28 + t32;
+    out[GT_JOINTS_PLATFORM_JOINTS + 9] = t37;
+    out[GT_JOINTS_PLATFORM_JOINTS + 10] = t38;
+    out[GT_JOINTS_PLATFORM_JOINTS + 11] = -t31 - t39;
+    out[GT_JOINTS_PLATFORM_JOINTS + 12] = t20 + t36 + t40;
+    out[GT_JOINTS_PLATFORM_JOINTS + 13] = -t33 - t34 - t41 - t8;
+    out[GT_JOINTS_PLATFORM_JOINTS + 14] = -t39 - t42;
+    out[GT_JOINTS_PLATFORM_JOINTS + 15] = t37 - t40;
+    out[GT_JOINTS_PLATFORM_JOINTS + 16] = t38 + t41;
+    out[GT_JOINTS_PLATFORM_JOINTS + 17] = Z - t11 - t14 + t42;
+    out[GT_JOINTS_BASE_JOINTS + 0] = q1;
+    out[GT_JOINTS_BASE_JOINTS + 1] = 0.0;
+    out[GT_JOINTS_BASE_JOINTS + 2] = 1.6;
+    out[GT_JOINTS_BASE_JOINTS + 3] = q2;
+    out[GT_JOINTS_BASE_JOINTS + 4] = 0.3625;
+    out[GT_JOINTS_BASE_JOINTS + 5] = 1.4;
+    out[GT_JOINTS_BASE_JOINTS + 6] = q2;
+    out[GT_JOINTS_BASE_JOINTS + 7] = 0.2375;
+    out[GT_JOINTS_BASE_JOINTS + 8] = 1.4;
+    out[GT_JOINTS_BASE_JOINTS + 9] = q3;
+    out[GT_JOINTS_BASE_JOINTS + 10] = 0.125;
+    out[GT_JOINTS_BASE_JOINTS + 11] = 0.188;
+    out[GT_JOINTS_BASE_JOINTS + 12] = q3;
+    out[GT_JOINTS_BASE_JOINTS + 13] = 0.0;
+    out[GT_JOINTS_BASE_JOINTS + 14] = 0.188;
+    out[GT_JOINTS_BASE_JOINTS + 15] = q3;
+    out[GT_JOINTS_BASE_JOINTS + 16] = 0.25;
+    out[GT_JOINTS_BASE_JOINTS + 17] = 0.188;
+    out[GT_JOINTS_ROTATION + 0] = t18;
+    out[GT_JOINTS_ROTATION + 1] = -sg;
+    out[GT_JOINTS_ROTATION + 2] = t0;
+    out[GT_JOINTS_ROTATION + 3] = t12 + t25;
+    out[GT_JOINTS_ROTATION + 4] = t23;
+    out[GT_JOINTS_ROTATION + 5] = -t3 + t6;
+    out[GT_JOINTS_ROTATION + 6] = cb*sa*sg - t5;
+    out[GT_JOINTS_ROTATION + 7] = t27;
+    out[GT_JOINTS_ROTATION + 8] = t10 + t13;
 }
 
 #endif /* GANTRYTAU_KERNELS_H */

@@ -14,10 +14,19 @@ INVERSE_FLOOR = 1e-300
 
 # the geometry: generated/geometry.toml, whose values hash to GEOMETRY_HASH (so does gt_geometry_hash())
 GEOMETRY_FILE = "gantry_tau_default.toml"
-GEOMETRY_HASH = "ffe248f587d0fcf0"
+GEOMETRY_HASH = "efa25ea400322263"
 LINK_LENGTH_D = 1.25  # m, link D (scales the polish tolerance)
 LINK_LENGTH_E = 1.25  # m, link E
 HOME_POSE5 = (0.6542, 0.7964, 1.0886, 0.0, 0.0)  # X, Y, Z, alpha, gamma: forward kinematics starts here by default
+HAS_LIMITS = 1.0  # 1 when the geometry has a [limits] table and the IK enforces it; -DGT_HAS_LIMITS=0 builds the mechanism's kinematics alone (the margins are still measured)
+ACTUATOR_LOWER = (-0.4, -0.55, -0.5, 1.0, 1.15)  # m: lowest q1..q5 (cart strokes, telescopic ranges)
+ACTUATOR_UPPER = (1.65, 1.05, 1.3, 1.2, 1.35)  # m: highest q1..q5
+CONE_MAX_ANGLE = (0.785398, 0.523599, 0.610865, 0.523599, 0.610865, 0.610865, 0.785398, 0.698132, 0.698132, 0.610865, 0.610865, 0.610865)  # rad: largest deflection at the joints A..F base, A..F platform
+CONE_MIN_COSINE = (0.7071068967259818, 0.8660252915835662, 0.8191521809137373, 0.8660252915835662, 0.8191521809137373, 0.8191521809137373, 0.7071068967259818, 0.766044250795433, 0.766044250795433, 0.8191521809137373, 0.8191521809137373, 0.8191521809137373)  # cos(cone_max_angle); -2 for a cone of pi (never binds)
+CONE_AXES = (0.6777518274603338, 0.6371198378042823, -0.3670569065559493, 0.8725657311843538, 0.45541285969870493, -0.17671494555855155, 0.8725657311843538, 0.45541285969870493, -0.17671494555855155, 0.5659568788328899, 0.5371198850066734, 0.6254558660946044, 0.42022402448645463, 0.5371200312979851, 0.7313780426173998, 0.5659568788328899, 0.5371198850066734, 0.6254558660946044, -0.7640442449461298, -0.6371202042553548, -0.10155903255896781, -0.809722521594213, -0.45541273092994194, -0.3700657813552092, -0.809722521594213, -0.45541273092994194, -0.3700657813552092, -0.0900800091015044, -0.5371200542695388, -0.8386820847387648, 0.0900800091015044, -0.5371200542695388, -0.8386820847387648, -0.0900800091015044, -0.5371200542695388, -0.8386820847387648)  # unit axes of the cones (12x3): base joints in the world frame, platform joints in the platform frame, each from the joint along its link
+LINK_RADIUS = (0.0125, 0.0125, 0.0125, 0.0125, 0.0125, 0.0125)  # m: links A..F as capsules
+PLATFORM_RADIUS = 0.04  # m: the platform's hub, a sphere about the TCP
+PAIR_CHECKED = (1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)  # 1 for each link pair A-B .. E-F the collision verdict checks (0: exempt)
 
 # operations of each kernel after its CSE (as the generated C counts them)
 OP_COUNTS = {
@@ -28,6 +37,7 @@ OP_COUNTS = {
     "constraints": 435,
     "constraints_dq": 41,
     "link_velocities": 884,
+    "joints": 101,
 }
 
 # the pose argument of the kernels: X, Y, Z, then the cosines and sines of alpha, gamma, beta
@@ -1217,3 +1227,125 @@ def link_velocities_batch(pose, q, rates):
     rows = pose.shape[0]
     values = _link_velocities_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], q[:, 3], q[:, 4], rates[:, 0], rates[:, 1], rates[:, 2], rates[:, 3], rates[:, 4], _batch_safe_inverse, _batch_safe_sqrt)
     return LinkVelocities(_batch_output(values[0], rows, True), _batch_output(values[1], rows, False), _batch_output(values[2], rows, False), _batch_output(values[3], rows, False), _batch_output(values[4], rows, False), _batch_output(values[5], rows, False), _batch_output(values[6], rows, True), _batch_output(values[7], rows, True), _batch_output(values[8], rows, True), _batch_output(values[9], rows, True), _batch_output(values[10], rows, True), _batch_output(values[11], rows, True), _batch_output(values[12], rows, False))
+
+
+class Joints(NamedTuple):
+    """At an IK solution: the platform and base joints of A..F (6x3 row-major, world frame) and the platform's rotation R = Rx(alpha) Rz(gamma) Ry(beta) (3x3 row-major)."""
+    platform_joints: list
+    base_joints: list
+    rotation: list
+
+
+def _joints_values(X, Y, Z, ca, sa, cg, sg, cb, sb, q1, q2, q3, _safe_inverse, _safe_sqrt):
+    """101 operations; each output as a list of its values."""
+    t0 = cg*sb
+    t1 = (0.065)*t0
+    t2 = X + t1
+    t3 = cb*sa
+    t4 = (0.065)*t3
+    t5 = ca*sb
+    t6 = sg*t5
+    t7 = (0.065)*t6
+    t8 = -t4 + t7
+    t9 = Y + t8
+    t10 = ca*cb
+    t11 = (0.065)*t10
+    t12 = sa*sb
+    t13 = sg*t12
+    t14 = (0.065)*t13
+    t15 = t11 + t14
+    t16 = Z + t15
+    t17 = (0.0625)*sg
+    t18 = cb*cg
+    t19 = (0.1126)*t18
+    t20 = -t19
+    t21 = t2 + t20
+    t22 = (0.1126)*t12
+    t23 = ca*cg
+    t24 = (0.0625)*t23
+    t25 = sg*t10
+    t26 = (0.1126)*t25
+    t27 = cg*sa
+    t28 = (0.0625)*t27
+    t29 = (0.1126)*t5
+    t30 = (0.1126)*sg*t3
+    t31 = t29 - t30
+    t32 = t16 + t31
+    t33 = -Y
+    t34 = t22 + t26
+    t35 = t34 + t4 - t7
+    t36 = X - t1
+    t37 = t19 + t36
+    t38 = Y + t35
+    t39 = -Z + t15
+    t40 = (0.125)*sg
+    t41 = (0.125)*t23
+    t42 = (0.125)*t27 - t29 + t30
+    return (
+        [
+            t2,
+            t9,
+            t16,
+            -t17 + t21,
+            -t22 + t24 - t26 + t9,
+            t28 + t32,
+            t17 + t21,
+            -t24 - t33 - t35,
+            -t28 + t32,
+            t37,
+            t38,
+            -t31 - t39,
+            t20 + t36 + t40,
+            -t33 - t34 - t41 - t8,
+            -t39 - t42,
+            t37 - t40,
+            t38 + t41,
+            Z - t11 - t14 + t42,
+],
+        [
+            q1,
+            0.0,
+            1.6,
+            q2,
+            0.3625,
+            1.4,
+            q2,
+            0.2375,
+            1.4,
+            q3,
+            0.125,
+            0.188,
+            q3,
+            0.0,
+            0.188,
+            q3,
+            0.25,
+            0.188,
+],
+        [
+            t18,
+            -sg,
+            t0,
+            t12 + t25,
+            t23,
+            -t3 + t6,
+            cb*sa*sg - t5,
+            t27,
+            t10 + t13,
+],
+    )
+
+
+def joints(pose, q):
+    """At an IK solution: the platform and base joints of A..F (6x3 row-major, world frame) and the platform's rotation R = Rx(alpha) Rz(gamma) Ry(beta) (3x3 row-major)."""
+    values = _joints_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7], pose[8], q[0], q[1], q[2], _safe_inverse, _safe_sqrt)
+    return Joints(values[0], values[1], values[2])
+
+
+def joints_batch(pose, q):
+    """Batch joints: each argument an array of shape (N, size)."""
+    pose = np.asarray(pose, dtype=float)
+    q = np.asarray(q, dtype=float)
+    rows = pose.shape[0]
+    values = _joints_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], _batch_safe_inverse, _batch_safe_sqrt)
+    return Joints(_batch_output(values[0], rows, False), _batch_output(values[1], rows, False), _batch_output(values[2], rows, False))

@@ -14,10 +14,19 @@ INVERSE_FLOOR = 1e-300
 
 # the geometry: generated/geometry.toml, whose values hash to GEOMETRY_HASH (so does gt_geometry_hash())
 GEOMETRY_FILE = "gantry_tau_default.toml"
-GEOMETRY_HASH = "ffe248f587d0fcf0"
+GEOMETRY_HASH = "efa25ea400322263"
 LINK_LENGTH_D = 1.25  # m, link D (scales the polish tolerance)
 LINK_LENGTH_E = 1.25  # m, link E
 HOME_POSE5 = (0.6542, 0.7964, 1.0886, 0.0, 0.0)  # X, Y, Z, alpha, gamma: forward kinematics starts here by default
+HAS_LIMITS = 1.0  # 1 when the geometry has a [limits] table and the IK enforces it; -DGT_HAS_LIMITS=0 builds the mechanism's kinematics alone (the margins are still measured)
+ACTUATOR_LOWER = (-0.4, -0.55, -0.5, 1.0, 1.15)  # m: lowest q1..q5 (cart strokes, telescopic ranges)
+ACTUATOR_UPPER = (1.65, 1.05, 1.3, 1.2, 1.35)  # m: highest q1..q5
+CONE_MAX_ANGLE = (0.785398, 0.523599, 0.610865, 0.523599, 0.610865, 0.610865, 0.785398, 0.698132, 0.698132, 0.610865, 0.610865, 0.610865)  # rad: largest deflection at the joints A..F base, A..F platform
+CONE_MIN_COSINE = (0.7071068967259818, 0.8660252915835662, 0.8191521809137373, 0.8660252915835662, 0.8191521809137373, 0.8191521809137373, 0.7071068967259818, 0.766044250795433, 0.766044250795433, 0.8191521809137373, 0.8191521809137373, 0.8191521809137373)  # cos(cone_max_angle); -2 for a cone of pi (never binds)
+CONE_AXES = (0.6777518274603338, 0.6371198378042823, -0.3670569065559493, 0.8725657311843538, 0.45541285969870493, -0.17671494555855155, 0.8725657311843538, 0.45541285969870493, -0.17671494555855155, 0.5659568788328899, 0.5371198850066734, 0.6254558660946044, 0.42022402448645463, 0.5371200312979851, 0.7313780426173998, 0.5659568788328899, 0.5371198850066734, 0.6254558660946044, -0.7640442449461298, -0.6371202042553548, -0.10155903255896781, -0.809722521594213, -0.45541273092994194, -0.3700657813552092, -0.809722521594213, -0.45541273092994194, -0.3700657813552092, -0.0900800091015044, -0.5371200542695388, -0.8386820847387648, 0.0900800091015044, -0.5371200542695388, -0.8386820847387648, -0.0900800091015044, -0.5371200542695388, -0.8386820847387648)  # unit axes of the cones (12x3): base joints in the world frame, platform joints in the platform frame, each from the joint along its link
+LINK_RADIUS = (0.0125, 0.0125, 0.0125, 0.0125, 0.0125, 0.0125)  # m: links A..F as capsules
+PLATFORM_RADIUS = 0.04  # m: the platform's hub, a sphere about the TCP
+PAIR_CHECKED = (1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)  # 1 for each link pair A-B .. E-F the collision verdict checks (0: exempt)
 LOCKED_LENGTH_C = 1.09  # m, link C in the 3-DoF configuration
 LOCKED_LENGTH_F = 1.25  # m, link F in the 3-DoF configuration
 
@@ -28,6 +37,7 @@ OP_COUNTS = {
     "actuators": 51,
     "jacobian3": 162,
     "constraints3": 117,
+    "joints": 28,
 }
 
 # the pose argument of the kernels: X, Y, Z, then the cosines and sines of alpha, gamma, beta
@@ -380,3 +390,92 @@ def constraints3_batch(pose, q):
     rows = pose.shape[0]
     values = _constraints3_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], _batch_safe_inverse, _batch_safe_sqrt)
     return Constraints3(_batch_output(values[0], rows, False), _batch_output(values[1], rows, False))
+
+
+class Joints(NamedTuple):
+    """3-DoF (alpha = gamma = 0): At an IK solution: the platform and base joints of A..F (6x3 row-major, world frame) and the platform's rotation R = Rx(alpha) Rz(gamma) Ry(beta) (3x3 row-major)."""
+    platform_joints: list
+    base_joints: list
+    rotation: list
+
+
+def _joints_values(X, Y, Z, cb, sb, q1, q2, q3, _safe_inverse, _safe_sqrt):
+    """28 operations; each output as a list of its values."""
+    t0 = (0.065)*sb
+    t1 = X + t0
+    t2 = (0.065)*cb
+    t3 = Z + t2
+    t4 = (0.1126)*cb
+    t5 = t1 - t4
+    t6 = (0.1126)*sb
+    t7 = t3 + t6
+    t8 = X - t0 + t4
+    t9 = Z - t2 - t6
+    return (
+        [
+            t1,
+            Y,
+            t3,
+            t5,
+            Y + 0.0625,
+            t7,
+            t5,
+            Y + (-0.0625),
+            t7,
+            t8,
+            Y,
+            t9,
+            X - t0 - t4,
+            Y + (-0.125),
+            Z - t2 + t6,
+            t8,
+            Y + 0.125,
+            t9,
+],
+        [
+            q1,
+            0.0,
+            1.6,
+            q2,
+            0.3625,
+            1.4,
+            q2,
+            0.2375,
+            1.4,
+            q3,
+            0.125,
+            0.188,
+            q3,
+            0.0,
+            0.188,
+            q3,
+            0.25,
+            0.188,
+],
+        [
+            cb,
+            0.0,
+            sb,
+            0.0,
+            1.0,
+            0.0,
+            -sb,
+            0.0,
+            cb,
+],
+    )
+
+
+def joints(pose, q):
+    """3-DoF (alpha = gamma = 0): At an IK solution: the platform and base joints of A..F (6x3 row-major, world frame) and the platform's rotation R = Rx(alpha) Rz(gamma) Ry(beta) (3x3 row-major)."""
+    values = _joints_values(pose[0], pose[1], pose[2], pose[7], pose[8], q[0], q[1], q[2], _safe_inverse, _safe_sqrt)
+    return Joints(values[0], values[1], values[2])
+
+
+def joints_batch(pose, q):
+    """Batch joints: each argument an array of shape (N, size)."""
+    pose = np.asarray(pose, dtype=float)
+    q = np.asarray(q, dtype=float)
+    rows = pose.shape[0]
+    values = _joints_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 7], pose[:, 8], q[:, 0], q[:, 1], q[:, 2], _batch_safe_inverse, _batch_safe_sqrt)
+    return Joints(_batch_output(values[0], rows, False), _batch_output(values[1], rows, False), _batch_output(values[2], rows, False))

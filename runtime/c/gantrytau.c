@@ -485,6 +485,209 @@ static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BE
     return n;
 }
 
+/* ---------------------------------------------------------------- limits */
+
+static double gt_dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static double gt_clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+
+/* The squared distance between the segments p1-e1 and p2-e2: the closest points by Ericson's
+ * ClosestPtSegmentSegment (Real-Time Collision Detection, 5.1.9), which takes s = 0 for
+ * parallel segments (links B, C and D, F are parallel by design). */
+static double gt_segment_distance_squared(const double p1[3], const double e1[3], const double p2[3], const double e2[3])
+{
+    double d1[3], d2[3], r[3], gap[3], a, e, f, s, t;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        d1[k] = e1[k] - p1[k];
+        d2[k] = e2[k] - p2[k];
+        r[k] = p1[k] - p2[k];
+    }
+    a = gt_dot3(d1, d1);
+    e = gt_dot3(d2, d2);
+    f = gt_dot3(d2, r);
+    if (a <= DBL_MIN && e <= DBL_MIN) {
+        s = t = 0.0;
+    } else if (a <= DBL_MIN) {
+        s = 0.0;
+        t = gt_clamp01(f / e);
+    } else {
+        const double c = gt_dot3(d1, r);
+        if (e <= DBL_MIN) {
+            t = 0.0;
+            s = gt_clamp01(-c / a);
+        } else {
+            const double b = gt_dot3(d1, d2), denominator = a * e - b * b;
+            s = denominator > 1e-12 * a * e ? gt_clamp01((b * f - c * e) / denominator) : 0.0;
+            t = (b * s + f) / e;
+            if (t < 0.0) {
+                t = 0.0;
+                s = gt_clamp01(-c / a);
+            } else if (t > 1.0) {
+                t = 1.0;
+                s = gt_clamp01((b - c) / a);
+            }
+        }
+    }
+    for (k = 0; k < 3; ++k) gap[k] = r[k] + s * d1[k] - t * d2[k];
+    return gt_dot3(gap, gap);
+}
+
+/* Whether the lines through p1 along d1 and p2 along d2 are farther apart than reach: then so
+ * are the segments. No division (|r . n|^2 against reach^2 |n|^2 for n = d1 x d2); false for
+ * parallel lines. */
+static int gt_lines_apart(const double p1[3], const double d1[3], const double p2[3], const double d2[3], double reach)
+{
+    const double n[3] = { d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0] };
+    const double along = n[0] * (p1[0] - p2[0]) + n[1] * (p1[1] - p2[1]) + n[2] * (p1[2] - p2[2]);
+    return along * along > reach * reach * gt_dot3(n, n);
+}
+
+/* Whether the point c is farther than reach from the line through p along d (dd = d . d): then
+ * from the segment too. |w|^2 dd - (w . d)^2 against reach^2 dd, no division. */
+static int gt_point_apart(const double c[3], const double p[3], const double d[3], double dd, double reach)
+{
+    const double w[3] = { c[0] - p[0], c[1] - p[1], c[2] - p[2] };
+    const double wd = gt_dot3(w, d);
+    return gt_dot3(w, w) * dd - wd * wd > reach * reach * dd;
+}
+
+/* The squared distance from the point c to the segment p-e. */
+static double gt_point_segment_distance_squared(const double c[3], const double p[3], const double e[3])
+{
+    double d[3], w[3], gap[3], dd, t;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        d[k] = e[k] - p[k];
+        w[k] = c[k] - p[k];
+    }
+    dd = gt_dot3(d, d);
+    t = dd > DBL_MIN ? gt_clamp01(gt_dot3(w, d) / dd) : 0.0;
+    for (k = 0; k < 3; ++k) gap[k] = w[k] - t * d[k];
+    return gt_dot3(gap, gap);
+}
+
+/* Whether a link of direction u (u . u = uu) whose component along a cone's unit axis is `along`
+ * deflects from it by more than the angle whose cosine is min_cosine: along < min_cosine |u|,
+ * compared in squares (no root). */
+static int gt_outside_cone(double along, double uu, double min_cosine)
+{
+    const double bound = min_cosine * min_cosine * uu;
+    if (min_cosine >= 0.0) return along < 0.0 || along * along < bound;
+    return along < 0.0 && along * along > bound;
+}
+
+/* The limits of a solution (trig: the pose's, with the solution's beta), in gt_limit order.
+ * Returns the first broken (GT_LIMIT_NONE when none) and its excess in *excess. With margins
+ * NULL it stops there and compares squares (no root, no arc cosine until a limit is broken);
+ * else it fills every margin (positive inside). */
+static int gt_limits(const double trig[9], const double q[5], double margins[GT_LIMIT_COUNT], double *excess)
+{
+    double out[GT_JOINTS_SIZE];
+    const double *platform = out + GT_JOINTS_PLATFORM_JOINTS, *base = out + GT_JOINTS_BASE_JOINTS;
+    const double *rotation = out + GT_JOINTS_ROTATION;
+    const double tcp[3] = { trig[GT_POSE_X], trig[GT_POSE_Y], trig[GT_POSE_Z] };
+    double link[6][3], length_squared[6];
+    int first = GT_LIMIT_NONE, i, j, item;
+    *excess = 0.0;
+    if (!(GT_HAS_LIMITS > 0.0) && margins == NULL) return GT_LIMIT_NONE;
+    for (i = 0; i < 5; ++i) {
+        const double below = gt_actuator_lower[i] - q[i], above = q[i] - gt_actuator_upper[i];
+        if (margins != NULL) margins[i] = -fmax(below, above);
+        if (first < 0 && (below > 0.0 || above > 0.0)) {
+            first = GT_LIMIT_RANGE_Q1 + i;
+            *excess = fmax(below, above);
+            if (margins == NULL) return first;
+        }
+    }
+    gt_kernel_joints(trig, q, out);
+    /* each link's vector u = Kp - Kb (the direction of its segment) and u . u, shared below */
+    for (i = 0; i < 6; ++i) {
+        for (j = 0; j < 3; ++j) link[i][j] = platform[3 * i + j] - base[3 * i + j];
+        length_squared[i] = gt_dot3(link[i], link[i]);
+    }
+    for (i = 0; i < 12; ++i) {
+        const double *axis = gt_cone_axes + 3 * i, *u = link[i % 6], uu = length_squared[i % 6];
+        double along;
+        int broken;
+        if (i < 6) {
+            along = gt_dot3(u, axis);
+        } else { /* the platform's axis turned with it, and the link seen from the platform joint: -u */
+            const double *r = rotation;
+            const double turned[3] = { r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2],
+                                       r[3] * axis[0] + r[4] * axis[1] + r[5] * axis[2],
+                                       r[6] * axis[0] + r[7] * axis[1] + r[8] * axis[2] };
+            along = -gt_dot3(u, turned);
+        }
+        broken = gt_outside_cone(along, uu, gt_cone_min_cosine[i]);
+        if (margins != NULL || (first < 0 && broken)) {
+            const double cosine = uu > DBL_MIN ? along / sqrt(uu) : 1.0;
+            const double angle = acos(cosine > 1.0 ? 1.0 : (cosine < -1.0 ? -1.0 : cosine));
+            if (margins != NULL) margins[GT_LIMIT_CONE_A_BASE + i] = gt_cone_max_angle[i] - angle;
+            if (first < 0 && broken) {
+                first = GT_LIMIT_CONE_A_BASE + i;
+                *excess = fmax(angle - gt_cone_max_angle[i], 0.0);
+                if (margins == NULL) return first;
+            }
+        }
+    }
+    item = GT_FIRST_COLLISION_LIMIT;
+    for (i = 0; i < 6; ++i) {
+        for (j = i + 1; j < 6; ++j, ++item) {
+            const double reach = gt_link_radius[i] + gt_link_radius[j];
+            double d2;
+            int broken;
+            /* an exempt pair is only measured; most pairs are told apart by their lines alone */
+            if (margins == NULL && (!(gt_pair_checked[item - GT_FIRST_COLLISION_LIMIT] > 0.0)
+                                    || gt_lines_apart(base + 3 * i, link[i], base + 3 * j, link[j], reach)))
+                continue;
+            d2 = gt_segment_distance_squared(base + 3 * i, platform + 3 * i, base + 3 * j, platform + 3 * j);
+            broken = d2 < reach * reach && gt_pair_checked[item - GT_FIRST_COLLISION_LIMIT] > 0.0;
+            if (margins != NULL) margins[item] = sqrt(d2) - reach;
+            if (first < 0 && broken) {
+                first = item;
+                *excess = reach - sqrt(d2);
+                if (margins == NULL) return first;
+            }
+        }
+    }
+    for (i = 0; i < 6; ++i, ++item) {
+        const double reach = gt_link_radius[i] + GT_PLATFORM_RADIUS;
+        double d2;
+        int broken;
+        if (margins == NULL && gt_point_apart(tcp, base + 3 * i, link[i], length_squared[i], reach)) continue;
+        d2 = gt_point_segment_distance_squared(tcp, base + 3 * i, platform + 3 * i);
+        broken = d2 < reach * reach;
+        if (margins != NULL) margins[item] = sqrt(d2) - reach;
+        if (first < 0 && broken) {
+            first = item;
+            *excess = reach - sqrt(d2);
+            if (margins == NULL) return first;
+        }
+    }
+    if (!(GT_HAS_LIMITS > 0.0)) { /* measured, not enforced */
+        *excess = 0.0;
+        return GT_LIMIT_NONE;
+    }
+    return first;
+}
+
+/* The status of a solution that breaks `limit` (GT_LIMIT_NONE: GT_OK). */
+static gt_status gt_limit_status(int limit)
+{
+    if (limit < 0) return GT_OK;
+    return limit < GT_FIRST_COLLISION_LIMIT ? GT_JOINT_LIMIT : GT_COLLISION;
+}
+
+/* Mark a filled solution with the first limit it breaks; its status. */
+static gt_status gt_mark_limits(const double pose_trig[9], double cb, double sb, gt_solution *solution)
+{
+    double trig[9];
+    gt_trig_with_beta(pose_trig, cb, sb, trig);
+    solution->limit = gt_limits(trig, solution->q, NULL, &solution->excess);
+    return gt_limit_status(solution->limit);
+}
+
 /* ---------------------------------------------------------------- actuators */
 
 static int gt_arm3_side(const gt_arm3_root *root) { return root->q3 > root->x_d ? 1 : 0; }
@@ -527,6 +730,8 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
     solution->q[3] = out[GT_ACTUATORS_Q4];
     solution->q[4] = out[GT_ACTUATORS_Q5];
     solution->mode = mode;
+    solution->limit = GT_LIMIT_NONE;
+    solution->excess = 0.0;
     return 1;
 }
 
@@ -535,6 +740,8 @@ static void gt_clear_solution(gt_solution *solution)
     solution->beta = 0.0;
     gt_zero(solution->q, 5);
     solution->mode = 0;
+    solution->limit = GT_LIMIT_NONE;
+    solution->excess = 0.0;
 }
 
 static void gt_set_link(int *link, int value)
@@ -593,8 +800,12 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
                         if (solutions[j].beta == solutions[n].beta && solutions[j].q[0] == solutions[n].q[0]
                             && solutions[j].q[1] == solutions[n].q[1]) duplicate = 1;
                     }
-                    if (duplicate) gt_clear_solution(&solutions[n]);
-                    else ++n;
+                    if (duplicate) {
+                        gt_clear_solution(&solutions[n]);
+                    } else {
+                        (void)gt_mark_limits(trig, roots[i].cb, roots[i].sb, &solutions[n]);
+                        ++n;
+                    }
                 } else if (failed_link == GT_LINK_NONE) {
                     failed_link = bad_link;
                 }
@@ -606,18 +817,31 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
         gt_set_link(link, failed_link);
         return GT_UNREACHABLE;
     }
-    return GT_OK;
+    /* GT_OK when a solution keeps every limit, else the first solution's verdict */
+    for (i = 0; i < n; ++i) {
+        if (solutions[i].limit < 0) return GT_OK;
+    }
+    return gt_limit_status(solutions[0].limit);
 }
 
 static gt_status gt_finish(const double trig[9], const gt_arm3_root *root, int mode, gt_solution *solution, int *link)
 {
     int bad_link = GT_LINK_NONE;
+    gt_status status;
     if (!gt_fill_solution(trig, root, mode, solution, &bad_link)) {
         gt_clear_solution(solution);
         gt_set_link(link, bad_link);
         return GT_UNREACHABLE;
     }
-    return GT_OK;
+    status = gt_mark_limits(trig, root->cb, root->sb, solution);
+    if (status != GT_OK) { /* refused as any failure is (zeroed), but saying which limit and by how much */
+        const int limit = solution->limit;
+        const double excess = solution->excess;
+        gt_clear_solution(solution);
+        solution->limit = limit;
+        solution->excess = excess;
+    }
+    return status;
 }
 
 /* Branch selection among the polished roots: principal (smallest |beta| below pi/2) when
@@ -737,6 +961,19 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
     for (i = 0; i < GT_JACOBIANS_J5X5_SIZE && j5x5 != NULL; ++i) j5x5[i] = out[GT_JACOBIANS_J5X5 + i];
     for (i = 0; i < GT_JACOBIANS_J5X6_SIZE && j5x6 != NULL; ++i) j5x6[i] = out[GT_JACOBIANS_J5X6 + i];
     return GT_OK;
+}
+
+gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, double margins[GT_LIMIT_COUNT])
+{
+    double trig[9], excess;
+    if (margins == NULL) return GT_INVALID_INPUT;
+    gt_zero(margins, GT_LIMIT_COUNT);
+    if (!gt_valid_pose5(pose5) || solution == NULL || !(fabs(solution->beta) <= GT_MAX_ANGLE)
+        || !gt_valid_q(solution->q)) {
+        return GT_INVALID_INPUT;
+    }
+    gt_trig_pose(pose5, solution->beta, trig);
+    return gt_limit_status(gt_limits(trig, solution->q, margins, &excess));
 }
 
 /* Copy n kernel outputs from out + offset into x (when x is not NULL). */
@@ -891,7 +1128,8 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
     } else {
         /* the home pose, with its principal right-hand beta */
         gt_solution home;
-        if (gt_ik(gt_home_pose5, 0, &home, NULL) != GT_OK) return GT_NOT_CONVERGED;
+        const gt_status solved = gt_ik(gt_home_pose5, 0, &home, NULL);
+        if (solved != GT_OK && solved != GT_JOINT_LIMIT && solved != GT_COLLISION) return GT_NOT_CONVERGED;
         x[0] = gt_home_pose5[0];
         x[1] = gt_home_pose5[1];
         x[2] = gt_home_pose5[2];
@@ -951,4 +1189,10 @@ const char *gt_link_name(int link)
 {
     const int count = (int)(sizeof gt_link_labels / sizeof gt_link_labels[0]);
     return (link >= 0 && link < count) ? gt_link_labels[link] : "";
+}
+
+const char *gt_limit_name(int limit)
+{
+    const int count = (int)(sizeof gt_limit_labels / sizeof gt_limit_labels[0]);
+    return (limit >= 0 && limit < count) ? gt_limit_labels[limit] : "";
 }

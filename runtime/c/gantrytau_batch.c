@@ -14,7 +14,7 @@
 
 #include "gantrytau_batch.h"
 
-typedef enum { GT_JOB_IK, GT_JOB_IK_ALL, GT_JOB_JACOBIANS, GT_JOB_CONSTRAINTS } gt_job_kind;
+typedef enum { GT_JOB_IK, GT_JOB_IK_ALL, GT_JOB_JACOBIANS, GT_JOB_LIMIT_MARGINS, GT_JOB_CONSTRAINTS } gt_job_kind;
 
 /* One batch call's arguments; each part of it runs gt_run_pose over its own range. */
 typedef struct {
@@ -33,6 +33,7 @@ typedef struct {
     double (*phi)[6];
     double (*dphi_dpose)[36];
     double (*dphi_dq)[30];
+    double (*margins)[GT_LIMIT_COUNT];
     gt_status *status;
 } gt_job;
 
@@ -53,6 +54,9 @@ static void gt_run_pose(const gt_job *job, int i)
     case GT_JOB_JACOBIANS:
         job->status[i] = gt_jacobians(job->poses[i], &job->given[i], job->j5x5 ? job->j5x5[i] : NULL,
                                       job->j5x6 ? job->j5x6[i] : NULL);
+        break;
+    case GT_JOB_LIMIT_MARGINS:
+        job->status[i] = gt_limit_margins(job->poses[i], &job->given[i], job->margins[i]);
         break;
     case GT_JOB_CONSTRAINTS:
         job->status[i] = gt_constraints(job->poses6[i], job->q[i], job->phi ? job->phi[i] : NULL,
@@ -102,7 +106,7 @@ static void gt_run(const gt_job *job, int n, int threads)
 
 static gt_job gt_empty_job(gt_job_kind kind, gt_status status[])
 {
-    gt_job job = { GT_JOB_IK, NULL, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL };
+    gt_job job = { GT_JOB_IK, NULL, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL };
     job.kind = kind;
     job.status = status;
     return job;
@@ -165,6 +169,20 @@ gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solution
     job.given = solutions;
     job.j5x5 = j5x5;
     job.j5x6 = j5x6;
+    gt_run(&job, n, threads);
+    return GT_OK;
+}
+
+gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solutions[], int n, int threads,
+                                 double margins[][GT_LIMIT_COUNT], gt_status status[])
+{
+    gt_job job;
+    if (n < 0 || threads < 0 || (n > 0 && (poses == NULL || solutions == NULL || margins == NULL || status == NULL)))
+        return GT_INVALID_INPUT;
+    job = gt_empty_job(GT_JOB_LIMIT_MARGINS, status);
+    job.poses = poses;
+    job.given = solutions;
+    job.margins = margins;
     gt_run(&job, n, threads);
     return GT_OK;
 }

@@ -15,7 +15,7 @@ int main(int argc, char **argv)
 {
     const long poses = argc > 1 ? atol(argv[1]) : 100000;
     unsigned long long state = argc > 2 ? strtoull(argv[2], NULL, 10) : 88172645463325252ULL;
-    long cases = 0, differ = 0, counts[8] = { 0 };
+    long cases = 0, differ = 0, counts[GT_COLLISION + 1] = { 0 }; /* one per status */
     long i;
     int k, mode;
     for (i = 0; i < poses; ++i) {

@@ -1,0 +1,187 @@
+"""The machine's limits, the optional `[limits]` table of a geometry file (seed reference [6]:
+collision-free workspace design of the 5-axis Gantry-Tau), read into a typed, exact object.
+
+- `actuators`: [lowest, highest] of each actuator, m: the cart strokes (track ends) of q1..q3
+  and the telescopic ranges of q4 (link C) and q5 (link F).
+- `link_radius`: each link is a capsule of this radius about the segment between its joints, m.
+- `platform_radius`: the platform's hub, a sphere of this radius about the TCP, m. Every link
+  stays clear of it.
+- `collision_exempt`: link pairs ("A-C", ...) left out of the collision verdict (their clearance
+  is still reported), for a geometry whose assumed offsets let two links pass through each
+  other where the real machine's do not; the source note says why.
+- `[limits.cones]`: each of the 12 joints (A_base .. F_base, A_platform .. F_platform) lets its
+  link deflect at most `max_angle` rad from `axis`. A base joint's axis is in the world frame
+  and a platform joint's in the platform frame, each pointing from the joint along its link
+  (towards the other end), so a link along its axes has deflection 0.
+
+Every value carries a source note ("seed", "seed, <where>" or "assumed"), as links do.
+A geometry without the table has no limits (`Geometry.limits` is None) and hashes as before.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+ACTUATOR_NAMES = ("q1", "q2", "q3", "q4", "q5")
+LINK_LETTERS = ("A", "B", "C", "D", "E", "F")
+CONE_JOINTS = tuple(f"{n}_base" for n in LINK_LETTERS) + tuple(f"{n}_platform" for n in LINK_LETTERS)
+ACTUATOR_RANGE_LIMIT = Fraction(100)   # m: every range within [-100, 100] (gantrytau.abi.MAX_LENGTH)
+RADIUS_LIMIT = Fraction(1)             # m: a link or hub radius in [0, 1]
+AXIS_MIN_NORM = Fraction(1, 1000)      # an axis needs a direction
+LINK_PAIRS = tuple(f"{a}-{b}" for i, a in enumerate(LINK_LETTERS) for b in LINK_LETTERS[i + 1:])
+_LIMITS_KEYS = {"actuators", "link_radius", "platform_radius", "collision_exempt", "source", "cones"}
+_VALUE_KEYS = ("actuators", "collision_exempt", "link_radius", "platform_radius")
+_CONE_KEYS = {"axis", "max_angle", "source"}
+
+
+@dataclass(frozen=True)
+class Cone:
+    joint: str                                   # one of CONE_JOINTS
+    axis: tuple[Fraction, Fraction, Fraction]    # any length; the direction counts
+    max_angle: Fraction                          # rad, in (0, pi]
+    source: str
+
+
+@dataclass(frozen=True)
+class Limits:
+    actuators: tuple[tuple[Fraction, Fraction], ...]   # (lowest, highest) of q1..q5, m
+    link_radius: tuple[Fraction, ...]                   # A..F, m
+    platform_radius: Fraction                           # m
+    collision_exempt: tuple[str, ...]                   # link pairs ("A-C") not checked, in LINK_PAIRS order
+    cones: tuple[Cone, ...]                             # in CONE_JOINTS order
+    sources: tuple[tuple[str, str], ...]                # one note per value of _VALUE_KEYS
+
+    def canonical_rows(self) -> list[str]:
+        """The values in one fixed textual form (the geometry's hash covers them)."""
+        rows = ["limits actuators=" + str([[str(lo), str(hi)] for lo, hi in self.actuators]),
+                "limits link_radius=" + str([str(r) for r in self.link_radius]),
+                f"limits platform_radius={self.platform_radius}",
+                f"limits collision_exempt={list(self.collision_exempt)}"]
+        rows += [f"limits cone {c.joint} axis={[str(v) for v in c.axis]} max_angle={c.max_angle}" for c in self.cones]
+        return rows
+
+    def cone(self, joint: str) -> Cone:
+        return self.cones[CONE_JOINTS.index(joint)]
+
+
+def parse_limits(table, error, number, check_keys, source_note, shown) -> Limits:
+    """The `[limits]` table as Limits. The helpers are the geometry reader's own (gantrytau.geometry):
+    `error` the exception to raise, `number(value, field)` an exact finite number, `check_keys`,
+    `source_note(value, field)` a checked source note, `shown(value)` a value as messages show it."""
+    if not isinstance(table, dict):
+        raise error(f"limits: expected a table, got {shown(table)}")
+    check_keys(table, "limits")
+    for key in sorted(table):
+        if key not in _LIMITS_KEYS:
+            raise error(f"limits.{key}: unknown key (allowed: {', '.join(sorted(_LIMITS_KEYS))})")
+    for key in sorted(_LIMITS_KEYS):
+        if key not in table:
+            raise error(f"limits.{key}: missing")
+    sources = table["source"]
+    if not isinstance(sources, dict):
+        raise error("limits.source: expected a table naming the source of each value")
+    check_keys(sources, "limits.source")
+    for key in sorted(sources):
+        if key not in _VALUE_KEYS:
+            raise error(f"limits.source.{key}: names no value of the limits")
+    for key in _VALUE_KEYS:
+        if key not in sources:
+            raise error(f"limits.source.{key}: missing (every value needs its source)")
+        source_note(sources[key], f"limits.source.{key}")
+    actuators = _actuator_ranges(table["actuators"], error, number, check_keys, shown)
+    radii = _link_radii(table["link_radius"], error, number, check_keys, shown)
+    hub = _radius(table["platform_radius"], "limits.platform_radius", error, number, shown)
+    exempt = _pairs(table["collision_exempt"], error, shown)
+    cones = _cones(table["cones"], error, number, check_keys, source_note, shown)
+    return Limits(actuators=actuators, link_radius=radii, platform_radius=hub, collision_exempt=exempt, cones=cones,
+                  sources=tuple(sorted((k, sources[k]) for k in _VALUE_KEYS)))
+
+
+def _named_table(value, field, names, error, check_keys, shown, what):
+    if not isinstance(value, dict):
+        raise error(f"{field}: expected a table with {', '.join(names)}, got {shown(value)}")
+    check_keys(value, field)
+    for key in sorted(value):
+        if key not in names:
+            raise error(f"{field}.{key}: unknown {what} (allowed: {', '.join(names)})")
+    for key in names:
+        if key not in value:
+            raise error(f"{field}.{key}: missing")
+    return value
+
+
+def _actuator_ranges(value, error, number, check_keys, shown):
+    table = _named_table(value, "limits.actuators", ACTUATOR_NAMES, error, check_keys, shown, "actuator")
+    ranges = []
+    for name in ACTUATOR_NAMES:
+        field = f"limits.actuators.{name}"
+        pair = table[name]
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise error(f"{field}: expected [lowest, highest] in m, got {shown(pair)}")
+        lo, hi = (number(v, f"{field}[{i}]") for i, v in enumerate(pair))
+        for i, v in enumerate((lo, hi)):
+            if abs(v) > ACTUATOR_RANGE_LIMIT:
+                raise error(f"{field}[{i}]: {shown(pair[i])} m is outside [-{ACTUATOR_RANGE_LIMIT}, "
+                            f"{ACTUATOR_RANGE_LIMIT}] m")
+        if not lo < hi:
+            raise error(f"{field}: the lowest ({shown(pair[0])} m) must be below the highest ({shown(pair[1])} m)")
+        if name in ("q4", "q5") and lo <= 0:
+            raise error(f"{field}[0]: a telescopic link's shortest length must be positive, got {shown(pair[0])} m")
+        ranges.append((lo, hi))
+    return tuple(ranges)
+
+
+def _radius(value, field, error, number, shown):
+    radius = number(value, field)
+    if not 0 <= radius <= RADIUS_LIMIT:
+        raise error(f"{field}: {shown(value)} m is outside [0, {RADIUS_LIMIT}] m")
+    return radius
+
+
+def _link_radii(value, error, number, check_keys, shown):
+    table = _named_table(value, "limits.link_radius", LINK_LETTERS, error, check_keys, shown, "link")
+    return tuple(_radius(table[n], f"limits.link_radius.{n}", error, number, shown) for n in LINK_LETTERS)
+
+
+def _pairs(value, error, shown):
+    field = "limits.collision_exempt"
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise error(f"{field}: expected a list of link pairs such as [\"A-C\"] (or []), got {shown(value)}")
+    for pair in value:
+        if pair not in LINK_PAIRS:
+            raise error(f"{field}: {shown(pair)} is not a link pair (one of {', '.join(LINK_PAIRS)})")
+    if len(set(value)) != len(value):
+        raise error(f"{field}: a pair is listed twice in {shown(value)}")
+    return tuple(p for p in LINK_PAIRS if p in value)
+
+
+def _cones(value, error, number, check_keys, source_note, shown):
+    table = _named_table(value, "limits.cones", CONE_JOINTS, error, check_keys, shown, "joint")
+    cones = []
+    for joint in CONE_JOINTS:
+        field = f"limits.cones.{joint}"
+        cone = table[joint]
+        if not isinstance(cone, dict):
+            raise error(f"{field}: expected a table with axis, max_angle, source, got {shown(cone)}")
+        check_keys(cone, field)
+        for key in sorted(cone):
+            if key not in _CONE_KEYS:
+                raise error(f"{field}.{key}: unknown key (allowed: {', '.join(sorted(_CONE_KEYS))})")
+        for key in sorted(_CONE_KEYS):
+            if key not in cone:
+                raise error(f"{field}.{key}: missing")
+        axis = cone["axis"]
+        if not isinstance(axis, list) or len(axis) != 3:
+            raise error(f"{field}.axis: expected a direction [x, y, z], got {shown(axis)}")
+        axis = tuple(number(v, f"{field}.axis[{i}]") for i, v in enumerate(axis))
+        if any(abs(v) > 10 for v in axis):
+            raise error(f"{field}.axis: components within [-10, 10], got {[float(v) for v in axis]}")
+        if sum(v * v for v in axis) < AXIS_MIN_NORM ** 2:
+            raise error(f"{field}.axis: {[float(v) for v in axis]} has no direction (length below {float(AXIS_MIN_NORM)})")
+        angle = number(cone["max_angle"], f"{field}.max_angle")
+        if not 0 < angle <= Fraction(314159265358979, 10 ** 14):
+            raise error(f"{field}.max_angle: {shown(cone['max_angle'])} rad is outside (0, pi]")
+        source = cone["source"]
+        source_note(source, f"{field}.source")
+        cones.append(Cone(joint=joint, axis=axis, max_angle=angle, source=source))
+    return tuple(cones)
