@@ -55,7 +55,8 @@ EXIT_NOT_SOLVED = 3  # the one pose of ik, jacobian or fk has no solution
 MAX_NUMBER_CHARS = 100  # a number, or a CSV value with the spaces around it
 _UNSIGNED = r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
 _NUMBER = re.compile(r"[+-]?" + _UNSIGNED)
-_NEGATIVE_NUMBER = re.compile("-" + _UNSIGNED + "$")
+# a negative number, or a range MIN:MAX[:K] that starts with one (workspace --alpha -0.2:0.2)
+_NEGATIVE_NUMBER = re.compile("-" + _UNSIGNED + "(:-?" + _UNSIGNED + "(:[0-9]+)?)?$")
 _CHUNK = 1 << 16  # bytes read at a time from a CSV line
 _BLANKS = b" \t\r"
 # a whole line of five numbers at once (the usual line, and the fast way); anything else, or a
@@ -860,7 +861,7 @@ def build_parser() -> argparse.ArgumentParser:
     backend(demo)
     demo.set_defaults(run=cmd_demo)
 
-    from gantrytau import animation, drawing, info, mjcf, mujoco_check, velocities
+    from gantrytau import animation, drawing, info, mjcf, mujoco_check, sweep, velocities, workspace
 
     velocities.register(sub)
     info.register(sub)
@@ -868,6 +869,8 @@ def build_parser() -> argparse.ArgumentParser:
     animation.register(sub)
     mjcf.register(sub)
     mujoco_check.register(sub)
+    workspace.register(sub)
+    sweep.register(sub)
     # argparse takes "-2e-1" for an option (its test for a negative number knows no exponent);
     # no option of ours looks like a number, so every negative number is a value
     for each in (parser, *sub.choices.values()):

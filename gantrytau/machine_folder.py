@@ -94,8 +94,9 @@ def _build_fmus(folder: Path) -> None:
 
 
 def generate_machine(geometry_file: str | Path, out: str | Path,
-                     drive_train_file: str | Path = DEFAULT_DRIVE_TRAIN_FILE) -> dict:
-    """Write the machine folder `out` for geometry_file; returns its manifest."""
+                     drive_train_file: str | Path = DEFAULT_DRIVE_TRAIN_FILE, fmus: bool = True) -> dict:
+    """Write the machine folder `out` for geometry_file; returns its manifest. fmus=False leaves
+    out the four FMUs (two thirds of the time; a design sweep needs only the kinematics)."""
     out, drive_train_file = Path(out), Path(drive_train_file)
     geometry = load_geometry(geometry_file)
     load_drive_train(drive_train_file)  # refused here, before anything is written
@@ -107,7 +108,8 @@ def generate_machine(geometry_file: str | Path, out: str | Path,
     try:
         op_counts = _write_sources(geometry, drive_train_file, staging)
         _compile_library(staging)
-        _build_fmus(staging)
+        if fmus:
+            _build_fmus(staging)
         manifest = {"format": FORMAT, "geometry_file": geometry.source_file,
                     "geometry_hash": geometry.content_hash(), "op_counts": op_counts, "toolchain": toolchain,
                     "gantrytau": __version__, "files": file_hashes(staging)}
