@@ -248,11 +248,13 @@ FUNCTIONS = {
                  "(6x5), row-major. Any output may be NULL."),
         Function("gt_limit_margins", "gt_status",
                  (_pose(), Param("solution", "gt_solution", pointer=True, const=True),
-                  Param("margins", "double", ("LIMIT_COUNT",))),
+                  Param("margins", "double", ("LIMIT_COUNT",)), Param("limit", "int", pointer=True)),
                  "The margin of every limit (gt_limit order) at an IK solution of pose5: positive inside, "
                  "negative past it. m for actuator ranges (to the nearer end) and overlaps (the clearance: "
                  "distance minus radii), rad for cones (max_angle minus the deflection). Returns the verdict, "
-                 "as gt_ik would: GT_OK, GT_JOINT_LIMIT or GT_COLLISION (the first broken in gt_limit order)."),
+                 "as gt_ik would: GT_OK, GT_JOINT_LIMIT or GT_COLLISION, and in *limit (may be NULL) the first "
+                 "limit broken in gt_limit order (an exempt pair's overlap is measured, never broken), "
+                 "GT_LIMIT_NONE when none."),
         Function("gt_geometry_hash", "const char *", (),
                  "GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use."),
         Function("gt_status_name", "const char *", (Param("status", "gt_status"),), "The status's name, e.g. \"ok\"."),

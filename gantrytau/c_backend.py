@@ -188,7 +188,7 @@ class CLibrary:
     def limit_margins(self, pose5, beta, q):
         solution = _Solution(float(beta), _doubles(q, 5), 0)
         margins = (ctypes.c_double * abi.LIMIT_COUNT)()
-        status = self.library.gt_limit_margins(_doubles(pose5, 5), ctypes.byref(solution), margins)
+        status = self.library.gt_limit_margins(_doubles(pose5, 5), ctypes.byref(solution), margins, None)
         return status, list(margins)
 
     def jacobians(self, pose5, beta, q):

@@ -325,3 +325,48 @@ def test_the_controller_fmu_stops_at_the_limit(tmp_path):
                           output=["status", "done"])
     assert result["status"][0] == 0
     assert result["status"][-1] == abi.STATUS["joint_limit"] and not result["done"][-1]
+
+
+def test_the_plant_fmu_reports_a_cart_past_its_track(tmp_path):
+    from fmpy import simulate_fmu
+
+    from gantrytau.fmu.build import build_all
+
+    built = build_all(tmp_path)
+    plant = next(str(p) for p in built if "Plant-fmi2" in str(p))
+    inside = simulate_fmu(plant, stop_time=0.01, step_size=0.001, output=["status"])
+    assert inside["status"][-1] == 0
+    # cart 1 started 50 mm before the end of its track (-0.40 m; home has -0.155 m)
+    past = simulate_fmu(plant, stop_time=0.01, step_size=0.001, output=["status", "tcp[1]"],
+                        start_values={"q_start[1]": -0.45})
+    assert past["status"][-1] == abi.STATUS["joint_limit"]
+
+
+@pytest.mark.property
+def test_property_c_and_python_agree_past_the_limits():
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    c, py = Kinematics("c"), Kinematics("python")
+    coordinate = st.floats(-0.5, 3.0, allow_nan=False)
+    angle = st.floats(-1.6, 1.6, allow_nan=False)
+
+    @settings(deadline=None)
+    @given(st.tuples(coordinate, st.floats(0.0, 1.6), st.floats(0.0, 1.8), angle, angle),
+           st.sampled_from(["000", "001", "010", "100", "111"]))
+    def check(pose, mode):
+        a, b = c.ik(pose, mode), py.ik(pose, mode)
+        assert (a.status, a.limit) == (b.status, b.limit)
+        assert a.excess == pytest.approx(b.excess, abs=1e-12)
+        if a.status in ("joint_limit", "collision"):
+            assert a.excess > 0.0 and not a.solutions
+            assert (LABEL[a.limit] >= abi.FIRST_COLLISION_LIMIT) == (a.status == "collision")
+        for s in c.ik(pose, all_solutions=True).solutions:
+            verdict, margins = c.limit_margins(pose, s.beta, s.q)
+            assert all(math.isfinite(m) for m in margins.values())
+            broken = [n for n, m in margins.items() if m < 0.0 and n != "A-C"]
+            assert (verdict == "ok") == (not broken) and (s.limit is None) == (not broken)
+            if broken:
+                assert s.limit == broken[0]
+
+    check()

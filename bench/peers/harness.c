@@ -136,7 +136,7 @@ static double run_gt_limit_margins(void)
     double margins[GT_LIMIT_COUNT];
     int i;
     for (i = 0; i < n_poses; ++i) {
-        gt_limit_margins(poses[i].pose, &solution[i], margins);
+        gt_limit_margins(poses[i].pose, &solution[i], margins, NULL);
         sink = margins[0];
     }
     return n_poses;

@@ -23,13 +23,30 @@ static fmu_status measure(fmu_instance *m, int warm_start)
     for (i = 0; i < 5; ++i) q[i] = m->reals[FMU_REAL_q + i];
     for (i = 0; i < 6; ++i) guess[i] = m->reals[FMU_REAL_tcp + i];
     status = gt_fk(q, warm_start ? guess : NULL, pose, &iterations);
-    m->integers[FMU_INTEGER_status] = (int)status;
     if (status != GT_OK) {
+        m->integers[FMU_INTEGER_status] = (int)status;
         fmu_log(m, FMU_WARNING, "t = %g: forward kinematics %s after %d iterations; the tool pose is held", m->time,
                 gt_status_name(status), iterations);
         return FMU_WARNING;
     }
     for (i = 0; i < 6; ++i) m->reals[FMU_REAL_tcp + i] = pose[i];
+    {
+        /* the machine's limits at the measured pose: a cart past its track's end, a joint past its
+         * cone or links overlapping is the status (7 joint_limit, 8 collision), logged when it starts */
+        const double pose5[5] = { pose[0], pose[1], pose[2], pose[3], pose[5] };
+        double margins[GT_LIMIT_COUNT];
+        gt_solution solution;
+        gt_status verdict;
+        int first;
+        memset(&solution, 0, sizeof solution);
+        solution.beta = pose[4];
+        for (i = 0; i < 5; ++i) solution.q[i] = q[i];
+        verdict = gt_limit_margins(pose5, &solution, margins, &first);
+        if (verdict != GT_OK && m->integers[FMU_INTEGER_status] != (int)verdict)
+            fmu_log(m, FMU_WARNING, "t = %g: the machine is past a limit: %s %s by %g", m->time, gt_status_name(verdict),
+                    gt_limit_name(first), first >= 0 ? -margins[first] : 0.0);
+        m->integers[FMU_INTEGER_status] = (int)verdict;
+    }
     return FMU_OK;
 }
 

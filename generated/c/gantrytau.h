@@ -165,9 +165,10 @@ gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6]
  * The margin of every limit (gt_limit order) at an IK solution of pose5: positive inside, negative
  * past it. m for actuator ranges (to the nearer end) and overlaps (the clearance: distance minus
  * radii), rad for cones (max_angle minus the deflection). Returns the verdict, as gt_ik would:
- * GT_OK, GT_JOINT_LIMIT or GT_COLLISION (the first broken in gt_limit order).
+ * GT_OK, GT_JOINT_LIMIT or GT_COLLISION, and in *limit (may be NULL) the first limit broken in
+ * gt_limit order (an exempt pair's overlap is measured, never broken), GT_LIMIT_NONE when none.
  */
-gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, double margins[GT_LIMIT_COUNT]);
+gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, double margins[GT_LIMIT_COUNT], int *limit);
 
 /* GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use. */
 const char *gt_geometry_hash(void);

@@ -963,9 +963,12 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
     return GT_OK;
 }
 
-gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, double margins[GT_LIMIT_COUNT])
+gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, double margins[GT_LIMIT_COUNT],
+                           int *limit)
 {
     double trig[9], excess;
+    int first;
+    gt_set_link(limit, GT_LIMIT_NONE);
     if (margins == NULL) return GT_INVALID_INPUT;
     gt_zero(margins, GT_LIMIT_COUNT);
     if (!gt_valid_pose5(pose5) || solution == NULL || !(fabs(solution->beta) <= GT_MAX_ANGLE)
@@ -973,7 +976,9 @@ gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, d
         return GT_INVALID_INPUT;
     }
     gt_trig_pose(pose5, solution->beta, trig);
-    return gt_limit_status(gt_limits(trig, solution->q, margins, &excess));
+    first = gt_limits(trig, solution->q, margins, &excess);
+    gt_set_link(limit, first);
+    return gt_limit_status(first);
 }
 
 /* Copy n kernel outputs from out + offset into x (when x is not NULL). */

@@ -56,7 +56,7 @@ static void gt_run_pose(const gt_job *job, int i)
                                       job->j5x6 ? job->j5x6[i] : NULL);
         break;
     case GT_JOB_LIMIT_MARGINS:
-        job->status[i] = gt_limit_margins(job->poses[i], &job->given[i], job->margins[i]);
+        job->status[i] = gt_limit_margins(job->poses[i], &job->given[i], job->margins[i], NULL);
         break;
     case GT_JOB_CONSTRAINTS:
         job->status[i] = gt_constraints(job->poses6[i], job->q[i], job->phi ? job->phi[i] : NULL,
