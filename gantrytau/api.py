@@ -191,16 +191,16 @@ class Kinematics:
         self._impl = self.machine.backend(backend, self.limits)
 
     @staticmethod
-    def _solution(raw) -> Solution:
+    def _solution(raw, mark=(-1, 0.0)) -> Solution:
         beta, q, mode = raw
-        return Solution(_MODE_NAMES[mode], beta, tuple(q), LIMIT_NAMES[raw.limit], raw.excess)
+        return Solution(_MODE_NAMES[mode], beta, tuple(q), LIMIT_NAMES[mark[0]], mark[1])
 
     def ik(self, pose, mode: str = "000", near_beta: float | None = None, all_solutions: bool = False) -> IKResult:
         pose = _vector(pose, 5, "a pose is (X, Y, Z, alpha, gamma)")
         limit, excess = None, 0.0
         if all_solutions:
             status, link, raw = self._impl.ik_all(pose)
-            solutions = [self._solution(r) for r in raw]
+            solutions = [self._solution(r, mark) for r, mark in zip(raw, raw.marks)]
             if STATUS_NAMES[status] in LIMIT_STATUSES:  # every solution past a limit: the first one's
                 limit, excess = solutions[0].limit, solutions[0].excess
         else:

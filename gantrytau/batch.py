@@ -109,10 +109,10 @@ class PythonBatch:
         return solutions
 
     @staticmethod
-    def _put(solutions, index, raw):
+    def _put(solutions, index, raw, mark=(-1, 0.0)):
         if raw is not None:
             beta, q, mode = raw
-            solutions[index] = (beta, q, mode, raw.limit, raw.excess)
+            solutions[index] = (beta, q, mode, *mark)
 
     @staticmethod
     def _put_refusal(solutions, index, answer):
@@ -137,8 +137,8 @@ class PythonBatch:
         for i, pose in enumerate(poses.tolist()):
             status[i], link[i], raws = self.solver.ik_all(pose)
             count[i] = len(raws)
-            for j, raw in enumerate(raws):
-                self._put(solutions, (i, j), raw)
+            for j, (raw, mark) in enumerate(zip(raws, raws.marks)):
+                self._put(solutions, (i, j), raw, mark)
         return solutions, count, status, link
 
     def ik_track_batch(self, poses, mode, beta_start):

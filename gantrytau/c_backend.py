@@ -24,7 +24,7 @@ import numpy as np
 from . import abi, resources
 from .compiler import run_compiler
 from .errors import UserError
-from .limit_check import Refused, Solved
+from .limit_check import Marked, Refused
 from .generated.python import kernels
 from .machine import check_same_geometry
 from .path_program import PathProgram, PathProgramError
@@ -169,7 +169,8 @@ class CLibrary:
         solutions = (_Solution * abi.MAX_SOLUTIONS)()
         count, link = ctypes.c_int(), ctypes.c_int()
         status = self.library.gt_ik_all(_doubles(pose5, 5), solutions, ctypes.byref(count), ctypes.byref(link))
-        return status, link.value, [_solution_tuple(solutions[i]) for i in range(count.value)]
+        chosen = solutions[:count.value]
+        return status, link.value, Marked(map(_solution_tuple, chosen), ((s.limit, s.excess) for s in chosen))
 
     def ik(self, pose5, mode=0):
         # the scalar hot path (the API's budget is 2 us over the C call): this thread's scratch
@@ -369,7 +370,7 @@ def _doubles(values, size):
 
 def _solution_tuple(solution: _Solution):
     values = _BETA_AND_Q(solution)
-    return Solved(values[0], values[1:], solution.mode, solution.limit, solution.excess)
+    return (values[0], values[1:], solution.mode)
 
 
 _PAST_LIMIT = frozenset(abi.STATUS[name] for name in ("joint_limit", "collision"))

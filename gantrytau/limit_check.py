@@ -15,15 +15,15 @@ DOUBLE_MIN = 2.2250738585072014e-308
 NONE = -1
 
 
-class Solved(tuple):
-    """An IK solution as the solvers return it: the tuple (beta, q, mode), with the limit check's
-    verdict as attributes: `limit` (the first broken, a gantrytau.abi.LIMITS code; -1 none) and
-    `excess` (by how much; 0.0 when none). A tuple of three, so it unpacks as before."""
+class Marked(list):
+    """Every solution of a pose as the solvers return it (gt_ik_all's): a list of the tuples
+    (beta, q, mode) as before, and `marks`, the limit check's verdict on each: (limit, excess),
+    limit the first broken (a gantrytau.abi.LIMITS code; -1 none), excess by how much (0.0 when
+    none). One list per call: the marks cost no object per solution."""
 
-    def __new__(cls, beta, q, mode, limit=NONE, excess=0.0):
-        self = super().__new__(cls, (beta, q, mode))
-        self.limit, self.excess = limit, excess
-        return self
+    def __init__(self, solutions=(), marks=()):
+        super().__init__(solutions)
+        self.marks = list(marks)
 
 
 class Refused(tuple):

@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 from .abi import FK_MAX_ITERATIONS, LIMIT_COUNT, LINK, MAX_ANGLE, MAX_BETA_ROOTS, MAX_LENGTH, SETTING, STATUS
 from .generated.python import kernels
-from .limit_check import Refused, Solved, check_limits, limit_status
+from .limit_check import Marked, Refused, check_limits, limit_status
 from .generated.python.kernels import POSE_CA, POSE_CB, POSE_CG, POSE_SA, POSE_SB, POSE_SG, POSE_X, POSE_Y, POSE_Z
 
 OK, UNREACHABLE, NO_SOLUTION_FOR_MODE, SINGULAR, INVALID_INPUT, NOT_CONVERGED = (
@@ -430,13 +430,13 @@ class PythonSolver:
         for value, link in ((out.q1, LINK_A), (out.q2, LINK_B), (out.q4, LINK_C), (out.q5, LINK_F)):
             if not abs(value) <= MAX_LENGTH:
                 return None, link
-        return Solved(root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
+        return (root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
 
-    def _mark_limits(self, pose_trig, root, solution):
-        """The solution marked with the first limit it breaks (as C's gt_mark_limits); its status."""
-        solution.limit, solution.excess, _ = check_limits(self.kernels, _trig_with_beta(pose_trig, root.cb, root.sb),
-                                                          solution[1], enforce=self.limits)
-        return limit_status(solution.limit)
+    def _check_limits(self, pose_trig, root, solution):
+        """(limit, excess): the first limit the solution breaks (as C's gt_mark_limits)."""
+        limit, excess, _ = check_limits(self.kernels, _trig_with_beta(pose_trig, root.cb, root.sb), solution[1],
+                                        enforce=self.limits)
+        return limit, excess
 
     def beta_roots(self, pose5):
         """(status, [(beta, q3), ...])"""
@@ -448,12 +448,12 @@ class PythonSolver:
     def ik_all(self, pose5):
         """(status, link, [solution, ...]) with every real solution."""
         if not _valid_pose5(pose5):
-            return INVALID_INPUT, LINK_NONE, []
+            return INVALID_INPUT, LINK_NONE, Marked()
         trig = _trig_pose(pose5, 0.0)
         roots = self.arm3_roots(trig)
         if not roots:
-            return UNREACHABLE, LINK_ARM3, []
-        solutions, failed_link = [], LINK_NONE
+            return UNREACHABLE, LINK_ARM3, Marked()
+        solutions, failed_link = Marked(), LINK_NONE
         for root in roots:
             side = _arm3_side(root)
             for cart1 in range(2):
@@ -466,22 +466,22 @@ class PythonSolver:
                     if any(s[0] == solution[0] and s[1][0] == solution[1][0] and s[1][1] == solution[1][1]
                            for s in solutions):
                         continue
-                    self._mark_limits(trig, root, solution)
+                    solutions.marks.append(self._check_limits(trig, root, solution))
                     solutions.append(solution)
         if not solutions:
-            return UNREACHABLE, failed_link, []
+            return UNREACHABLE, failed_link, Marked()
         # ok when a solution keeps every limit, else the first solution's verdict (as C)
-        if any(solution.limit < 0 for solution in solutions):
+        if any(limit < 0 for limit, _ in solutions.marks):
             return OK, LINK_NONE, solutions
-        return limit_status(solutions[0].limit), LINK_NONE, solutions
+        return limit_status(solutions.marks[0][0]), LINK_NONE, solutions
 
     def _finish(self, trig, root, mode):
         solution, link = self._fill_solution(trig, root, mode)
         if solution is None:
             return UNREACHABLE, link, None
-        status = self._mark_limits(trig, root, solution)
-        if status != OK:  # refused as any failure is, saying which limit and by how much (as C)
-            return Refused(status, LINK_NONE, solution.limit, solution.excess)
+        limit, excess = self._check_limits(trig, root, solution)
+        if limit >= 0:  # refused as any failure is, saying which limit and by how much (as C)
+            return Refused(limit_status(limit), LINK_NONE, limit, excess)
         return OK, LINK_NONE, solution
 
     def _select(self, trig, mode, beta_previous):

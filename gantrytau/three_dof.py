@@ -143,14 +143,14 @@ class General3DoF:
         if home.status != "ok":
             raise UserError(f"3-DoF model: the home pose {kernels.HOME_POSE5[:3]} has no solution ({home.status})")
 
-    def _solution(self, raw) -> Solution:
+    def _solution(self, raw, mark=(-1, 0.0)) -> Solution:
         beta, q, mode = raw
         # locked C and F keep alpha = gamma = 0 only if B || C and D || F (the geometry's design)
         if max(abs(q[3] - self.locked[0]), abs(q[4] - self.locked[1])) > LOCKING_TOLERANCE:
             raise UserError(f"3-DoF model: at alpha = gamma = 0 links C and F have lengths {q[3]:.9g}, {q[4]:.9g} m, "
                             f"not their locked {self.locked[0]:.9g}, {self.locked[1]:.9g} m: in this geometry B and C "
                             "(or D and F) are not parallel, so locking them does not keep the platform level")
-        return Solution(mode_to_str(mode), beta, tuple(q[:3]), abi.LIMIT_LABELS[raw.limit], raw.excess)
+        return Solution(mode_to_str(mode), beta, tuple(q[:3]), abi.LIMIT_LABELS[mark[0]], mark[1])
 
     def ik(self, pose, mode: str = "000", near_beta: float | None = None, all_solutions: bool = False) -> IKResult:
         pose = _pose3(pose)
@@ -160,7 +160,7 @@ class General3DoF:
             if near_beta is not None:
                 raise UserError("all_solutions gives every branch; near_beta picks one: give either, not both")
             status, link, raws = self.solver.ik_all(pose5)
-            solutions = [self._solution(r) for r in raws]
+            solutions = [self._solution(r, mark) for r, mark in zip(raws, raws.marks)]
             if abi.STATUS_NAMES[status] in ("joint_limit", "collision"):  # every solution past a limit
                 limit, excess = solutions[0].limit, solutions[0].excess
         else:
