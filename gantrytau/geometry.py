@@ -34,7 +34,7 @@ from pathlib import Path
 
 from . import resources
 from .errors import UserError
-from .geometry_limits import Limits, parse_limits
+from .geometry_limits import Limits, Reader, parse_limits
 from .toml_files import read_toml
 
 # The machine's topology is fixed: which cart carries which link, and which links are the
@@ -376,6 +376,11 @@ def _parse_joints(table) -> tuple[Joint, ...]:
     return tuple(joints)
 
 
+# the [limits] table is read with the same helpers as the links and joints (gantrytau.geometry_limits)
+_LIMITS_READER = Reader(error=GeometryError, number=_exact_number, check_keys=_check_keys, source_note=_joint_source,
+                        sources=_sources, shown=_shown)
+
+
 def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
     where = f"{source_file}: "
     try:
@@ -399,8 +404,7 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
         _check_arm3_triangle(links)
         home, home_source = _parse_home(data.get("home"))
         joints = _parse_joints(data["joints"]) if "joints" in data else None
-        limits = (parse_limits(data["limits"], GeometryError, _exact_number, _check_keys, _joint_source, _shown)
-                  if "limits" in data else None)
+        limits = parse_limits(data["limits"], _LIMITS_READER) if "limits" in data else None
     except GeometryError as error:
         raise GeometryError(where + str(error)) from None
     return Geometry(links=tuple(links[n] for n in LINK_NAMES), home_pose=home, source_file=source_file,

@@ -64,10 +64,23 @@ class Limits:
         return self.cones[CONE_JOINTS.index(joint)]
 
 
-def parse_limits(table, error, number, check_keys, source_note, shown) -> Limits:
-    """The `[limits]` table as Limits. The helpers are the geometry reader's own (gantrytau.geometry):
-    `error` the exception to raise, `number(value, field)` an exact finite number, `check_keys`,
-    `source_note(value, field)` a checked source note, `shown(value)` a value as messages show it."""
+@dataclass(frozen=True)
+class Reader:
+    """The geometry reader's own helpers (gantrytau.geometry), so that limits read as links do:
+    `error` the exception to raise; `number(value, field)` an exact finite number; `check_keys`;
+    `source_note(value, field)` a checked source note; `sources(table, value_keys, prefix, what,
+    check_one)` a source table with one note per value; `shown(value)` a value as messages show it."""
+    error: type
+    number: object
+    check_keys: object
+    source_note: object
+    sources: object
+    shown: object
+
+
+def parse_limits(table, reader: Reader) -> Limits:
+    """The `[limits]` table as Limits; a reader.error naming the field for anything else."""
+    error, check_keys, shown = reader.error, reader.check_keys, reader.shown
     if not isinstance(table, dict):
         raise error(f"limits: expected a table, got {shown(table)}")
     check_keys(table, "limits")
@@ -77,30 +90,21 @@ def parse_limits(table, error, number, check_keys, source_note, shown) -> Limits
     for key in sorted(_LIMITS_KEYS):
         if key not in table:
             raise error(f"limits.{key}: missing")
-    sources = table["source"]
-    if not isinstance(sources, dict):
-        raise error("limits.source: expected a table naming the source of each value")
-    check_keys(sources, "limits.source")
-    for key in sorted(sources):
-        if key not in _VALUE_KEYS:
-            raise error(f"limits.source.{key}: names no value of the limits")
-    for key in _VALUE_KEYS:
-        if key not in sources:
-            raise error(f"limits.source.{key}: missing (every value needs its source)")
-        source_note(sources[key], f"limits.source.{key}")
-    actuators = _actuator_ranges(table["actuators"], error, number, check_keys, shown)
-    radii = _link_radii(table["link_radius"], error, number, check_keys, shown)
-    hub = _radius(table["platform_radius"], "limits.platform_radius", error, number, shown)
-    exempt = _pairs(table["collision_exempt"], error, shown)
-    cones = _cones(table["cones"], error, number, check_keys, source_note, shown)
+    sources = reader.sources(table["source"], _VALUE_KEYS, "limits", "table", reader.source_note)
+    actuators = _actuator_ranges(table["actuators"], reader)
+    radii = _link_radii(table["link_radius"], reader)
+    hub = _radius(table["platform_radius"], "limits.platform_radius", reader)
+    exempt = _pairs(table["collision_exempt"], reader)
+    cones = _cones(table["cones"], reader)
     return Limits(actuators=actuators, link_radius=radii, platform_radius=hub, collision_exempt=exempt, cones=cones,
                   sources=tuple(sorted((k, sources[k]) for k in _VALUE_KEYS)))
 
 
-def _named_table(value, field, names, error, check_keys, shown, what):
+def _named_table(value, field, names, reader: Reader, what):
+    error, shown = reader.error, reader.shown
     if not isinstance(value, dict):
         raise error(f"{field}: expected a table with {', '.join(names)}, got {shown(value)}")
-    check_keys(value, field)
+    reader.check_keys(value, field)
     for key in sorted(value):
         if key not in names:
             raise error(f"{field}.{key}: unknown {what} (allowed: {', '.join(names)})")
@@ -110,8 +114,9 @@ def _named_table(value, field, names, error, check_keys, shown, what):
     return value
 
 
-def _actuator_ranges(value, error, number, check_keys, shown):
-    table = _named_table(value, "limits.actuators", ACTUATOR_NAMES, error, check_keys, shown, "actuator")
+def _actuator_ranges(value, reader: Reader):
+    error, number, shown = reader.error, reader.number, reader.shown
+    table = _named_table(value, "limits.actuators", ACTUATOR_NAMES, reader, "actuator")
     ranges = []
     for name in ACTUATOR_NAMES:
         field = f"limits.actuators.{name}"
@@ -131,19 +136,20 @@ def _actuator_ranges(value, error, number, check_keys, shown):
     return tuple(ranges)
 
 
-def _radius(value, field, error, number, shown):
-    radius = number(value, field)
+def _radius(value, field, reader: Reader):
+    radius = reader.number(value, field)
     if not 0 <= radius <= RADIUS_LIMIT:
-        raise error(f"{field}: {shown(value)} m is outside [0, {RADIUS_LIMIT}] m")
+        raise reader.error(f"{field}: {reader.shown(value)} m is outside [0, {RADIUS_LIMIT}] m")
     return radius
 
 
-def _link_radii(value, error, number, check_keys, shown):
-    table = _named_table(value, "limits.link_radius", LINK_LETTERS, error, check_keys, shown, "link")
-    return tuple(_radius(table[n], f"limits.link_radius.{n}", error, number, shown) for n in LINK_LETTERS)
+def _link_radii(value, reader: Reader):
+    table = _named_table(value, "limits.link_radius", LINK_LETTERS, reader, "link")
+    return tuple(_radius(table[n], f"limits.link_radius.{n}", reader) for n in LINK_LETTERS)
 
 
-def _pairs(value, error, shown):
+def _pairs(value, reader: Reader):
+    error, shown = reader.error, reader.shown
     field = "limits.collision_exempt"
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
         raise error(f"{field}: expected a list of link pairs such as [\"A-C\"] (or []), got {shown(value)}")
@@ -155,15 +161,16 @@ def _pairs(value, error, shown):
     return tuple(p for p in LINK_PAIRS if p in value)
 
 
-def _cones(value, error, number, check_keys, source_note, shown):
-    table = _named_table(value, "limits.cones", CONE_JOINTS, error, check_keys, shown, "joint")
+def _cones(value, reader: Reader):
+    error, number, shown = reader.error, reader.number, reader.shown
+    table = _named_table(value, "limits.cones", CONE_JOINTS, reader, "joint")
     cones = []
     for joint in CONE_JOINTS:
         field = f"limits.cones.{joint}"
         cone = table[joint]
         if not isinstance(cone, dict):
             raise error(f"{field}: expected a table with axis, max_angle, source, got {shown(cone)}")
-        check_keys(cone, field)
+        reader.check_keys(cone, field)
         for key in sorted(cone):
             if key not in _CONE_KEYS:
                 raise error(f"{field}.{key}: unknown key (allowed: {', '.join(sorted(_CONE_KEYS))})")
@@ -182,6 +189,6 @@ def _cones(value, error, number, check_keys, source_note, shown):
         if not 0 < angle <= Fraction(314159265358979, 10 ** 14):
             raise error(f"{field}.max_angle: {shown(cone['max_angle'])} rad is outside (0, pi]")
         source = cone["source"]
-        source_note(source, f"{field}.source")
+        reader.source_note(source, f"{field}.source")
         cones.append(Cone(joint=joint, axis=axis, max_angle=angle, source=source))
     return tuple(cones)

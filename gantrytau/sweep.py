@@ -549,17 +549,3 @@ def register(subparsers) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     parser.add_argument("--out", required=True, metavar="DIR", help="results.csv, results.parquet, sweep.png")
     parser.set_defaults(run=cmd_sweep)
-
-
-def main(argv=None) -> int:
-    """`gantrytau sweep ...` with this command alone (the exit status as the CLI's)."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="gantrytau")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return args.run(args)
-    except UserError as error:
-        print(f"gantrytau sweep: {error}", file=sys.stderr)
-        return 2

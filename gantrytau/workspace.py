@@ -557,18 +557,3 @@ def register(subparsers) -> None:
     parser.add_argument("--json", action="store_true", help="the figures as JSON on stdout")
     parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     parser.set_defaults(run=cmd_workspace)
-
-
-def main(argv=None) -> int:
-    """`gantrytau [--machine DIR] workspace ...` with this command alone (the exit status as the CLI's)."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="gantrytau")
-    parser.add_argument("--machine", metavar="DIR", default=None)
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return args.run(args)
-    except UserError as error:
-        print(f"gantrytau workspace: {error}", file=sys.stderr)
-        return 2

@@ -16,10 +16,11 @@ import pytest
 
 from gantrytau import abi
 from gantrytau.api import Kinematics
+from gantrytau.cli import main
 from gantrytau.errors import UserError
 from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, geometry_from_dict
 from gantrytau.sweep import toml_text
-from gantrytau.workspace import (checked_bounds, default_bounds, evaluate_workspace, main, margins_in_metres,
+from gantrytau.workspace import (checked_bounds, default_bounds, evaluate_workspace, margins_in_metres,
                                  orientation_values)
 
 # The provisional limits of the default geometry (written 2026-12-15), copied so the tests stay put.
@@ -183,8 +184,6 @@ def test_bad_arguments_are_named(kinematics, tmp_path, capsys):
 
 def test_the_cli_command_on_the_default_machine(tmp_path, capsys):
     """`gantrytau workspace` as a user types it: a negative range needs no `=`."""
-    from gantrytau.cli import main
-
     out = tmp_path / "map.png"
     assert main(["workspace", "--alpha", "-0.05:0.05:2", "--resolution", "0.1", "--out", str(out), "--json",
                  "--quiet"]) == 0
