@@ -151,7 +151,8 @@ def controller_model(drive: DriveTrain, home: tuple[float, ...], path_name: str 
                  ["m", "m", "m", "rad", "rad"], depends=lambda i: PATH_ONLY),
         Variable("beta_ref", "Real", "output", "discrete", "platform rotation beta of the reference", None, "rad",
                  initial_dependencies=PATH_ONLY),
-        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of the failing IK (7 joint_limit, 8 collision: past a limit)",
+        Variable("status", "Integer", "output", "discrete",
+                 "0 ok; else the gt_status of the failing IK (7 joint_limit, 8 collision: past a limit)",
                  initial_dependencies=PATH_ONLY),
         Variable("done", "Boolean", "output", "discrete", "the path is finished", initial_dependencies=PATH_ONLY),
     ]
@@ -176,7 +177,9 @@ def plant_model(drive: DriveTrain, home: tuple[float, ...], stop_time: float = S
         *_vector("tcp", 6, "Real", "output", "continuous",
                  "tool pose by forward kinematics (X, Y, Z, alpha, beta, gamma), component",
                  ["m", "m", "m", "rad", "rad", "rad"], depends=lambda i: ALL_Q_START),
-        Variable("status", "Integer", "output", "discrete", "0 ok; else the gt_status of forward kinematics",
+        Variable("status", "Integer", "output", "discrete",
+                 "0 ok; else the gt_status of forward kinematics, or 7 joint_limit, 8 collision while the machine "
+                 "is past a limit",
                  initial_dependencies=ALL_Q_START),
     ]
     return Model("GantryTauPlant", "Gantry-Tau plant: five servo axes (first-order velocity loop, speed limit, belt, "
