@@ -80,16 +80,7 @@ class Reader:
 
 def parse_limits(table, reader: Reader) -> Limits:
     """The `[limits]` table as Limits; a reader.error naming the field for anything else."""
-    error, check_keys, shown = reader.error, reader.check_keys, reader.shown
-    if not isinstance(table, dict):
-        raise error(f"limits: expected a table, got {shown(table)}")
-    check_keys(table, "limits")
-    for key in sorted(table):
-        if key not in _LIMITS_KEYS:
-            raise error(f"limits.{key}: unknown key (allowed: {', '.join(sorted(_LIMITS_KEYS))})")
-    for key in sorted(_LIMITS_KEYS):
-        if key not in table:
-            raise error(f"limits.{key}: missing")
+    table = _named_table(table, "limits", sorted(_LIMITS_KEYS), reader, "key")
     sources = reader.sources(table["source"], _VALUE_KEYS, "limits", "table", reader.source_note)
     actuators = _actuator_ranges(table["actuators"], reader)
     radii = _link_radii(table["link_radius"], reader)
@@ -167,16 +158,7 @@ def _cones(value, reader: Reader):
     cones = []
     for joint in CONE_JOINTS:
         field = f"limits.cones.{joint}"
-        cone = table[joint]
-        if not isinstance(cone, dict):
-            raise error(f"{field}: expected a table with axis, max_angle, source, got {shown(cone)}")
-        reader.check_keys(cone, field)
-        for key in sorted(cone):
-            if key not in _CONE_KEYS:
-                raise error(f"{field}.{key}: unknown key (allowed: {', '.join(sorted(_CONE_KEYS))})")
-        for key in sorted(_CONE_KEYS):
-            if key not in cone:
-                raise error(f"{field}.{key}: missing")
+        cone = _named_table(table[joint], field, sorted(_CONE_KEYS), reader, "key")
         axis = cone["axis"]
         if not isinstance(axis, list) or len(axis) != 3:
             raise error(f"{field}.axis: expected a direction [x, y, z], got {shown(axis)}")
