@@ -22,13 +22,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-ACTUATOR_NAMES = ("q1", "q2", "q3", "q4", "q5")
+from .abi import FIRST_COLLISION_LIMIT, LIMIT_LABELS
+
+# the names of the limits, from the one table of them (gantrytau.abi.LIMITS)
+ACTUATOR_NAMES = tuple(LIMIT_LABELS[code] for code in range(5))
 LINK_LETTERS = ("A", "B", "C", "D", "E", "F")
-CONE_JOINTS = tuple(f"{n}_base" for n in LINK_LETTERS) + tuple(f"{n}_platform" for n in LINK_LETTERS)
+CONE_JOINTS = tuple(LIMIT_LABELS[code] for code in range(5, FIRST_COLLISION_LIMIT))
 ACTUATOR_RANGE_LIMIT = Fraction(100)   # m: every range within [-100, 100] (gantrytau.abi.MAX_LENGTH)
 RADIUS_LIMIT = Fraction(1)             # m: a link or hub radius in [0, 1]
 AXIS_MIN_NORM = Fraction(1, 1000)      # an axis needs a direction
-LINK_PAIRS = tuple(f"{a}-{b}" for i, a in enumerate(LINK_LETTERS) for b in LINK_LETTERS[i + 1:])
+LINK_PAIRS = tuple(LIMIT_LABELS[code] for code in range(FIRST_COLLISION_LIMIT, FIRST_COLLISION_LIMIT + 15))
 _LIMITS_KEYS = {"actuators", "link_radius", "platform_radius", "collision_exempt", "source", "cones"}
 _VALUE_KEYS = ("actuators", "collision_exempt", "link_radius", "platform_radius")
 _CONE_KEYS = {"axis", "max_angle", "source"}
