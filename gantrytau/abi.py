@@ -289,9 +289,9 @@ FUNCTIONS = {
 _BATCH_RULES = ("Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose "
                 "function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that "
                 "may not be NULL.")
-_THREAD_RULES = ("threads <= 1 runs in the caller, with no allocation; more split the poses into that many "
-                 "contiguous parts on POSIX threads (at most GT_BATCH_MAX_THREADS), and the results are the "
-                 "same for any thread count.")
+_THREAD_RULES = ("threads <= 1 runs in the caller, with no allocation; more share the poses, a chunk at a "
+                 "time, between the caller and threads - 1 POSIX threads (at most GT_BATCH_MAX_THREADS), and "
+                 "the results are the same for any thread count.")
 FUNCTIONS["gantrytau_batch.h"] = (
     Function("gt_ik_batch", "gt_status",
              (_rows("poses", 5, const=True), _N, Param("mode", "int"), _THREADS, _rows("solutions", 0, type_="gt_solution"),

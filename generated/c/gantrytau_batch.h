@@ -20,20 +20,21 @@ extern "C" {
 
 /*
  * gt_ik of each of poses[n][5] into solutions[i], status[i], link[i]. threads <= 1 runs in the
- * caller, with no allocation; more split the poses into that many contiguous parts on POSIX
- * threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any thread count.
- * Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose
- * function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that may
- * not be NULL.
+ * caller, with no allocation; more share the poses, a chunk at a time, between the caller and
+ * threads - 1 POSIX threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any
+ * thread count. Returns GT_OK when it ran, with each pose's own status in status[i] (as the
+ * single-pose function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL
+ * array that may not be NULL.
  */
 gt_status gt_ik_batch(const double poses[][5], int n, int mode, int threads, gt_solution solutions[], gt_status status[], int link[]);
 
 /*
  * gt_ik_all of each pose into solutions[i][0..count[i]-1]. threads <= 1 runs in the caller, with
- * no allocation; more split the poses into that many contiguous parts on POSIX threads (at most
- * GT_BATCH_MAX_THREADS), and the results are the same for any thread count. Returns GT_OK when it
- * ran, with each pose's own status in status[i] (as the single-pose function's); GT_INVALID_INPUT,
- * writing nothing, for n < 0, threads < 0 or a NULL array that may not be NULL.
+ * no allocation; more share the poses, a chunk at a time, between the caller and threads - 1 POSIX
+ * threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any thread count.
+ * Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose
+ * function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that may
+ * not be NULL.
  */
 gt_status gt_ik_all_batch(const double poses[][5], int n, int threads, gt_solution solutions[][GT_MAX_SOLUTIONS], int count[], gt_status status[], int link[]);
 
@@ -47,11 +48,11 @@ gt_status gt_ik_track_batch(const double poses[][5], int n, int mode, double bet
 
 /*
  * gt_jacobians of each pose at its solution (from gt_ik_batch). Either output may be NULL. threads
- * <= 1 runs in the caller, with no allocation; more split the poses into that many contiguous
- * parts on POSIX threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any
- * thread count. Returns GT_OK when it ran, with each pose's own status in status[i] (as the
- * single-pose function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL
- * array that may not be NULL.
+ * <= 1 runs in the caller, with no allocation; more share the poses, a chunk at a time, between
+ * the caller and threads - 1 POSIX threads (at most GT_BATCH_MAX_THREADS), and the results are the
+ * same for any thread count. Returns GT_OK when it ran, with each pose's own status in status[i]
+ * (as the single-pose function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a
+ * NULL array that may not be NULL.
  */
 gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solutions[], int n, int threads, double j5x5[][25], double j5x6[][30], gt_status status[]);
 
@@ -66,21 +67,21 @@ gt_status gt_fk_track_batch(const double q[][5], int n, const double guess6[6], 
 
 /*
  * gt_limit_margins of each pose at its solution (from gt_ik_batch). threads <= 1 runs in the
- * caller, with no allocation; more split the poses into that many contiguous parts on POSIX
- * threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any thread count.
- * Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose
- * function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that may
- * not be NULL.
+ * caller, with no allocation; more share the poses, a chunk at a time, between the caller and
+ * threads - 1 POSIX threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any
+ * thread count. Returns GT_OK when it ran, with each pose's own status in status[i] (as the
+ * single-pose function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL
+ * array that may not be NULL.
  */
 gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solutions[], int n, int threads, double margins[][GT_LIMIT_COUNT], gt_status status[]);
 
 /*
  * gt_constraints of each (poses6[i], q[i]). Any output but status may be NULL. threads <= 1 runs
- * in the caller, with no allocation; more split the poses into that many contiguous parts on POSIX
- * threads (at most GT_BATCH_MAX_THREADS), and the results are the same for any thread count.
- * Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose
- * function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that may
- * not be NULL.
+ * in the caller, with no allocation; more share the poses, a chunk at a time, between the caller
+ * and threads - 1 POSIX threads (at most GT_BATCH_MAX_THREADS), and the results are the same for
+ * any thread count. Returns GT_OK when it ran, with each pose's own status in status[i] (as the
+ * single-pose function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL
+ * array that may not be NULL.
  */
 gt_status gt_constraints_batch(const double poses6[][6], const double q[][5], int n, int threads, double phi[][6], double dphi_dpose[][36], double dphi_dq[][30], gt_status status[]);
 

@@ -1,18 +1,32 @@
 /*
  * The batch functions of gantrytau_batch.h: loops over the single-pose functions of
- * gantrytau.c, split over POSIX threads when asked.
+ * gantrytau.c, shared among POSIX threads when asked.
  *
- * Every pose of an IK, Jacobian or constraint batch is solved on its own, so any split gives
- * the same results as one thread; the split is contiguous (part k of T holds poses
- * n*k/T .. n*(k+1)/T - 1) and the caller's thread does part 0. Tracking and warm-started FK
- * depend on the pose before, so they run in order in the caller. A thread that cannot be
- * started is not an error: its part runs in the caller.
+ * Every pose of an IK, Jacobian or constraint batch is solved on its own, so any sharing gives
+ * the same results as one thread. The caller's thread and its workers take chunks of
+ * GT_BATCH_CHUNK poses in turn from a shared counter, so a worker that starts late does less
+ * rather than holding the caller up. Tracking and warm-started FK depend on the pose before,
+ * so they run in order in the caller. A thread that cannot be started is not an error: the
+ * caller takes its chunks.
+ *
+ * Linux puts a new thread on its creator's CPU, where it waits until the caller is done (a
+ * 1000-pose batch on 2 threads took as long as on 1). So on Linux each worker starts on
+ * another CPU of the process's set and then takes the whole set back.
  */
+#if defined(__linux__)
+#define _GNU_SOURCE
+#include <sched.h>
+#else
 #define _POSIX_C_SOURCE 200112L
+#endif
 #include <pthread.h>
 #include <stddef.h>
 
 #include "gantrytau_batch.h"
+
+/* Poses per turn: small enough to share a 1000-pose batch evenly, big enough that taking a
+ * turn (a mutex) costs nothing beside the chunk's work. */
+#define GT_BATCH_CHUNK 16
 
 typedef enum { GT_JOB_IK, GT_JOB_IK_ALL, GT_JOB_JACOBIANS, GT_JOB_LIMIT_MARGINS, GT_JOB_CONSTRAINTS } gt_job_kind;
 
@@ -37,10 +51,16 @@ typedef struct {
     gt_status *status;
 } gt_job;
 
+/* One batch call shared among threads: the next chunk to take, under lock. */
 typedef struct {
     const gt_job *job;
-    int begin, end;
-} gt_part;
+    int n, next;
+    pthread_mutex_t lock;
+#if defined(__linux__)
+    cpu_set_t cpus; /* the process's CPUs, which each worker takes back once started */
+    int has_cpus;
+#endif
+} gt_share;
 
 static void gt_run_pose(const gt_job *job, int i)
 {
@@ -66,42 +86,99 @@ static void gt_run_pose(const gt_job *job, int i)
     }
 }
 
-static void *gt_run_part(void *argument)
+/* Takes chunks until none is left. */
+static void gt_take_chunks(gt_share *share)
 {
-    const gt_part *part = (const gt_part *)argument;
-    int i;
-    for (i = part->begin; i < part->end; ++i)
-        gt_run_pose(part->job, i);
+    int begin, end, i;
+    for (;;) {
+        pthread_mutex_lock(&share->lock);
+        begin = share->next;
+        share->next = begin < share->n - GT_BATCH_CHUNK ? begin + GT_BATCH_CHUNK : share->n;
+        end = share->next;
+        pthread_mutex_unlock(&share->lock);
+        if (begin >= end)
+            return;
+        for (i = begin; i < end; ++i)
+            gt_run_pose(share->job, i);
+    }
+}
+
+static void *gt_worker(void *argument)
+{
+    gt_share *share = (gt_share *)argument;
+#if defined(__linux__)
+    if (share->has_cpus)
+        pthread_setaffinity_np(pthread_self(), sizeof share->cpus, &share->cpus);
+#endif
+    gt_take_chunks(share);
     return NULL;
+}
+
+/* Attributes that start worker k (1, 2, ...) on the k-th CPU of the process's set other than
+ * the caller's, where there is one; plain attributes elsewhere. */
+static int gt_worker_attributes(gt_share *share, int k, pthread_attr_t *attributes)
+{
+    if (pthread_attr_init(attributes) != 0)
+        return 0;
+#if defined(__linux__)
+    if (share->has_cpus) {
+        const int here = sched_getcpu();
+        int others = 0, cpu, seen = 0;
+        cpu_set_t start;
+        for (cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+            others += CPU_ISSET(cpu, &share->cpus) && cpu != here;
+        if (others > 0) {
+            for (cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+                if (CPU_ISSET(cpu, &share->cpus) && cpu != here && seen++ == (k - 1) % others)
+                    break;
+            }
+            CPU_ZERO(&start);
+            CPU_SET(cpu, &start);
+            pthread_attr_setaffinity_np(attributes, sizeof start, &start);
+        }
+    }
+#else
+    (void)share;
+    (void)k;
+#endif
+    return 1;
 }
 
 static void gt_run(const gt_job *job, int n, int threads)
 {
-    gt_part parts[GT_BATCH_MAX_THREADS];
+    gt_share share;
     pthread_t workers[GT_BATCH_MAX_THREADS];
     int started[GT_BATCH_MAX_THREADS];
-    int k;
+    int k, i;
     if (threads > GT_BATCH_MAX_THREADS)
         threads = GT_BATCH_MAX_THREADS;
-    if (threads > n)
-        threads = n;
-    if (threads < 1)
-        threads = 1;
-    for (k = 0; k < threads; ++k) {
-        parts[k].job = job;
-        parts[k].begin = (int)((long long)n * k / threads);
-        parts[k].end = (int)((long long)n * (k + 1) / threads);
-        started[k] = 0;
+    if (threads > (n + GT_BATCH_CHUNK - 1) / GT_BATCH_CHUNK)
+        threads = (n + GT_BATCH_CHUNK - 1) / GT_BATCH_CHUNK;
+    if (threads <= 1 || pthread_mutex_init(&share.lock, NULL) != 0) {
+        for (i = 0; i < n; ++i)
+            gt_run_pose(job, i);
+        return;
     }
-    for (k = 1; k < threads; ++k)
-        started[k] = pthread_create(&workers[k], NULL, gt_run_part, &parts[k]) == 0;
-    gt_run_part(&parts[0]);
+    share.job = job;
+    share.n = n;
+    share.next = 0;
+#if defined(__linux__)
+    share.has_cpus = sched_getaffinity(0, sizeof share.cpus, &share.cpus) == 0;
+#endif
+    for (k = 1; k < threads; ++k) {
+        pthread_attr_t attributes;
+        started[k] = gt_worker_attributes(&share, k, &attributes);
+        if (started[k]) {
+            started[k] = pthread_create(&workers[k], &attributes, gt_worker, &share) == 0;
+            pthread_attr_destroy(&attributes);
+        }
+    }
+    gt_take_chunks(&share);
     for (k = 1; k < threads; ++k) {
         if (started[k])
             pthread_join(workers[k], NULL);
-        else
-            gt_run_part(&parts[k]);
     }
+    pthread_mutex_destroy(&share.lock);
 }
 
 static gt_job gt_empty_job(gt_job_kind kind, gt_status status[])
