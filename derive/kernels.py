@@ -153,36 +153,59 @@ def actuators_kernel(geometry: Geometry) -> Kernel:
     )
 
 
+def _half_gradients(geometry: Geometry) -> dict[str, list]:
+    """(1/2) dPhi_k/d(X, Y, Z, alpha, beta, gamma) of each link k, and (1/2) dPhi_k/dq of the cart
+    that carries its base joint (key k + "_cart"), in trig symbols.
+
+    With u = Kp - Kb and r = R p_k (so Kp = TCP + r), each turn moves Kp by omega x r, so
+    (1/2) dPhi/dangle = u . (omega x r) = omega . (r x u): omega is x for alpha, Rx z for gamma and
+    Rx Rz y for beta (R = Rx Rz Ry). The cart moves Kb along x: (1/2) dPhi/dq_cart = -u_x. The same
+    derivatives as sp.diff of Phi (tests/test_sympy_vs_casadi.py holds them to CasADi's), in
+    fewer operations: one r x u per link serves all three angles.
+    """
+    rx, rz = model.to_trig_symbols(model.rotation(b=0, g=0)), model.to_trig_symbols(model.rotation(a=0, b=0))
+    rotation = model.to_trig_symbols(model.rotation())
+    tcp = sp.Matrix([X, Y, Z])
+    axes = {alpha: sp.Matrix([1, 0, 0]), gamma: rx * sp.Matrix([0, 0, 1]), beta: rx * rz * sp.Matrix([0, 1, 0])}
+    gradients = {}
+    for name in LINK_NAMES:
+        r = rotation * model.exact_vector(geometry.link(name).platform_offset)
+        u = r + tcp - model.base_joint(geometry, name)
+        moment = r.cross(u)
+        gradients[name] = [u[0], u[1], u[2], *(axes[angle].dot(moment) for angle in (alpha, beta, gamma))]
+        gradients[name + "_cart"] = -u[0]
+    return gradients
+
+
 def jacobians_kernel(geometry: Geometry) -> Kernel:
     """dq/dpose by implicit differentiation of the constraints that define each actuator.
 
     q1, q2, q3 are fixed by links A, B, D; q4 by C (with q2); q5 by F (with q3). Implicit
     differentiation gives the seed's 5x6 matrix (eq. 2.55) without square roots. The true 5x5
-    map adds d(beta)/d(pose) from links D and E (NOTES erratum 8).
+    map adds d(beta)/d(pose) from links D and E (NOTES erratum 8). The derivatives are
+    _half_gradients' (the factor 2 of each cancels in the ratios).
     """
-    phi = {name: model.constraint(geometry, name) for name in "ABCDEF"}
-    pivots = {"A": _d(phi["A"], q1), "B": _d(phi["B"], q2), "C": _d(phi["C"], q4),
-              "D": _d(phi["D"], q3), "F": _d(phi["F"], q5)}
-    inv = {name: safe_inverse(model.to_trig_symbols(p)) for name, p in pivots.items()}
+    g = _half_gradients(geometry)
+    # (1/2) dPhi/d(the actuator it fixes): the carts' -u_x, the telescopic links' -q
+    half_pivots = {"A": g["A_cart"], "B": g["B_cart"], "C": -q4, "D": g["D_cart"], "F": -q5}
+    inv = {name: safe_inverse(p) for name, p in half_pivots.items()}
     j6 = []
-    for var in POSE6:
-        dq1 = -_d(phi["A"], var) * inv["A"]
-        dq2 = -_d(phi["B"], var) * inv["B"]
-        dq3 = -_d(phi["D"], var) * inv["D"]
-        dq4 = -(_d(phi["C"], var) + _d(phi["C"], q2) * dq2) * inv["C"]
-        dq5 = -(_d(phi["F"], var) + _d(phi["F"], q3) * dq3) * inv["F"]
+    for col in range(len(POSE6)):
+        dq1 = -g["A"][col] * inv["A"]
+        dq2 = -g["B"][col] * inv["B"]
+        dq3 = -g["D"][col] * inv["D"]
+        dq4 = -(g["C"][col] + g["C_cart"] * dq2) * inv["C"]
+        dq5 = -(g["F"][col] + g["F_cart"] * dq3) * inv["F"]
         j6.append([dq1, dq2, dq3, dq4, dq5])
-    j5x6 = [[model.to_trig_symbols(j6[col][row]) for col in range(6)] for row in range(5)]
+    j5x6 = [[j6[col][row] for col in range(6)] for row in range(5)]
 
     # d(beta)/d(pose) from Phi_D = Phi_E = 0 in the unknowns (beta, q3), Cramer's rule.
-    dd_b, de_b = _d(phi["D"], beta), _d(phi["E"], beta)
-    dd_q, de_q = _d(phi["D"], q3), _d(phi["E"], q3)
-    det = model.to_trig_symbols(dd_b * de_q - dd_q * de_b)
     beta_col = POSE6.index(beta)
+    half_det = g["D"][beta_col] * g["E_cart"] - g["D_cart"] * g["E"][beta_col]
     j5x5 = [[None] * 5 for _ in range(5)]
     for col, var in enumerate((X, Y, Z, alpha, gamma)):
-        dbeta = model.to_trig_symbols(-(_d(phi["D"], var) * de_q - dd_q * _d(phi["E"], var))) * safe_inverse(det)
         pose6_col = POSE6.index(var)
+        dbeta = -(g["D"][pose6_col] * g["E_cart"] - g["D_cart"] * g["E"][pose6_col]) * safe_inverse(half_det)
         for row in range(5):
             j5x5[row][col] = j5x6[row][pose6_col] + j5x6[row][beta_col] * dbeta
     return Kernel(
@@ -193,8 +216,8 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
         inputs=(("pose", TRIG_POSE_BETA), ("q", (q1, q2, q3, q4, q5))),
         outputs=(vector("j5x6", (e for row in j5x6 for e in row)),
                  vector("j5x5", (e for row in j5x5 for e in row)),
-                 *(scalar(f"pivot_{n.lower()}", model.to_trig_symbols(pivots[n])) for n in "ABCDF"),
-                 scalar("arm3_determinant", det)),
+                 *(scalar(f"pivot_{n.lower()}", 2 * half_pivots[n]) for n in "ABCDF"),
+                 scalar("arm3_determinant", 4 * half_det)),
     )
 
 
