@@ -160,6 +160,11 @@ SOLUTION = Struct("gt_solution", (
     Field("limit", "int", (), "the first limit it breaks (gt_limit), GT_LIMIT_NONE when it keeps them all"),
     Field("excess", "double", (), "by how much: m past an actuator's range or of overlap, rad past a cone; "
           "0 when it keeps them all"),
+    Field("trig", "double", (6,), "the IK's cos and sin of alpha, gamma and beta, at trig_angles: gt_jacobians, "
+          "gt_limit_margins and gt_link_velocities use them instead of computing them again"),
+    Field("trig_angles", "double", (3,), "alpha, gamma, beta of trig. Where they are not the pose's alpha, gamma "
+          "and this beta exactly (a solution changed after the IK, another pose), or trig is zero (a solution "
+          "made by hand: zero it first), trig is computed afresh"),
 ))
 PATH_OPTIONS = Struct("gt_path_options", (
     Field("ori_speed", "double", (), "rad/s, times moves that only turn"),

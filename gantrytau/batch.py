@@ -110,9 +110,11 @@ class PythonBatch:
 
     @staticmethod
     def _put(solutions, index, raw, mark=(-1, 0.0)):
+        """The row's beta, q, mode and mark (its trig, the C IK's sines kept for later calls, stays zero:
+        unused, as a solution made by hand)."""
         if raw is not None:
-            beta, q, mode = raw
-            solutions[index] = (beta, q, mode, *mark)
+            row = solutions[index]
+            (row["beta"], row["q"], row["mode"]), (row["limit"], row["excess"]) = raw, mark
 
     @staticmethod
     def _put_refusal(solutions, index, answer):

@@ -186,20 +186,29 @@ class CLibrary:
         status = self._gt_ik_track(scratch.pose, int(mode), float(beta_previous), scratch.solution, scratch.link)
         return _answer(status, scratch)
 
-    def limit_margins(self, pose5, beta, q):
+    def _given(self, beta, q):
+        """A gt_solution of (beta, q) with the cosines and sines this thread's last IK kept: the C
+        uses them only where they are this pose's and this beta's exactly (gt_solution.trig_angles),
+        so the answer is the same as for the IK's own solution, with no sine computed again."""
+        last = self._scratch.solution
         solution = _Solution(float(beta), _doubles(q, 5), 0)
+        solution.trig, solution.trig_angles = last.trig, last.trig_angles
+        return solution
+
+    def limit_margins(self, pose5, beta, q):
+        solution = self._given(beta, q)
         margins = (ctypes.c_double * abi.LIMIT_COUNT)()
         status = self.library.gt_limit_margins(_doubles(pose5, 5), ctypes.byref(solution), margins, None)
         return status, list(margins)
 
     def jacobians(self, pose5, beta, q):
-        solution = _Solution(float(beta), _doubles(q, 5), 0)
+        solution = self._given(beta, q)
         j5, j6 = (ctypes.c_double * 25)(), (ctypes.c_double * 30)()
         status = self.library.gt_jacobians(_doubles(pose5, 5), ctypes.byref(solution), j5, j6)
         return status, [list(j5[5 * r:5 * r + 5]) for r in range(5)], [list(j6[6 * r:6 * r + 6]) for r in range(5)]
 
     def link_velocities(self, pose5, beta, q, rates5):
-        solution = _Solution(float(beta), _doubles(q, 5), 0)
+        solution = self._given(beta, q)
         beta_dot, q_dot, length_rate = ctypes.c_double(), (ctypes.c_double * 5)(), (ctypes.c_double * 6)()
         platform, base, angular = ((ctypes.c_double * 18)() for _ in range(3))
         status = self.library.gt_link_velocities(_doubles(pose5, 5), ctypes.byref(solution), _doubles(rates5, 5),

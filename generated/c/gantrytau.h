@@ -113,6 +113,8 @@ typedef struct {
     int mode;  /* ba1*4 + ba2*2 + ba3 */
     int limit;  /* the first limit it breaks (gt_limit), GT_LIMIT_NONE when it keeps them all */
     double excess;  /* by how much: m past an actuator's range or of overlap, rad past a cone; 0 when it keeps them all */
+    double trig[6];  /* the IK's cos and sin of alpha, gamma and beta, at trig_angles: gt_jacobians, gt_limit_margins and gt_link_velocities use them instead of computing them again */
+    double trig_angles[3];  /* alpha, gamma, beta of trig. Where they are not the pose's alpha, gamma and this beta exactly (a solution changed after the IK, another pose), or trig is zero (a solution made by hand: zero it first), trig is computed afresh */
 } gt_solution;
 
 /*

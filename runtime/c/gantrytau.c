@@ -28,11 +28,9 @@ static int gt_all_finite(const double *x, int n)
  * GT_MAX_LENGTH and GT_MAX_ANGLE no kernel can overflow and the IK keeps its accuracy. */
 static int gt_in_range(const double *x, int n, double limit)
 {
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (!(fabs(x[i]) <= limit)) return 0;
-    }
-    return 1;
+    int i, inside = 1;
+    for (i = 0; i < n; ++i) inside &= fabs(x[i]) <= limit; /* no branch per value: inputs are mostly valid */
+    return inside;
 }
 
 /* X, Y, Z within GT_MAX_LENGTH, alpha, gamma within GT_MAX_ANGLE (NULL: invalid). */
@@ -732,6 +730,14 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
     solution->mode = mode;
     solution->limit = GT_LIMIT_NONE;
     solution->excess = 0.0;
+    solution->trig[0] = pose_trig[GT_POSE_CA];
+    solution->trig[1] = pose_trig[GT_POSE_SA];
+    solution->trig[2] = pose_trig[GT_POSE_CG];
+    solution->trig[3] = pose_trig[GT_POSE_SG];
+    solution->trig[4] = root->cb;
+    solution->trig[5] = root->sb;
+    solution->trig_angles[0] = solution->trig_angles[1] = 0.0; /* the pose's: gt_keep_angles */
+    solution->trig_angles[2] = root->beta;
     return 1;
 }
 
@@ -742,6 +748,41 @@ static void gt_clear_solution(gt_solution *solution)
     solution->mode = 0;
     solution->limit = GT_LIMIT_NONE;
     solution->excess = 0.0;
+    gt_zero(solution->trig, 6);
+    gt_zero(solution->trig_angles, 3);
+}
+
+/* The pose's alpha and gamma, as the angles of a solved solution's trig. */
+static void gt_keep_angles(const double pose5[5], gt_solution *solution)
+{
+    solution->trig_angles[0] = pose5[3];
+    solution->trig_angles[1] = pose5[4];
+}
+
+/* trig for a pose and a solution: the cosines and sines the IK kept when they are those of
+ * this pose's alpha and gamma and of this beta (the same values exactly, and unit pairs: a
+ * zeroed solution's are not), else computed. Saves three sines and cosines, a third of
+ * gt_jacobians. */
+static void gt_solution_trig(const double pose5[5], const gt_solution *solution, double trig[9])
+{
+    const double *kept = solution->trig;
+    const double unit_a = kept[0] * kept[0] + kept[1] * kept[1], unit_g = kept[2] * kept[2] + kept[3] * kept[3];
+    const double unit_b = kept[4] * kept[4] + kept[5] * kept[5];
+    if (solution->trig_angles[0] == pose5[3] && solution->trig_angles[1] == pose5[4]
+        && solution->trig_angles[2] == solution->beta && fabs(unit_a - 1.0) <= 1e-12 && fabs(unit_g - 1.0) <= 1e-12
+        && fabs(unit_b - 1.0) <= 1e-12) {
+        trig[GT_POSE_X] = pose5[0];
+        trig[GT_POSE_Y] = pose5[1];
+        trig[GT_POSE_Z] = pose5[2];
+        trig[GT_POSE_CA] = kept[0];
+        trig[GT_POSE_SA] = kept[1];
+        trig[GT_POSE_CG] = kept[2];
+        trig[GT_POSE_SG] = kept[3];
+        trig[GT_POSE_CB] = kept[4];
+        trig[GT_POSE_SB] = kept[5];
+    } else {
+        gt_trig_pose(pose5, solution->beta, trig);
+    }
 }
 
 static void gt_set_link(int *link, int value)
@@ -817,6 +858,7 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
         gt_set_link(link, failed_link);
         return GT_UNREACHABLE;
     }
+    for (i = 0; i < n; ++i) gt_keep_angles(pose5, &solutions[i]);
     /* GT_OK when a solution keeps every limit, else the first solution's verdict */
     for (i = 0; i < n; ++i) {
         if (solutions[i].limit < 0) return GT_OK;
@@ -905,18 +947,22 @@ static gt_status gt_principal(const double pose_trig[9], int mode, gt_solution *
 gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *link)
 {
     double trig[9];
+    gt_status status;
     gt_set_link(link, GT_LINK_NONE);
     if (solution == NULL) return GT_INVALID_INPUT;
     gt_clear_solution(solution);
     if (!gt_valid_pose5(pose5) || mode < 0 || mode > 7) return GT_INVALID_INPUT;
     gt_trig_pose(pose5, 0.0, trig);
-    return gt_principal(trig, mode, solution, link);
+    status = gt_principal(trig, mode, solution, link);
+    if (status == GT_OK) gt_keep_angles(pose5, solution);
+    return status;
 }
 
 gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link)
 {
     double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
     gt_arm3_root root;
+    gt_status status;
     const int side = (mode & 1) ? 1 : -1;
     gt_set_link(link, GT_LINK_NONE);
     if (solution == NULL) return GT_INVALID_INPUT;
@@ -931,9 +977,12 @@ gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_
     gt_kernel_arm3_equations(trig, k3);
     if (gt_q3_estimate(k3, side, &root.q3) && gt_polish_arm3(trig, k3, &root) && gt_arm3_side(&root) == (mode & 1)
         && fabs(gt_wrap_angle(root.beta - beta_previous)) <= GT_TRACK_MAX_JUMP) {
-        return gt_finish(trig, &root, mode, solution, link);
+        status = gt_finish(trig, &root, mode, solution, link);
+    } else {
+        status = gt_select(trig, mode, beta_previous, solution, link);
     }
-    return gt_select(trig, mode, beta_previous, solution, link);
+    if (status == GT_OK) gt_keep_angles(pose5, solution);
+    return status;
 }
 
 gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, double j5x5[25], double j5x6[30])
@@ -942,19 +991,24 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
     static const int pivots[5] = { GT_JACOBIANS_PIVOT_A, GT_JACOBIANS_PIVOT_B, GT_JACOBIANS_PIVOT_D,
                                    GT_JACOBIANS_PIVOT_C, GT_JACOBIANS_PIVOT_F };
     double trig[9], out[GT_JACOBIANS_SIZE];
+    gt_status status = GT_OK;
     int i;
-    if (j5x5 != NULL) gt_zero(j5x5, GT_JACOBIANS_J5X5_SIZE);
-    if (j5x6 != NULL) gt_zero(j5x6, GT_JACOBIANS_J5X6_SIZE);
     if (!gt_valid_pose5(pose5) || solution == NULL || !(fabs(solution->beta) <= GT_MAX_ANGLE)
         || !gt_valid_q(solution->q)) {
-        return GT_INVALID_INPUT;
+        status = GT_INVALID_INPUT;
+    } else {
+        gt_solution_trig(pose5, solution, trig);
+        gt_kernel_jacobians(trig, solution->q, out);
+        for (i = 0; i < 5; ++i) {
+            if (fabs(out[pivots[i]]) <= 2.0 * GT_SINGULAR_PIVOT) status = GT_SINGULAR;
+        }
+        if (fabs(out[GT_JACOBIANS_ARM3_DETERMINANT]) <= GT_SINGULAR_DETERMINANT) status = GT_SINGULAR;
     }
-    gt_trig_pose(pose5, solution->beta, trig);
-    gt_kernel_jacobians(trig, solution->q, out);
-    for (i = 0; i < 5; ++i) {
-        if (fabs(out[pivots[i]]) <= 2.0 * GT_SINGULAR_PIVOT) return GT_SINGULAR;
+    if (status != GT_OK) { /* zeroed only on failure: on success every entry is written below */
+        if (j5x5 != NULL) gt_zero(j5x5, GT_JACOBIANS_J5X5_SIZE);
+        if (j5x6 != NULL) gt_zero(j5x6, GT_JACOBIANS_J5X6_SIZE);
+        return status;
     }
-    if (fabs(out[GT_JACOBIANS_ARM3_DETERMINANT]) <= GT_SINGULAR_DETERMINANT) return GT_SINGULAR;
     /* Past these checks no entry can overflow: within the input range |Kp - Kb| < 400 m, so a
      * derivative of a constraint is below ~1e4, a 5x6 entry below 1e4 / 2e-6 and a 5x5 one
      * below ~1e30 (no check of the outputs needed; it would cost a fifth of this function) */
@@ -975,7 +1029,7 @@ gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, d
         || !gt_valid_q(solution->q)) {
         return GT_INVALID_INPUT;
     }
-    gt_trig_pose(pose5, solution->beta, trig);
+    gt_solution_trig(pose5, solution, trig);
     first = gt_limits(trig, solution->q, margins, &excess);
     gt_set_link(limit, first);
     return gt_limit_status(first);
@@ -1008,7 +1062,7 @@ gt_status gt_link_velocities(const double pose5[5], const gt_solution *solution,
         || !gt_valid_q(solution->q) || !gt_valid_pose5(rates5)) {
         return GT_INVALID_INPUT;
     }
-    gt_trig_pose(pose5, solution->beta, trig);
+    gt_solution_trig(pose5, solution, trig);
     gt_kernel_link_velocities(trig, solution->q, rates5, out);
     for (i = 0; i < 5; ++i) {
         if (fabs(out[pivots[i]]) <= 2.0 * GT_SINGULAR_PIVOT) return GT_SINGULAR;
