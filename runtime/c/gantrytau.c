@@ -10,6 +10,7 @@
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #define GT_PI 3.14159265358979323846
 
@@ -28,9 +29,11 @@ static int gt_all_finite(const double *x, int n)
  * GT_MAX_LENGTH and GT_MAX_ANGLE no kernel can overflow and the IK keeps its accuracy. */
 static int gt_in_range(const double *x, int n, double limit)
 {
-    int i, inside = 1;
-    for (i = 0; i < n; ++i) inside &= fabs(x[i]) <= limit; /* no branch per value: inputs are mostly valid */
-    return inside;
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!(fabs(x[i]) <= limit)) return 0;
+    }
+    return 1;
 }
 
 /* X, Y, Z within GT_MAX_LENGTH, alpha, gamma within GT_MAX_ANGLE (NULL: invalid). */
@@ -741,15 +744,21 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
     return 1;
 }
 
+/* All zero but for the limit: none (a copy of a constant: a few vector stores, no call). */
 static void gt_clear_solution(gt_solution *solution)
 {
-    solution->beta = 0.0;
-    gt_zero(solution->q, 5);
-    solution->mode = 0;
-    solution->limit = GT_LIMIT_NONE;
-    solution->excess = 0.0;
-    gt_zero(solution->trig, 6);
-    gt_zero(solution->trig_angles, 3);
+    static const gt_solution cleared = { .limit = GT_LIMIT_NONE };
+    *solution = cleared;
+}
+
+/* Clears solutions[n..GT_MAX_SOLUTIONS - 1], those gt_ik_all did not fill: one memset for them
+ * all (one call per solution cost a tenth of gt_ik_all). */
+static void gt_clear_solutions_from(gt_solution solutions[GT_MAX_SOLUTIONS], int n)
+{
+    int i;
+    if (n >= GT_MAX_SOLUTIONS) return;
+    memset(&solutions[n], 0, (size_t)(GT_MAX_SOLUTIONS - n) * sizeof solutions[0]);
+    for (i = n; i < GT_MAX_SOLUTIONS; ++i) solutions[i].limit = GT_LIMIT_NONE;
 }
 
 /* The pose's alpha and gamma, as the angles of a solved solution's trig. */
@@ -820,11 +829,15 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
     gt_set_link(link, GT_LINK_NONE);
     if (solutions == NULL || count == NULL) return GT_INVALID_INPUT;
     *count = 0;
-    for (i = 0; i < GT_MAX_SOLUTIONS; ++i) gt_clear_solution(&solutions[i]);
-    if (!gt_valid_pose5(pose5)) return GT_INVALID_INPUT;
+    /* each filled solution is written whole; the rest are cleared once, at the end */
+    if (!gt_valid_pose5(pose5)) {
+        gt_clear_solutions_from(solutions, 0);
+        return GT_INVALID_INPUT;
+    }
     gt_trig_pose(pose5, 0.0, trig);
     n_roots = gt_arm3_roots(trig, roots);
     if (n_roots == 0) {
+        gt_clear_solutions_from(solutions, 0);
         gt_set_link(link, GT_LINK_ARM3);
         return GT_UNREACHABLE;
     }
@@ -854,6 +867,7 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
         }
     }
     *count = n;
+    gt_clear_solutions_from(solutions, n);
     if (n == 0) {
         gt_set_link(link, failed_link);
         return GT_UNREACHABLE;
