@@ -78,12 +78,29 @@ def segment_distance_squared(p1, e1, p2, e2):
     return _dot(gap, gap)
 
 
-def lines_apart(p1, d1, p2, d2, reach):
-    """Whether the lines through p1 along d1 and p2 along d2 are farther apart than reach (so the
-    segments are): |r . n|^2 against reach^2 |n|^2 for n = d1 x d2, no division; False when parallel."""
+def lines_apart(p1, d1, dd1, p2, d2, dd2, reach):
+    """Whether the lines through p1 along d1 and p2 along d2 (dd1, dd2: their squares) are farther
+    apart than reach (so the segments are): |r . n|^2 against reach^2 |n|^2 for n = d1 x d2, no
+    division. False for (near-)parallel lines, sin^2 of their angle below 1e-12, where n is mostly
+    rounding; above it the distance is good to ~1e-9 relative, hence the factor on reach."""
     n = [d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]]
     along = n[0] * (p1[0] - p2[0]) + n[1] * (p1[1] - p2[1]) + n[2] * (p1[2] - p2[2])
-    return along * along > reach * reach * _dot(n, n)
+    nn = _dot(n, n)
+    return nn > 1e-12 * dd1 * dd2 and along * along > (1.0 + 1e-8) * reach * reach * nn
+
+
+def segment_line_apart(p1, d1, dd1, p2, d2, reach):
+    """Whether the segment p2 + t d2 (t in [0, 1]) is farther than reach from the line through p1
+    along d1 (dd1 = d1 . d1), so from the segment too: what lines_apart cannot tell for
+    (near-)parallel links. |a + t b|^2 with a = (p2 - p1) x d1, b = d2 x d1 is the squared
+    distance times dd1, least at an end or, where -(a . b) / (b . b) is inside, there."""
+    r = [p2[k] - p1[k] for k in range(3)]
+    a = [r[1] * d1[2] - r[2] * d1[1], r[2] * d1[0] - r[0] * d1[2], r[0] * d1[1] - r[1] * d1[0]]
+    b = [d2[1] * d1[2] - d2[2] * d1[1], d2[2] * d1[0] - d2[0] * d1[2], d2[0] * d1[1] - d2[1] * d1[0]]
+    aa, ab, bb, bound = _dot(a, a), _dot(a, b), _dot(b, b), reach * reach * dd1
+    at_end = aa + 2.0 * ab + bb
+    inside = ab < 0.0 and ab + bb > 0.0
+    return min(aa, at_end) > bound and (not inside or aa * bb - ab * ab > bound * bb)
 
 
 def point_apart(c, p, d, dd, reach):
@@ -158,7 +175,11 @@ def check_limits(kernels, trig, q, with_margins=False, enforce=True):
         for j in range(i + 1, 6):
             reach = kernels.LINK_RADIUS[i] + kernels.LINK_RADIUS[j]
             checked = kernels.PAIR_CHECKED[item - FIRST_COLLISION_LIMIT] > 0.0  # exempt pairs are only measured
-            if not with_margins and (not checked or lines_apart(ends[i][0], links[i], ends[j][0], links[j], reach)):
+            (b_i, _), (b_j, _) = ends[i], ends[j]
+            if not with_margins and (not checked
+                                     or lines_apart(b_i, links[i], lengths_squared[i], b_j, links[j], lengths_squared[j],
+                                                    reach)
+                                     or segment_line_apart(b_i, links[i], lengths_squared[i], b_j, links[j], reach)):
                 item += 1
                 continue
             d2 = segment_distance_squared(*ends[i], *ends[j])

@@ -534,14 +534,33 @@ static double gt_segment_distance_squared(const double p1[3], const double e1[3]
     return gt_dot3(gap, gap);
 }
 
-/* Whether the lines through p1 along d1 and p2 along d2 are farther apart than reach: then so
- * are the segments. No division (|r . n|^2 against reach^2 |n|^2 for n = d1 x d2); false for
- * parallel lines. */
-static int gt_lines_apart(const double p1[3], const double d1[3], const double p2[3], const double d2[3], double reach)
+/* Whether the lines through p1 along d1 and p2 along d2 (dd1 = d1 . d1, dd2 = d2 . d2) are farther
+ * apart than reach: then so are the segments. No division (|r . n|^2 against reach^2 |n|^2 for
+ * n = d1 x d2). False for (near-)parallel lines, sin^2 of their angle below 1e-12: there n is
+ * mostly rounding and the test would be noise (exactly parallel links were called apart at any
+ * distance). Above it the distance is good to ~1e-9 relative, hence the factor on reach. */
+static int gt_lines_apart(const double p1[3], const double d1[3], double dd1, const double p2[3], const double d2[3],
+                          double dd2, double reach)
 {
     const double n[3] = { d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0] };
     const double along = n[0] * (p1[0] - p2[0]) + n[1] * (p1[1] - p2[1]) + n[2] * (p1[2] - p2[2]);
-    return along * along > reach * reach * gt_dot3(n, n);
+    const double nn = gt_dot3(n, n);
+    return nn > 1e-12 * dd1 * dd2 && along * along > (1.0 + 1e-8) * reach * reach * nn;
+}
+
+/* Whether the segment p2 + t d2 (t in [0, 1]) is farther than reach from the line through p1
+ * along d1 (dd1 = d1 . d1): then from the segment p1-e1 too. Decides the (near-)parallel pairs
+ * the lines' test cannot. Squared distances scaled by dd1, no division, no branch. */
+static int gt_segment_line_apart(const double p1[3], const double d1[3], double dd1, const double p2[3],
+                                 const double d2[3], double reach)
+{
+    const double r[3] = { p2[0] - p1[0], p2[1] - p1[1], p2[2] - p1[2] };
+    const double a[3] = { r[1] * d1[2] - r[2] * d1[1], r[2] * d1[0] - r[0] * d1[2], r[0] * d1[1] - r[1] * d1[0] };
+    const double b[3] = { d2[1] * d1[2] - d2[2] * d1[1], d2[2] * d1[0] - d2[0] * d1[2], d2[0] * d1[1] - d2[1] * d1[0] };
+    const double aa = gt_dot3(a, a), ab = gt_dot3(a, b), bb = gt_dot3(b, b), bound = reach * reach * dd1;
+    const double at_end = aa + 2.0 * ab + bb, nearer_end = aa < at_end ? aa : at_end;
+    const int inside = (ab < 0.0) & (ab + bb > 0.0); /* the nearest point is inside the segment */
+    return (nearer_end > bound) & (!inside | (aa * bb - ab * ab > bound * bb));
 }
 
 /* Whether the point c is farther than reach from the line through p along d (dd = d . d): then
@@ -640,7 +659,10 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
             int broken;
             /* an exempt pair is only measured; most pairs are told apart by their lines alone */
             if (margins == NULL && (!(gt_pair_checked[item - GT_FIRST_COLLISION_LIMIT] > 0.0)
-                                    || gt_lines_apart(base + 3 * i, link[i], base + 3 * j, link[j], reach)))
+                                    || gt_lines_apart(base + 3 * i, link[i], length_squared[i], base + 3 * j, link[j],
+                                                      length_squared[j], reach)
+                                    || gt_segment_line_apart(base + 3 * i, link[i], length_squared[i], base + 3 * j,
+                                                             link[j], reach)))
                 continue;
             d2 = gt_segment_distance_squared(base + 3 * i, platform + 3 * i, base + 3 * j, platform + 3 * j);
             broken = d2 < reach * reach && gt_pair_checked[item - GT_FIRST_COLLISION_LIMIT] > 0.0;
