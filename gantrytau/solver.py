@@ -291,6 +291,7 @@ def _solve6(a, b):
     """Gaussian elimination with partial pivoting, as C's gt_solve6: x or None if singular."""
     a = [row[:] for row in a]
     b = b[:]
+    inverse = [0.0] * 6
     scale = max(abs(v) for row in a for v in row)
     for col in range(6):
         pivot = col
@@ -302,8 +303,9 @@ def _solve6(a, b):
         if pivot != col:
             a[col], a[pivot] = a[pivot], a[col]
             b[col], b[pivot] = b[pivot], b[col]
+        inverse[col] = 1.0 / a[col][col]   # one division per pivot, as C's
         for row in range(col + 1, 6):
-            factor = a[row][col] / a[col][col]
+            factor = a[row][col] * inverse[col]
             for k in range(col, 6):
                 a[row][k] -= factor * a[col][k]
             b[row] -= factor * b[col]
@@ -312,7 +314,7 @@ def _solve6(a, b):
         total = b[row]
         for k in range(row + 1, 6):
             total -= a[row][k] * x[k]
-        x[row] = total / a[row][row]
+        x[row] = total * inverse[row]
     return x
 
 

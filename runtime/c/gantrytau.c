@@ -16,6 +16,11 @@
 
 /* ---------------------------------------------------------------- helpers */
 
+/* fmax(a, b) as the compiler inlines it: the larger, and the other where one is NaN. gcc calls
+ * the C library's fmax (no single instruction has its NaN rule), and FK's ~100 calls took a
+ * seventh of it. */
+static double gt_max(double a, double b) { return (b > a || a != a) ? b : a; }
+
 static int gt_all_finite(const double *x, int n)
 {
     int i;
@@ -74,15 +79,19 @@ static double gt_wrap_angle(double angle)
 /* X, Y, Z, ca, sa, cg, sg, cb, sb: what every kernel takes. */
 static void gt_trig_pose(const double pose5[5], double beta, double trig[9])
 {
+    /* the angles read once, before trig is written (it might alias pose5): then the compiler
+     * makes each cos, sin pair one sincos, where the C library has it (one of three was) */
+    const double alpha = pose5[3], gamma = pose5[4];
+    const double ca = cos(alpha), sa = sin(alpha), cg = cos(gamma), sg = sin(gamma), cb = cos(beta), sb = sin(beta);
     trig[GT_POSE_X] = pose5[0];
     trig[GT_POSE_Y] = pose5[1];
     trig[GT_POSE_Z] = pose5[2];
-    trig[GT_POSE_CA] = cos(pose5[3]);
-    trig[GT_POSE_SA] = sin(pose5[3]);
-    trig[GT_POSE_CG] = cos(pose5[4]);
-    trig[GT_POSE_SG] = sin(pose5[4]);
-    trig[GT_POSE_CB] = cos(beta);
-    trig[GT_POSE_SB] = sin(beta);
+    trig[GT_POSE_CA] = ca;
+    trig[GT_POSE_SA] = sa;
+    trig[GT_POSE_CG] = cg;
+    trig[GT_POSE_SG] = sg;
+    trig[GT_POSE_CB] = cb;
+    trig[GT_POSE_SB] = sb;
 }
 
 /* The pose's part of trig (all but beta's cosine and sine) with beta's from (cb, sb). */
@@ -364,7 +373,7 @@ static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS
         root->beta += step_beta;
         root->q3 += step_q3;
         gt_rotate(trig, step_beta);
-        step = fmax(fabs(step_beta), fabs(step_q3));
+        step = gt_max(fabs(step_beta), fabs(step_q3));
         /* after a step this small the error left is ~1e-24, and the residuals just evaluated
          * (before the step) already bound the result's */
         if (step <= 1e-12) {
@@ -439,7 +448,7 @@ static int gt_deflated_w_poly(const double pose_trig[9], double deflated[9])
     double c[GT_W_POLY_COEFFICIENTS_SIZE], scale = 0.0;
     int k;
     gt_kernel_w_poly_coefficients(pose_trig, c); /* the one output: c0..c8, ascending */
-    for (k = 0; k < 9; ++k) scale = fmax(scale, fabs(c[k]));
+    for (k = 0; k < 9; ++k) scale = gt_max(scale, fabs(c[k]));
     if (!(scale > 0.0)) return 0;
     for (k = 0; k < 9; ++k) c[k] /= scale;
     deflated[6] = c[8];
@@ -613,10 +622,10 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
     if (!(GT_HAS_LIMITS > 0.0) && margins == NULL) return GT_LIMIT_NONE;
     for (i = 0; i < 5; ++i) {
         const double below = gt_actuator_lower[i] - q[i], above = q[i] - gt_actuator_upper[i];
-        if (margins != NULL) margins[i] = -fmax(below, above);
+        if (margins != NULL) margins[i] = -gt_max(below, above);
         if (first < 0 && (below > 0.0 || above > 0.0)) {
             first = GT_LIMIT_RANGE_Q1 + i;
-            *excess = fmax(below, above);
+            *excess = gt_max(below, above);
             if (margins == NULL) return first;
         }
     }
@@ -646,7 +655,7 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
             if (margins != NULL) margins[GT_LIMIT_CONE_A_BASE + i] = gt_cone_max_angle[i] - angle;
             if (first < 0 && broken) {
                 first = GT_LIMIT_CONE_A_BASE + i;
-                *excess = fmax(angle - gt_cone_max_angle[i], 0.0);
+                *excess = gt_max(angle - gt_cone_max_angle[i], 0.0);
                 if (margins == NULL) return first;
             }
         }
@@ -1155,8 +1164,8 @@ gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6]
 static int gt_solve6(double a[36], double b[6], double x[6])
 {
     int col, row, k;
-    double scale = 0.0;
-    for (k = 0; k < 36; ++k) scale = fmax(scale, fabs(a[k]));
+    double scale = 0.0, inverse[6];
+    for (k = 0; k < 36; ++k) scale = gt_max(scale, fabs(a[k]));
     for (col = 0; col < 6; ++col) {
         int pivot = col;
         for (row = col + 1; row < 6; ++row) {
@@ -1175,8 +1184,9 @@ static int gt_solve6(double a[36], double b[6], double x[6])
                 b[pivot] = swap;
             }
         }
+        inverse[col] = 1.0 / a[col * 6 + col]; /* one division per pivot, not one per row (FK -4%) */
         for (row = col + 1; row < 6; ++row) {
-            const double factor = a[row * 6 + col] / a[col * 6 + col];
+            const double factor = a[row * 6 + col] * inverse[col];
             for (k = col; k < 6; ++k) a[row * 6 + k] -= factor * a[col * 6 + k];
             b[row] -= factor * b[col];
         }
@@ -1184,7 +1194,7 @@ static int gt_solve6(double a[36], double b[6], double x[6])
     for (row = 5; row >= 0; --row) {
         double sum = b[row];
         for (k = row + 1; k < 6; ++k) sum -= a[row * 6 + k] * x[k];
-        x[row] = sum / a[row * 6 + row];
+        x[row] = sum * inverse[row];
     }
     return 1;
 }
@@ -1239,7 +1249,7 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
             gt_trig_pose(pose5, x[4], trig);
         }
         gt_kernel_constraints(trig, q, out);
-        for (i = 0; i < 6; ++i) residual = fmax(residual, fabs(phi[i]));
+        for (i = 0; i < 6; ++i) residual = gt_max(residual, fabs(phi[i]));
         if (residual <= GT_FK_RESIDUAL_TOLERANCE) return gt_fk_answer(x, it, pose6, iterations);
         if (it == GT_FK_MAX_ITERATIONS) break;
         for (i = 0; i < 6; ++i) phi[i] = -phi[i];
@@ -1248,7 +1258,7 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
             return GT_SINGULAR;
         }
         /* a long step is cut back: far from the solution Newton overshoots */
-        for (i = 0; i < 6; ++i) largest = fmax(largest, fabs(step[i]));
+        for (i = 0; i < 6; ++i) largest = gt_max(largest, fabs(step[i]));
         if (largest > GT_FK_MAX_STEP) shrink = GT_FK_MAX_STEP / largest;
         for (i = 0; i < 6; ++i) x[i] += shrink * step[i];
         if (!gt_all_finite(x, 6)) break;
@@ -1257,7 +1267,7 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
             if (residual * rate * rate <= 1e-3 * GT_FK_RESIDUAL_TOLERANCE) return gt_fk_answer(x, it + 1, pose6, iterations);
         }
         previous_residual = residual;
-        for (i = 3; i < 6; ++i) largest_angle = fmax(largest_angle, fabs(shrink * step[i]));
+        for (i = 3; i < 6; ++i) largest_angle = gt_max(largest_angle, fabs(shrink * step[i]));
         fresh = !(largest_angle < 1e-2);
         trig[GT_POSE_X] = x[0];
         trig[GT_POSE_Y] = x[1];
