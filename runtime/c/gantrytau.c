@@ -77,21 +77,27 @@ static double gt_wrap_angle(double angle)
 }
 
 /* X, Y, Z, ca, sa, cg, sg, cb, sb: what every kernel takes. */
+/* trig from the pose's X, Y, Z and cs = (ca, sa, cg, sg, cb, sb), the order gt_solution keeps. */
+static void gt_put_trig(const double pose5[5], const double cs[6], double trig[9])
+{
+    trig[GT_POSE_X] = pose5[0];
+    trig[GT_POSE_Y] = pose5[1];
+    trig[GT_POSE_Z] = pose5[2];
+    trig[GT_POSE_CA] = cs[0];
+    trig[GT_POSE_SA] = cs[1];
+    trig[GT_POSE_CG] = cs[2];
+    trig[GT_POSE_SG] = cs[3];
+    trig[GT_POSE_CB] = cs[4];
+    trig[GT_POSE_SB] = cs[5];
+}
+
 static void gt_trig_pose(const double pose5[5], double beta, double trig[9])
 {
     /* the angles read once, before trig is written (it might alias pose5): then the compiler
      * makes each cos, sin pair one sincos, where the C library has it (one of three was) */
     const double alpha = pose5[3], gamma = pose5[4];
-    const double ca = cos(alpha), sa = sin(alpha), cg = cos(gamma), sg = sin(gamma), cb = cos(beta), sb = sin(beta);
-    trig[GT_POSE_X] = pose5[0];
-    trig[GT_POSE_Y] = pose5[1];
-    trig[GT_POSE_Z] = pose5[2];
-    trig[GT_POSE_CA] = ca;
-    trig[GT_POSE_SA] = sa;
-    trig[GT_POSE_CG] = cg;
-    trig[GT_POSE_SG] = sg;
-    trig[GT_POSE_CB] = cb;
-    trig[GT_POSE_SB] = sb;
+    const double cs[6] = { cos(alpha), sin(alpha), cos(gamma), sin(gamma), cos(beta), sin(beta) };
+    gt_put_trig(pose5, cs, trig);
 }
 
 /* The pose's part of trig (all but beta's cosine and sine) with beta's from (cb, sb). */
@@ -811,15 +817,7 @@ static void gt_solution_trig(const double pose5[5], const gt_solution *solution,
     if (solution->trig_angles[0] == pose5[3] && solution->trig_angles[1] == pose5[4]
         && solution->trig_angles[2] == solution->beta && fabs(unit_a - 1.0) <= 1e-12 && fabs(unit_g - 1.0) <= 1e-12
         && fabs(unit_b - 1.0) <= 1e-12) {
-        trig[GT_POSE_X] = pose5[0];
-        trig[GT_POSE_Y] = pose5[1];
-        trig[GT_POSE_Z] = pose5[2];
-        trig[GT_POSE_CA] = kept[0];
-        trig[GT_POSE_SA] = kept[1];
-        trig[GT_POSE_CG] = kept[2];
-        trig[GT_POSE_SG] = kept[3];
-        trig[GT_POSE_CB] = kept[4];
-        trig[GT_POSE_SB] = kept[5];
+        gt_put_trig(pose5, kept, trig);
     } else {
         gt_trig_pose(pose5, solution->beta, trig);
     }
