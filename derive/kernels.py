@@ -186,16 +186,17 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
     _half_gradients' (the factor 2 of each cancels in the ratios).
     """
     g = _half_gradients(geometry)
-    # (1/2) dPhi/d(the actuator it fixes): the carts' -u_x, the telescopic links' -q
+    # (1/2) dPhi/d(the actuator it fixes): the carts' -u_x, the telescopic links' -q. Each
+    # derivative below is written with -1/pivot (the carts' 1/u_x, 1/q4, 1/q5): no negation left.
     half_pivots = {"A": g["A_cart"], "B": g["B_cart"], "C": -q4, "D": g["D_cart"], "F": -q5}
-    inv = {name: safe_inverse(p) for name, p in half_pivots.items()}
+    minus_inv = {name: safe_inverse(-p) for name, p in half_pivots.items()}
     j6 = []
     for col in range(len(POSE6)):
-        dq1 = -g["A"][col] * inv["A"]
-        dq2 = -g["B"][col] * inv["B"]
-        dq3 = -g["D"][col] * inv["D"]
-        dq4 = -(g["C"][col] + g["C_cart"] * dq2) * inv["C"]
-        dq5 = -(g["F"][col] + g["F_cart"] * dq3) * inv["F"]
+        dq1 = g["A"][col] * minus_inv["A"]
+        dq2 = g["B"][col] * minus_inv["B"]
+        dq3 = g["D"][col] * minus_inv["D"]
+        dq4 = (g["C"][col] + g["C_cart"] * dq2) * minus_inv["C"]
+        dq5 = (g["F"][col] + g["F_cart"] * dq3) * minus_inv["F"]
         j6.append([dq1, dq2, dq3, dq4, dq5])
     j5x6 = [[j6[col][row] for col in range(6)] for row in range(5)]
 
@@ -205,7 +206,7 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
     j5x5 = [[None] * 5 for _ in range(5)]
     for col, var in enumerate((X, Y, Z, alpha, gamma)):
         pose6_col = POSE6.index(var)
-        dbeta = -(g["D"][pose6_col] * g["E_cart"] - g["D_cart"] * g["E"][pose6_col]) * safe_inverse(half_det)
+        dbeta = (g["D_cart"] * g["E"][pose6_col] - g["D"][pose6_col] * g["E_cart"]) * safe_inverse(half_det)
         for row in range(5):
             j5x5[row][col] = j5x6[row][pose6_col] + j5x6[row][beta_col] * dbeta
     return Kernel(
