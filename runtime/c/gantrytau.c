@@ -91,13 +91,19 @@ static void gt_put_trig(const double pose5[5], const double cs[6], double trig[9
     trig[GT_POSE_SB] = cs[5];
 }
 
+/* (Written so, gcc makes only beta's cos and sin one sincos call: all three as sincos made the IK
+ * 1.5% slower here, measured old against new in one process.) */
 static void gt_trig_pose(const double pose5[5], double beta, double trig[9])
 {
-    /* the angles read once, before trig is written (it might alias pose5): then the compiler
-     * makes each cos, sin pair one sincos, where the C library has it (one of three was) */
-    const double alpha = pose5[3], gamma = pose5[4];
-    const double cs[6] = { cos(alpha), sin(alpha), cos(gamma), sin(gamma), cos(beta), sin(beta) };
-    gt_put_trig(pose5, cs, trig);
+    trig[GT_POSE_X] = pose5[0];
+    trig[GT_POSE_Y] = pose5[1];
+    trig[GT_POSE_Z] = pose5[2];
+    trig[GT_POSE_CA] = cos(pose5[3]);
+    trig[GT_POSE_SA] = sin(pose5[3]);
+    trig[GT_POSE_CG] = cos(pose5[4]);
+    trig[GT_POSE_SG] = sin(pose5[4]);
+    trig[GT_POSE_CB] = cos(beta);
+    trig[GT_POSE_SB] = sin(beta);
 }
 
 /* The pose's part of trig (all but beta's cosine and sine) with beta's from (cb, sb). */
@@ -781,11 +787,17 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
     return 1;
 }
 
-/* All zero but for the limit: none (a copy of a constant: a few vector stores, no call). */
+/* All zero but for the limit: none. Field by field: a copy of a cleared constant made the IK 4%
+ * slower (measured old against new in one process). */
 static void gt_clear_solution(gt_solution *solution)
 {
-    static const gt_solution cleared = { .limit = GT_LIMIT_NONE };
-    *solution = cleared;
+    solution->beta = 0.0;
+    gt_zero(solution->q, 5);
+    solution->mode = 0;
+    solution->limit = GT_LIMIT_NONE;
+    solution->excess = 0.0;
+    gt_zero(solution->trig, 6);
+    gt_zero(solution->trig_angles, 3);
 }
 
 /* Clears solutions[n..GT_MAX_SOLUTIONS - 1], those gt_ik_all did not fill: one memset for them
