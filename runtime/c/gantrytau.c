@@ -16,10 +16,10 @@
 
 /* ---------------------------------------------------------------- helpers */
 
-/* fmax(a, b) as the compiler inlines it: the larger, and the other where one is NaN. gcc calls
- * the C library's fmax (no single instruction has its NaN rule), and FK's ~100 calls took a
- * seventh of it. */
-static double gt_max(double a, double b) { return (b > a || a != a) ? b : a; }
+/* The larger of a and b, b ignored where it is NaN (as fmax; a, an accumulator or a checked value,
+ * never is): one maxsd instruction. gcc calls the C library's fmax instead (no instruction has its
+ * rule for a NaN a), and FK's ~100 calls took a seventh of it. */
+static double gt_max(double a, double b) { return b > a ? b : a; }
 
 static int gt_all_finite(const double *x, int n)
 {
@@ -1175,7 +1175,14 @@ static int gt_solve6(double a[36], double b[6], double x[6])
 {
     int col, row, k;
     double scale = 0.0, inverse[6];
-    for (k = 0; k < 36; ++k) scale = gt_max(scale, fabs(a[k]));
+    double s1 = 0.0, s2 = 0.0, s3 = 0.0; /* four running maxima: one chain of 36 would be its latency */
+    for (k = 0; k < 36; k += 4) {
+        scale = gt_max(scale, fabs(a[k]));
+        s1 = gt_max(s1, fabs(a[k + 1]));
+        s2 = gt_max(s2, fabs(a[k + 2]));
+        s3 = gt_max(s3, fabs(a[k + 3]));
+    }
+    scale = gt_max(gt_max(scale, s1), gt_max(s2, s3));
     for (col = 0; col < 6; ++col) {
         int pivot = col;
         for (row = col + 1; row < 6; ++row) {
