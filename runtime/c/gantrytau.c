@@ -21,6 +21,14 @@
  * rule for a NaN a), and FK's ~100 calls took a seventh of it. */
 static double gt_max(double a, double b) { return b > a ? b : a; }
 
+/* max |x_i| of six values in two independent chains (one chain of six maxsd is its latency). */
+static double gt_max6_abs(const double x[6])
+{
+    const double even = gt_max(gt_max(fabs(x[0]), fabs(x[2])), fabs(x[4]));
+    const double odd = gt_max(gt_max(fabs(x[1]), fabs(x[3])), fabs(x[5]));
+    return gt_max(even, odd);
+}
+
 static int gt_all_finite(const double *x, int n)
 {
     int i;
@@ -1266,7 +1274,7 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
             gt_trig_pose(pose5, x[4], trig);
         }
         gt_kernel_constraints(trig, q, out);
-        for (i = 0; i < 6; ++i) residual = gt_max(residual, fabs(phi[i]));
+        residual = gt_max6_abs(phi);
         if (residual <= GT_FK_RESIDUAL_TOLERANCE) return gt_fk_answer(x, it, pose6, iterations);
         if (it == GT_FK_MAX_ITERATIONS) break;
         for (i = 0; i < 6; ++i) phi[i] = -phi[i];
@@ -1275,7 +1283,7 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
             return GT_SINGULAR;
         }
         /* a long step is cut back: far from the solution Newton overshoots */
-        for (i = 0; i < 6; ++i) largest = gt_max(largest, fabs(step[i]));
+        largest = gt_max6_abs(step);
         if (largest > GT_FK_MAX_STEP) shrink = GT_FK_MAX_STEP / largest;
         for (i = 0; i < 6; ++i) x[i] += shrink * step[i];
         if (!gt_all_finite(x, 6)) break;
