@@ -675,7 +675,7 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
             if (margins != NULL) margins[GT_LIMIT_CONE_A_BASE + i] = gt_cone_max_angle[i] - angle;
             if (first < 0 && broken) {
                 first = GT_LIMIT_CONE_A_BASE + i;
-                *excess = gt_max(angle - gt_cone_max_angle[i], 0.0);
+                *excess = gt_max(0.0, angle - gt_cone_max_angle[i]);
                 if (margins == NULL) return first;
             }
         }
