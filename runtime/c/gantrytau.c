@@ -789,9 +789,7 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
     solution->trig[2] = pose_trig[GT_POSE_CG];
     solution->trig[3] = pose_trig[GT_POSE_SG];
     solution->trig[4] = root->cb;
-    solution->trig[5] = root->sb;
-    solution->trig_angles[0] = solution->trig_angles[1] = 0.0; /* the pose's: gt_keep_angles */
-    solution->trig_angles[2] = root->beta;
+    solution->trig[5] = root->sb; /* the angles they belong to: gt_keep_angles, once solved */
     return 1;
 }
 
@@ -818,11 +816,12 @@ static void gt_clear_solutions_from(gt_solution solutions[GT_MAX_SOLUTIONS], int
     for (i = n; i < GT_MAX_SOLUTIONS; ++i) solutions[i].limit = GT_LIMIT_NONE;
 }
 
-/* The pose's alpha and gamma, as the angles of a solved solution's trig. */
+/* The pose's alpha and gamma and the solution's beta, as the angles of a solved solution's trig. */
 static void gt_keep_angles(const double pose5[5], gt_solution *solution)
 {
     solution->trig_angles[0] = pose5[3];
     solution->trig_angles[1] = pose5[4];
+    solution->trig_angles[2] = solution->beta;
 }
 
 /* trig for a pose and a solution: the cosines and sines the IK kept when they are those of
@@ -1268,7 +1267,7 @@ gt_status gt_fk(const double q[5], const double guess6[6], double pose6[6], int 
         x[5] = gt_home_pose5[4];
     }
     for (it = 0; it <= GT_FK_MAX_ITERATIONS; ++it) {
-        double residual = 0.0, largest = 0.0, largest_angle = 0.0, shrink = 1.0;
+        double residual, largest, largest_angle = 0.0, shrink = 1.0;
         if (fresh) {
             const double pose5[5] = { x[0], x[1], x[2], x[3], x[5] };
             gt_trig_pose(pose5, x[4], trig);
