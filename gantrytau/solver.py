@@ -318,6 +318,50 @@ def _solve6(a, b):
     return x
 
 
+def _inverse3(m):
+    """The inverse of the 3x3 m (row-major, 9 values) by its adjugate, as C's gt_inverse3, or None
+    unless |det| is above a hundredth of Hadamard's bound (the product of the rows' norms)."""
+    c0, c1, c2 = m[4] * m[8] - m[5] * m[7], m[5] * m[6] - m[3] * m[8], m[3] * m[7] - m[4] * m[6]
+    det = m[0] * c0 + m[1] * c1 + m[2] * c2
+    n0 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2]
+    n1 = m[3] * m[3] + m[4] * m[4] + m[5] * m[5]
+    n2 = m[6] * m[6] + m[7] * m[7] + m[8] * m[8]
+    if not det * det > 1e-4 * n0 * n1 * n2:
+        return None
+    f = 1.0 / det
+    return [c0 * f, (m[2] * m[7] - m[1] * m[8]) * f, (m[1] * m[5] - m[2] * m[4]) * f,
+            c1 * f, (m[0] * m[8] - m[2] * m[6]) * f, (m[2] * m[3] - m[0] * m[5]) * f,
+            c2 * f, (m[1] * m[6] - m[0] * m[7]) * f, (m[0] * m[4] - m[1] * m[3]) * f]
+
+
+_TRIPOD_ROWS, _OTHER_ROWS = (0, 2, 3), (1, 4, 5)   # links A, C, D (one per arm); B, E, F
+
+
+def _newton_step6(a, b):
+    """FK's Newton step a x = b (6x6 rows: links A..F; columns X, Y, Z, alpha, beta, gamma) in 3x3
+    blocks, as C's gt_newton_step6: the tripod A, C, D's position block, then the angles from its
+    Schur complement; _solve6 when either block is ill conditioned. x or None if singular."""
+    p = [a[r][k] for r in _TRIPOD_ROWS for k in range(3)]
+    q = [a[r][3 + k] for r in _TRIPOD_ROWS for k in range(3)]
+    r_ = [a[r][k] for r in _OTHER_ROWS for k in range(3)]
+    s = [a[r][3 + k] for r in _OTHER_ROWS for k in range(3)]
+    pi = _inverse3(p)
+    if pi is not None:
+        bt = [b[r] for r in _TRIPOD_ROWS]
+        t = [pi[3 * i] * q[k] + pi[3 * i + 1] * q[3 + k] + pi[3 * i + 2] * q[6 + k] for i in range(3) for k in range(3)]
+        u = [pi[3 * i] * bt[0] + pi[3 * i + 1] * bt[1] + pi[3 * i + 2] * bt[2] for i in range(3)]
+        s = [s[3 * i + k] - (r_[3 * i] * t[k] + r_[3 * i + 1] * t[3 + k] + r_[3 * i + 2] * t[6 + k])
+             for i in range(3) for k in range(3)]
+        b2 = [b[_OTHER_ROWS[i]] - (r_[3 * i] * u[0] + r_[3 * i + 1] * u[1] + r_[3 * i + 2] * u[2]) for i in range(3)]
+        si = _inverse3(s)
+        if si is not None:
+            angles = [si[3 * i] * b2[0] + si[3 * i + 1] * b2[1] + si[3 * i + 2] * b2[2] for i in range(3)]
+            position = [u[i] - (t[3 * i] * angles[0] + t[3 * i + 1] * angles[1] + t[3 * i + 2] * angles[2])
+                        for i in range(3)]
+            return position + angles
+    return _solve6(a, b)
+
+
 class PythonSolver:
     """The solvers over one kernels module (a generated kernels.py: gantrytau.generated.python.kernels, or
     another machine's, from `gantrytau generate` or codegen.render.render_all): every kernel and
@@ -640,7 +684,7 @@ class PythonSolver:
                 return answer(x, it)
             if it == FK_MAX_ITERATIONS:
                 break
-            step = _solve6([dphi[6 * r:6 * r + 6] for r in range(6)], [-v for v in phi])
+            step = _newton_step6([dphi[6 * r:6 * r + 6] for r in range(6)], [-v for v in phi])
             if step is None:
                 return SINGULAR, zeros, it
             largest = max(abs(s) for s in step)
