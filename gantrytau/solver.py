@@ -236,10 +236,10 @@ def _rotate_pair(trig, at_cos, at_sin, delta):
     series below 1e-4 and 1e-2, exact to rounding there)."""
     d2 = delta * delta
     if abs(delta) < 1e-4:
-        c, s = 1.0 - 0.5 * d2, delta * (1.0 - d2 / 6.0)
+        c, s = 1.0 - 0.5 * d2, delta * (1.0 - d2 * (1.0 / 6.0))
     elif abs(delta) < 1e-2:
-        c = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
-        s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+        c = 1.0 - 0.5 * d2 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)))
+        s = delta * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))))
     else:
         c, s = math.cos(delta), math.sin(delta)
     c0 = trig[at_cos]

@@ -324,17 +324,18 @@ typedef struct {
 /* (cos, sin) of an angle + delta from those of the angle, in place. Newton steps near a root are
  * tiny, and a Taylor series is then exact to rounding and far cheaper than cos and sin: below
  * 1e-4 the first omitted terms are delta^4 / 24 < 5e-18 and delta^5 / 120 < 1e-22, below 1e-2
- * (to delta^7) delta^8 / 40320 < 3e-21. */
+ * (to delta^7) delta^8 / 40320 < 3e-21. The series multiply by their coefficients' reciprocals:
+ * gcc keeps a division by 6.0 a division, and these lie on Newton's chain (tracking -4%). */
 static void gt_rotate_pair(double *cosine, double *sine, double delta)
 {
     double c, s;
     const double c0 = *cosine, d2 = delta * delta;
     if (fabs(delta) < 1e-4) {
         c = 1.0 - 0.5 * d2;
-        s = delta * (1.0 - d2 / 6.0);
+        s = delta * (1.0 - d2 * (1.0 / 6.0));
     } else if (fabs(delta) < 1e-2) {
-        c = 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
-        s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+        c = 1.0 - 0.5 * d2 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)));
+        s = delta * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))));
     } else {
         c = cos(delta);
         s = sin(delta);
