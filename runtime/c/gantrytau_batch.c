@@ -11,7 +11,8 @@
  *
  * Linux puts a new thread on its creator's CPU, where it waits until the caller is done (a
  * 1000-pose batch on 2 threads took as long as on 1). So on Linux each worker starts on
- * another CPU of the process's set and then takes the whole set back.
+ * another CPU of the process's set and then takes the whole set back, and the caller waits for
+ * the workers' end polling (gt_join).
  */
 #if defined(__linux__)
 #define _GNU_SOURCE
@@ -19,7 +20,9 @@
 #else
 #define _POSIX_C_SOURCE 200112L
 #endif
+#include <errno.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stddef.h>
 
 #include "gantrytau_batch.h"
@@ -144,6 +147,19 @@ static int gt_worker_attributes(gt_share *share, int k, pthread_attr_t *attribut
     return 1;
 }
 
+/* Waits for a worker to end. With glibc the caller polls instead of sleeping in pthread_join:
+ * the worker is at most a chunk from done, and a sleeping caller took 30-40 us to be woken
+ * (the last chunk to the join's return on 1000 poses, 2 threads; polling: 5-10 us). */
+static void gt_join(pthread_t worker)
+{
+#if defined(__GLIBC__)
+    while (pthread_tryjoin_np(worker, NULL) == EBUSY)
+        sched_yield();
+#else
+    pthread_join(worker, NULL);
+#endif
+}
+
 static void gt_run(const gt_job *job, int n, int threads)
 {
     gt_share share;
@@ -176,7 +192,7 @@ static void gt_run(const gt_job *job, int n, int threads)
     gt_take_chunks(&share);
     for (k = 1; k < threads; ++k) {
         if (started[k])
-            pthread_join(workers[k], NULL);
+            gt_join(workers[k]);
     }
     pthread_mutex_destroy(&share.lock);
 }
