@@ -78,6 +78,14 @@ def segment_distance_squared(p1, e1, p2, e2):
     return _dot(gap, gap)
 
 
+def extents_apart(low1, high1, low2, high2, reach):
+    """Whether two segments' extents along a world axis (low, high: per axis the smaller and larger
+    coordinate of its ends) are farther apart than reach on some axis, so the segments are (a
+    projection is never longer), as C's gt_extents_apart: z first, then x, y."""
+    gap = (1.0 + 1e-8) * reach
+    return any(low1[k] - high2[k] > gap or low2[k] - high1[k] > gap for k in (2, 0, 1))
+
+
 def lines_apart(p1, d1, dd1, p2, d2, dd2, reach):
     """Whether the lines through p1 along d1 and p2 along d2 (dd1, dd2: their squares) are farther
     apart than reach (so the segments are): |r . n|^2 against reach^2 |n|^2 for n = d1 x d2, no
@@ -151,6 +159,8 @@ def check_limits(kernels, trig, q, with_margins=False, enforce=True):
     # each link's vector u = Kp - Kb (the direction of its segment) and u . u, shared below
     links = [[platform[3 * k + c] - base[3 * k + c] for c in range(3)] for k in range(6)]
     lengths_squared = [_dot(u, u) for u in links]
+    low = [[min(platform[3 * k + c], base[3 * k + c]) for c in range(3)] for k in range(6)]
+    high = [[max(platform[3 * k + c], base[3 * k + c]) for c in range(3)] for k in range(6)]
     for i in range(12):
         axis = kernels.CONE_AXES[3 * i:3 * i + 3]
         u, uu = links[i % 6], lengths_squared[i % 6]
@@ -177,6 +187,7 @@ def check_limits(kernels, trig, q, with_margins=False, enforce=True):
             checked = kernels.PAIR_CHECKED[item - FIRST_COLLISION_LIMIT] > 0.0  # exempt pairs are only measured
             (b_i, _), (b_j, _) = ends[i], ends[j]
             if not with_margins and (not checked
+                                     or extents_apart(low[i], high[i], low[j], high[j], reach)
                                      or lines_apart(b_i, links[i], lengths_squared[i], b_j, links[j], lengths_squared[j],
                                                     reach)
                                      or segment_line_apart(b_i, links[i], lengths_squared[i], b_j, links[j], reach)):

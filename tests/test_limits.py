@@ -171,26 +171,29 @@ def test_margins_match_an_independent_computation():
 
 
 def test_the_pre_tests_never_call_touching_segments_apart():
-    """lines_apart and segment_line_apart only skip the exact distance: wherever one says apart,
-    the segments (measured by search) must be farther apart than the reach. Near-parallel pairs,
-    as the links of one arm, are what segment_line_apart is for; both are also asked of pairs
-    closer than the reach (it must say no)."""
-    from gantrytau.limit_check import lines_apart, segment_line_apart
+    """extents_apart, lines_apart and segment_line_apart only skip the exact distance: wherever one
+    says apart, the segments (measured by search) must be farther apart than the reach.
+    Near-parallel pairs, as the links of one arm, are what segment_line_apart is for; all are also
+    asked of pairs closer than the reach (they must say no)."""
+    from gantrytau.limit_check import extents_apart, lines_apart, segment_line_apart
 
     rng = np.random.default_rng(14)
-    said_apart = 0
+    said_apart = {"extents": 0, "lines": 0, "segment-line": 0}
     for case in range(3000):
         p1, p2 = rng.uniform(-0.3, 0.3, 3), rng.uniform(-0.3, 0.3, 3)
         d1 = rng.uniform(-1.0, 1.0, 3)
         d2 = d1 * rng.uniform(0.5, 1.5) + rng.normal(0.0, [0.0, 1e-3, 0.05, 1.0][case % 4], 3)
         distance = _segment_distance_by_search(p1, p1 + d1, p2, p2 + d2)
+        low1, high1 = np.minimum(p1, p1 + d1), np.maximum(p1, p1 + d1)
+        low2, high2 = np.minimum(p2, p2 + d2), np.maximum(p2, p2 + d2)
         for reach in (0.5 * distance, 0.999 * distance, distance, 1.001 * distance, 2.0 * distance):
-            for apart in (lines_apart(p1, d1, d1 @ d1, p2, d2, d2 @ d2, reach),
-                          segment_line_apart(p1, d1, d1 @ d1, p2, d2, reach)):
+            for test, apart in (("extents", extents_apart(low1, high1, low2, high2, reach)),
+                                ("lines", lines_apart(p1, d1, d1 @ d1, p2, d2, d2 @ d2, reach)),
+                                ("segment-line", segment_line_apart(p1, d1, d1 @ d1, p2, d2, reach))):
                 if apart:
-                    said_apart += 1
-                    assert distance > reach * (1.0 - 1e-9), (case, distance, reach)
-    assert said_apart > 5000   # both tests decide most of these
+                    said_apart[test] += 1
+                    assert distance > reach * (1.0 - 1e-9), (test, case, distance, reach)
+    assert sum(said_apart.values()) > 5000 and said_apart["extents"] > 300, said_apart  # they decide most
 
 
 def test_all_solutions_are_marked_not_dropped(kinematics):

@@ -21,6 +21,18 @@
  * rule for a NaN a), and FK's ~100 calls took a seventh of it. */
 static double gt_max(double a, double b) { return b > a ? b : a; }
 
+/* Before a loop over the links, cones or pairs of the limit checks: unrolled, the compiler folds
+ * the machine's tables (radii, exempt pairs, cone axes and cosines) into each check, and the
+ * verdict takes a third less time (168 -> 108 ns per solution on the bench's poses, with the
+ * extents' pre-test). A compiler without the pragma runs the same loops rolled, to the same results. */
+#if defined(__clang__)
+#define GT_UNROLLED _Pragma("clang loop unroll(full)")
+#elif defined(__GNUC__) && __GNUC__ >= 8
+#define GT_UNROLLED _Pragma("GCC unroll 16")
+#else
+#define GT_UNROLLED
+#endif
+
 /* max |x_i| of six values in two independent chains (one chain of six maxsd is its latency). */
 static double gt_max6_abs(const double x[6])
 {
@@ -564,6 +576,19 @@ static double gt_segment_distance_squared(const double p1[3], const double e1[3]
     return gt_dot3(gap, gap);
 }
 
+/* Whether two segments' extents along a world axis (low, high: per axis the smaller and larger
+ * coordinate of its ends) are farther apart than reach on some axis: then so are the segments,
+ * since a projection is never longer. The cheapest pre-test (no product), so the first; z first
+ * of the axes, as on the default machine it parts 8 of the 14 checked pairs at every bench pose
+ * (arm 3's links from the others), x and y none. The factor on reach allows for rounding. */
+static int gt_extents_apart(const double low1[3], const double high1[3], const double low2[3], const double high2[3],
+                            double reach)
+{
+    const double gap = (1.0 + 1e-8) * reach;
+    return low1[2] - high2[2] > gap || low2[2] - high1[2] > gap || low1[0] - high2[0] > gap
+        || low2[0] - high1[0] > gap || low1[1] - high2[1] > gap || low2[1] - high1[1] > gap;
+}
+
 /* Whether the lines through p1 along d1 and p2 along d2 (dd1 = d1 . d1, dd2 = d2 . d2) are farther
  * apart than reach: then so are the segments. No division (|r . n|^2 against reach^2 |n|^2 for
  * n = d1 x d2). False for (near-)parallel lines, sin^2 of their angle below 1e-12: there n is
@@ -637,7 +662,7 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
     const double *platform = out + GT_JOINTS_PLATFORM_JOINTS, *base = out + GT_JOINTS_BASE_JOINTS;
     const double *rotation = out + GT_JOINTS_ROTATION;
     const double tcp[3] = { trig[GT_POSE_X], trig[GT_POSE_Y], trig[GT_POSE_Z] };
-    double link[6][3], length_squared[6];
+    double link[6][3], length_squared[6], low[6][3], high[6][3];
     int first = GT_LIMIT_NONE, i, j, item;
     *excess = 0.0;
     if (!(GT_HAS_LIMITS > 0.0) && margins == NULL) return GT_LIMIT_NONE;
@@ -651,12 +676,17 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
         }
     }
     gt_kernel_joints(trig, q, out);
-    /* each link's vector u = Kp - Kb (the direction of its segment) and u . u, shared below */
-    for (i = 0; i < 6; ++i) {
-        for (j = 0; j < 3; ++j) link[i][j] = platform[3 * i + j] - base[3 * i + j];
+    /* each link's vector u = Kp - Kb (the direction of its segment), u . u and its extents, shared below */
+    GT_UNROLLED for (i = 0; i < 6; ++i) {
+        GT_UNROLLED for (j = 0; j < 3; ++j) {
+            const double p = platform[3 * i + j], b = base[3 * i + j];
+            link[i][j] = p - b;
+            low[i][j] = p < b ? p : b;
+            high[i][j] = p < b ? b : p;
+        }
         length_squared[i] = gt_dot3(link[i], link[i]);
     }
-    for (i = 0; i < 12; ++i) {
+    GT_UNROLLED for (i = 0; i < 12; ++i) {
         const double *axis = gt_cone_axes + 3 * i, *u = link[i % 6], uu = length_squared[i % 6];
         double along;
         int broken;
@@ -682,13 +712,14 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
         }
     }
     item = GT_FIRST_COLLISION_LIMIT;
-    for (i = 0; i < 6; ++i) {
-        for (j = i + 1; j < 6; ++j, ++item) {
+    GT_UNROLLED for (i = 0; i < 6; ++i) {
+        GT_UNROLLED for (j = i + 1; j < 6; ++j, ++item) {
             const double reach = gt_link_radius[i] + gt_link_radius[j];
             double d2;
             int broken;
-            /* an exempt pair is only measured; most pairs are told apart by their lines alone */
+            /* an exempt pair is only measured; most pairs are told apart by their extents or lines */
             if (margins == NULL && (!(gt_pair_checked[item - GT_FIRST_COLLISION_LIMIT] > 0.0)
+                                    || gt_extents_apart(low[i], high[i], low[j], high[j], reach)
                                     || gt_lines_apart(base + 3 * i, link[i], length_squared[i], base + 3 * j, link[j],
                                                       length_squared[j], reach)
                                     || gt_segment_line_apart(base + 3 * i, link[i], length_squared[i], base + 3 * j,
