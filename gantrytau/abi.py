@@ -387,7 +387,7 @@ class Setting:
 EPSILON = 2.220446049250313e-16  # DBL_EPSILON
 SETTINGS = (
     Setting("INVERSE_FLOOR", 1e-300, "below this a kernel's guarded reciprocal returns 0; callers check the pivot"),
-    Setting("ROOT_MAX_ITERATIONS", 60, "safeguarded Newton per root: bisection alone needs ~55"),
+    Setting("ROOT_MAX_ITERATIONS", 60, "safeguarded Halley per root: bisection alone needs ~55"),
     Setting("ROOT_CLUSTER", 1e-11, "an interval narrower than this with sign changes is one (multiple) root"),
     Setting("ROOT_TOUCH", 64.0 * EPSILON, "relative size below which a Bernstein coefficient or value is zero",
             "(64.0 * DBL_EPSILON)"),

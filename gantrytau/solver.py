@@ -100,22 +100,34 @@ def _poly_eval(p, degree, x):
     return v, d
 
 
+def _poly_eval2(p, degree, x):
+    """(p, p', p''/2) at x: C's gt_poly_eval2, three Horner chains side by side."""
+    v, d, h = p[degree], 0.0, 0.0
+    for k in range(degree - 1, -1, -1):
+        h = h * x + d
+        d = d * x + v
+        v = v * x + p[k]
+    return v, d, h
+
+
 def _bracketed_root(p, degree, a, b, fa, fb, x_start):
+    """The one root of p on [a, b] by Halley's method kept in the bracket, as C's gt_bracketed_root."""
     x = x_start if a < x_start < b else a - fa * (b - a) / (fb - fa)
     if not (a < x < b):
         x = 0.5 * (a + b)
     for _ in range(ROOT_MAX_ITERATIONS):
-        f, df = _poly_eval(p, degree, x)
+        f, df, h = _poly_eval2(p, degree, x)
         if f == 0.0:
             return x
         if (f < 0.0) == (fa < 0.0):
             a, fa = x, f
         else:
             b = x
-        if df != 0.0:
-            step = f / df
+        denominator = df * df - f * h
+        if denominator != 0.0:
+            step = f * df / denominator
             nxt = x - step
-            if abs(step) <= 1e-9:
+            if abs(step) <= 1e-7:
                 return a if nxt < a else (b if nxt > b else nxt)
             if not (a < nxt < b):
                 nxt = 0.5 * (a + b)

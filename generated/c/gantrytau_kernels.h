@@ -19,7 +19,7 @@
 #define GT_INVERSE_FLOOR 1e-300  /* below this a kernel's guarded reciprocal returns 0; callers check the pivot */
 #endif
 #ifndef GT_ROOT_MAX_ITERATIONS
-#define GT_ROOT_MAX_ITERATIONS 60  /* safeguarded Newton per root: bisection alone needs ~55 */
+#define GT_ROOT_MAX_ITERATIONS 60  /* safeguarded Halley per root: bisection alone needs ~55 */
 #endif
 #ifndef GT_ROOT_CLUSTER
 #define GT_ROOT_CLUSTER 1e-11  /* an interval narrower than this with sign changes is one (multiple) root */
