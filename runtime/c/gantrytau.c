@@ -33,6 +33,17 @@ static double gt_max(double a, double b) { return b > a ? b : a; }
 #define GT_UNROLLED
 #endif
 
+/* The exact distances the limit checks fall back on, kept out of line: a pre-test decides every
+ * pair at the bench's poses, and inlined into each unrolled check they made it 45 KB of code
+ * rather than 32 (the principal IK 2.5% slower). */
+#if defined(__GNUC__)
+#define GT_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define GT_NOINLINE __declspec(noinline)
+#else
+#define GT_NOINLINE
+#endif
+
 /* max |x_i| of six values in two independent chains (one chain of six maxsd is its latency). */
 static double gt_max6_abs(const double x[6])
 {
@@ -556,7 +567,7 @@ static double gt_clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
 /* The squared distance between the segments p1-e1 and p2-e2: the closest points by Ericson's
  * ClosestPtSegmentSegment (Real-Time Collision Detection, 5.1.9), which takes s = 0 for
  * parallel segments (links B, C and D, F are parallel by design). */
-static double gt_segment_distance_squared(const double p1[3], const double e1[3], const double p2[3], const double e2[3])
+GT_NOINLINE static double gt_segment_distance_squared(const double p1[3], const double e1[3], const double p2[3], const double e2[3])
 {
     double d1[3], d2[3], r[3], gap[3], a, e, f, s, t;
     int k;
@@ -647,7 +658,7 @@ static int gt_point_apart(const double c[3], const double p[3], const double d[3
 }
 
 /* The squared distance from the point c to the segment p-e. */
-static double gt_point_segment_distance_squared(const double c[3], const double p[3], const double e[3])
+GT_NOINLINE static double gt_point_segment_distance_squared(const double c[3], const double p[3], const double e[3])
 {
     double d[3], w[3], gap[3], dd, t;
     int k;
