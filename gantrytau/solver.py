@@ -157,7 +157,7 @@ def _control_polygon_zero(x0, x1, b, degree):
     for k in range(degree):
         u, v = b[k], b[k + 1]
         if u != 0.0 and v != 0.0 and (u < 0.0) != (v < 0.0):
-            return x0 + (x1 - x0) * (k + u / (u - v)) / degree
+            return x0 + (x1 - x0) / degree * (k + u / (u - v))
     return 0.5 * (x0 + x1)
 
 
@@ -168,13 +168,14 @@ def unit_interval_roots(p, degree=8):
     if degree <= 0:
         return []
     bound = sum(abs(c) for c in p[:degree + 1])
-    t = list(p[:degree + 1])
-    for i in range(degree):
-        for k in range(degree - 1, i - 1, -1):
-            t[k] -= t[k + 1]
+    t = [0.0] * (degree + 1)
     scale = 1.0
-    for k in range(degree + 1):
-        t[k] *= scale / _BINOMIAL[degree][k]
+    for k in range(degree + 1):  # the Taylor shift by -1 as sums, then 2^k / C(n, k), as the C
+        total, sign = 0.0, 1.0
+        for j in range(k, degree + 1):
+            total += sign * _BINOMIAL[j][k] * p[j]
+            sign = -sign
+        t[k] = total * (scale / _BINOMIAL[degree][k])
         scale *= 2.0
     b0 = []
     for i in range(degree + 1):

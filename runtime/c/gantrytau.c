@@ -237,14 +237,15 @@ static int gt_sign_changes(const double *b, int degree)
     return changes;
 }
 
-/* Where the Bernstein control polygon crosses zero: a start for Halley close to the root. */
+/* Where the Bernstein control polygon crosses zero: a start for Halley close to the root. The
+ * piece's width over the degree does not wait for the crossing's division (1% of the IK). */
 static double gt_control_polygon_zero(const gt_bernstein_piece *piece, int degree)
 {
     int k;
     for (k = 0; k < degree; ++k) {
         const double u = piece->b[k], v = piece->b[k + 1];
         if (u != 0.0 && v != 0.0 && (u < 0.0) != (v < 0.0)) {
-            return piece->x0 + (piece->x1 - piece->x0) * ((double)k + u / (u - v)) / (double)degree;
+            return piece->x0 + (piece->x1 - piece->x0) / (double)degree * ((double)k + u / (u - v));
         }
     }
     return 0.5 * (piece->x0 + piece->x1);
@@ -263,16 +264,19 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
     while (degree > 0 && p[degree] == 0.0) --degree;
     if (degree <= 0) return 0;
     for (k = 0; k <= degree; ++k) bound += fabs(p[k]);
-    /* p(2 s - 1) in powers of s in [0, 1]: a Taylor shift by -1, then scaling by 2^k */
-    for (k = 0; k <= degree; ++k) t[k] = p[k];
-    for (i = 0; i < degree; ++i) {
-        for (k = degree - 1; k >= i; --k) t[k] -= t[k + 1];
-    }
+    /* p(2 s - 1) in powers of s in [0, 1]: the Taylor shift by -1, t_k = sum_j (-1)^(j - k)
+     * C(j, k) p_j, as sums side by side (in place, one subtraction after another, it was a
+     * chain through memory: the principal IK 4% slower); then 2^k / C(n, k) for the Bernstein
+     * coefficients b_i = sum_j C(i, j) t_j below */
     {
-        /* then the Bernstein coefficients b_i = sum_j C(i, j) / C(n, j) t_j */
         double scale = 1.0;
         for (k = 0; k <= degree; ++k) {
-            t[k] *= scale / binomial[degree][k];
+            double sum = 0.0, sign = 1.0;
+            for (j = k; j <= degree; ++j) {
+                sum += sign * binomial[j][k] * p[j];
+                sign = -sign;
+            }
+            t[k] = sum * (scale / binomial[degree][k]);
             scale *= 2.0;
         }
     }
