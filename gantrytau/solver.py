@@ -439,7 +439,8 @@ class PythonSolver:
         scale = max(abs(v) for v in c)
         if not scale > 0.0:
             return None
-        c = [v / scale for v in c]
+        inverse = 1.0 / scale  # as the C: one division, not nine
+        c = [v * inverse for v in c]
         deflated = [0.0] * 7
         deflated[6], deflated[5] = c[8], c[7]
         for k in range(4, -1, -1):

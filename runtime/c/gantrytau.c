@@ -517,7 +517,10 @@ static int gt_deflated_w_poly(const double pose_trig[9], double deflated[9])
     gt_kernel_w_poly_coefficients(pose_trig, c); /* the one output: c0..c8, ascending */
     for (k = 0; k < 9; ++k) scale = gt_max(scale, fabs(c[k]));
     if (!(scale > 0.0)) return 0;
-    for (k = 0; k < 9; ++k) c[k] /= scale;
+    {
+        const double inverse = 1.0 / scale; /* nine divisions cost the principal IK 1.6% */
+        for (k = 0; k < 9; ++k) c[k] *= inverse;
+    }
     deflated[6] = c[8];
     deflated[5] = c[7];
     for (k = 4; k >= 0; --k) deflated[k] = c[k + 2] - deflated[k + 2];
