@@ -251,7 +251,39 @@ static double gt_control_polygon_zero(const gt_bernstein_piece *piece, int degre
     return 0.5 * (piece->x0 + piece->x1);
 }
 
-static int gt_unit_interval_roots(const double p[9], int degree, double roots[8])
+/* One root of p on [-1, 1] as the subdivision isolates it: a bracket (x0, x1) whose ends'
+ * values fa, fb differ in sign, with a start for Halley in it, or the root itself (exact). */
+typedef struct {
+    double x0, x1, fa, fb, start, x;
+    int exact;
+} gt_root_item;
+
+/* The root of an item: Halley in its bracket, or the exact one. */
+static double gt_item_root(const double p[9], int degree, const gt_root_item *item)
+{
+    if (item->exact) return item->x;
+    return gt_bracketed_root(p, degree, item->x0, item->x1, item->fa, item->fb, item->start);
+}
+
+/* roots[0..n-1] sorted ascending (the order kept among equals), each once: a root within 1e-12
+ * above the last one kept is the same root. Returns how many are kept. */
+static int gt_sorted_unique(double roots[8], int n)
+{
+    int i, j;
+    for (i = 1; i < n; ++i) {
+        const double r = roots[i];
+        for (j = i - 1; j >= 0 && roots[j] > r; --j) roots[j + 1] = roots[j];
+        roots[j + 1] = r;
+    }
+    for (i = 0, j = 0; i < n; ++i) {
+        if (j == 0 || roots[i] - roots[j - 1] > 1e-12) roots[j++] = roots[i];
+    }
+    return j;
+}
+
+/* The subdivision: the items of p's roots on [-1, 1] (at most 8), none refined yet, and the
+ * degree left when p's vanishing leading coefficients are dropped (*effective_degree). */
+static int gt_isolate_roots(const double p[9], int degree, gt_root_item items[8], int *effective_degree)
 {
     static const double binomial[9][9] = {
         { 1 }, { 1, 1 }, { 1, 2, 1 }, { 1, 3, 3, 1 }, { 1, 4, 6, 4, 1 }, { 1, 5, 10, 10, 5, 1 },
@@ -262,6 +294,7 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
     int n_stack = 0, n_roots = 0, steps, i, j, k;
 
     while (degree > 0 && p[degree] == 0.0) --degree;
+    *effective_degree = degree;
     if (degree <= 0) return 0;
     for (k = 0; k <= degree; ++k) bound += fabs(p[k]);
     /* p(2 s - 1) in powers of s in [0, 1]: the Taylor shift by -1, t_k = sum_j (-1)^(j - k)
@@ -299,8 +332,14 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
             gt_poly_eval(p, degree, piece.x1, &fb, &slope);
             if ((fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0) {
                 if (n_roots < 8) {
-                    roots[n_roots++] = gt_bracketed_root(p, degree, piece.x0, piece.x1, fa, fb,
-                                                         gt_control_polygon_zero(&piece, degree));
+                    gt_root_item *item = &items[n_roots++];
+                    item->x0 = piece.x0;
+                    item->x1 = piece.x1;
+                    item->fa = fa;
+                    item->fb = fb;
+                    item->start = gt_control_polygon_zero(&piece, degree);
+                    item->x = 0.0;
+                    item->exact = 0;
                 }
             } else {
                 /* the one root sits on an end, within rounding */
@@ -322,7 +361,12 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
         if (touch) {
             double f, slope;
             gt_poly_eval(p, degree, touch_x, &f, &slope);
-            if (fabs(f) <= GT_ROOT_TOUCH * bound && n_roots < 8) roots[n_roots++] = touch_x;
+            if (fabs(f) <= GT_ROOT_TOUCH * bound && n_roots < 8) {
+                gt_root_item *item = &items[n_roots++];
+                item->x0 = item->x1 = item->x = touch_x;
+                item->fa = item->fb = item->start = 0.0;
+                item->exact = 1;
+            }
             continue;
         }
         if (changes < 2) continue;
@@ -347,16 +391,20 @@ static int gt_unit_interval_roots(const double p[9], int degree, double roots[8]
             right->x1 = piece.x1;
         }
     }
-    /* sorted, each once */
-    for (i = 1; i < n_roots; ++i) {
-        const double r = roots[i];
-        for (j = i - 1; j >= 0 && roots[j] > r; --j) roots[j + 1] = roots[j];
-        roots[j + 1] = r;
-    }
-    for (i = 0, j = 0; i < n_roots; ++i) {
-        if (j == 0 || roots[i] - roots[j - 1] > 1e-12) roots[j++] = roots[i];
-    }
-    return j;
+    return n_roots;
+}
+
+/* Real roots on [-1, 1] of p (ascending, degree <= 8): every item refined; sorted, each once.
+ * The items are refined after the subdivision, one after the other, not as each is found:
+ * their Halley chains are independent and then overlap (the principal IK 2-3% faster; refining
+ * the nearest first and the others only when needed was 9% slower, for the same reason). */
+static int gt_unit_interval_roots(const double p[9], int degree, double roots[8])
+{
+    gt_root_item items[8];
+    int n, i;
+    n = gt_isolate_roots(p, degree, items, &degree);
+    for (i = 0; i < n; ++i) roots[i] = gt_item_root(p, degree, &items[i]);
+    return gt_sorted_unique(roots, n);
 }
 
 /* ---------------------------------------------------------------- arm 3: beta and q3 */
