@@ -21,10 +21,11 @@
  * rule for a NaN a), and FK's ~100 calls took a seventh of it. */
 static double gt_max(double a, double b) { return b > a ? b : a; }
 
-/* Before a loop over the links, cones or pairs of the limit checks: unrolled, the compiler folds
- * the machine's tables (radii, exempt pairs, cone axes and cosines) into each check, and the
- * verdict takes a third less time (168 -> 108 ns per solution on the bench's poses, with the
- * extents' pre-test). A compiler without the pragma runs the same loops rolled, to the same results. */
+/* Before each loop of the limit checks (ranges, links, cones, pairs, hub): unrolled, the
+ * compiler folds the machine's tables (ranges, radii, exempt pairs, cone axes and cosines) into
+ * each check, and the verdict takes 45% less time (168 -> 93 ns per solution on the bench's
+ * poses, with the extents' pre-test). A compiler without the pragma runs the same loops rolled,
+ * to the same results. */
 #if defined(__clang__)
 #define GT_UNROLLED _Pragma("clang loop unroll(full)")
 #elif defined(__GNUC__) && __GNUC__ >= 8
@@ -751,7 +752,7 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
     int first = GT_LIMIT_NONE, i, j, item;
     *excess = 0.0;
     if (!(GT_HAS_LIMITS > 0.0) && margins == NULL) return GT_LIMIT_NONE;
-    for (i = 0; i < 5; ++i) {
+    GT_UNROLLED for (i = 0; i < 5; ++i) {
         const double below = gt_actuator_lower[i] - q[i], above = q[i] - gt_actuator_upper[i];
         if (margins != NULL) margins[i] = -gt_max(below, above);
         if (first < 0 && (below > 0.0 || above > 0.0)) {
@@ -820,7 +821,7 @@ static int gt_limits(const double trig[9], const double q[5], double margins[GT_
             }
         }
     }
-    for (i = 0; i < 6; ++i, ++item) {
+    GT_UNROLLED for (i = 0; i < 6; ++i, ++item) {
         const double reach = gt_link_radius[i] + GT_PLATFORM_RADIUS;
         double d2;
         int broken;
