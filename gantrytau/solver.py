@@ -92,12 +92,11 @@ def _trig_pose(pose5, beta):
 
 
 def _poly_eval(p, degree, x):
+    """p at x by Horner, as C's gt_poly_eval (Halley's steps take _poly_eval2)."""
     v = p[degree]
-    d = 0.0
     for k in range(degree - 1, -1, -1):
-        d = d * x + v
         v = v * x + p[k]
-    return v, d
+    return v
 
 
 def _poly_eval2(p, degree, x):
@@ -193,8 +192,7 @@ def unit_interval_roots(p, degree=8):
         changes = _sign_changes(b)
         touch, touch_x = False, 0.0
         if changes == 1:
-            fa, _ = _poly_eval(p, degree, x0)
-            fb, _ = _poly_eval(p, degree, x1)
+            fa, fb = _poly_eval(p, degree, x0), _poly_eval(p, degree, x1)
             if (fa < 0.0) != (fb < 0.0) and fa != 0.0 and fb != 0.0:
                 if len(roots) < 8:
                     roots.append(_bracketed_root(p, degree, x0, x1, fa, fb, _control_polygon_zero(x0, x1, b, degree)))
@@ -210,7 +208,7 @@ def unit_interval_roots(p, degree=8):
         elif x1 - x0 < ROOT_CLUSTER or len(stack) + 2 > SUBDIVISION_STACK:
             touch, touch_x = True, 0.5 * (x0 + x1)
         if touch:
-            f, _ = _poly_eval(p, degree, touch_x)
+            f = _poly_eval(p, degree, touch_x)
             if abs(f) <= touch_tolerance and len(roots) < 8:
                 roots.append(touch_x)
             continue

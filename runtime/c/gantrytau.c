@@ -149,17 +149,13 @@ static void gt_trig_with_beta(const double pose_trig[9], double cb, double sb, d
 
 /* ---------------------------------------------------------------- real roots of P(W) */
 
-static void gt_poly_eval(const double *p, int degree, double x, double *value, double *slope)
+/* p at x by Horner (Halley's steps take gt_poly_eval2, with the derivatives). */
+static double gt_poly_eval(const double *p, int degree, double x)
 {
     double v = p[degree];
-    double d = 0.0;
     int k;
-    for (k = degree - 1; k >= 0; --k) {
-        d = d * x + v;
-        v = v * x + p[k];
-    }
-    *value = v;
-    *slope = d;
+    for (k = degree - 1; k >= 0; --k) v = v * x + p[k];
+    return v;
 }
 
 /* p, p' and p''/2 at x: three Horner chains side by side, so no longer than one. */
@@ -328,9 +324,7 @@ static int gt_isolate_roots(const double p[9], int degree, gt_root_item items[8]
         double touch_x = 0.0;
         int touch = 0;
         if (changes == 1) {
-            double fa, fb, slope;
-            gt_poly_eval(p, degree, piece.x0, &fa, &slope);
-            gt_poly_eval(p, degree, piece.x1, &fb, &slope);
+            const double fa = gt_poly_eval(p, degree, piece.x0), fb = gt_poly_eval(p, degree, piece.x1);
             if ((fa < 0.0) != (fb < 0.0) && fa != 0.0 && fb != 0.0) {
                 if (n_roots < 8) {
                     gt_root_item *item = &items[n_roots++];
@@ -360,8 +354,7 @@ static int gt_isolate_roots(const double p[9], int degree, gt_root_item items[8]
             touch_x = 0.5 * (piece.x0 + piece.x1);
         }
         if (touch) {
-            double f, slope;
-            gt_poly_eval(p, degree, touch_x, &f, &slope);
+            const double f = gt_poly_eval(p, degree, touch_x);
             if (fabs(f) <= GT_ROOT_TOUCH * bound && n_roots < 8) {
                 gt_root_item *item = &items[n_roots++];
                 item->x0 = item->x1 = item->x = touch_x;
