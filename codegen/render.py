@@ -110,6 +110,7 @@ def _interface_context() -> dict:
             "enums": [{"type": type_, "members": [
                 {"name": f"GT_{prefix}{m.name.upper()}", "value": m.value, "doc": m.doc} for m in members]}
                 for type_, prefix, members in abi.ENUMS.get(header, ())],
+            "opaques": [{"name": o.name, "doc": o.doc} for o in abi.OPAQUES[header]],
             "structs": [{"name": s.name, "doc": s.doc,
                          "fields": [{"declaration": c_declaration(f), "doc": f.doc} for f in s.fields]}
                         for s in abi.STRUCTS[header]],

@@ -133,9 +133,16 @@ class Struct:
 
 
 @dataclass(frozen=True)
+class Opaque:
+    """A type the caller holds pointers to only: its layout is the library's own."""
+    name: str
+    doc: str
+
+
+@dataclass(frozen=True)
 class Param:
     name: str
-    type: str                          # double, int, gt_status, or a struct of this table
+    type: str                          # double, int, gt_status, or a struct or opaque type of this table
     shape: tuple[int | str, ...] = ()  # an array argument; "" for an open first dimension
     pointer: bool = False              # a pointer to one value (output or struct)
     const: bool = False
@@ -194,6 +201,9 @@ PATH = Struct("gt_path", (
     Field("tcp", "double", ("PATH_MAX_POINTS", 5)),
 ), "A planned path, owned by the caller (no allocation).")
 STRUCTS = {"gantrytau.h": (SOLUTION,), "gantrytau_path.h": (PATH_OPTIONS, PATH), "gantrytau_batch.h": ()}
+POOL = Opaque("gt_pool", "Worker threads kept between batch calls, in memory the caller owns (gt_pool_size, "
+                         "gt_pool_start).")
+OPAQUES = {"gantrytau.h": (), "gantrytau_path.h": (), "gantrytau_batch.h": (POOL,)}
 
 _LINK_OUT = Param("link", "int", pointer=True)
 
@@ -204,6 +214,7 @@ def _rows(name, size, const=False, type_="double"):
 
 
 _N = Param("n", "int")
+_POOL = Param("pool", "gt_pool", pointer=True)
 _THREADS = Param("threads", "int")
 _STATUS_ROWS = _rows("status", 0, type_="gt_status")
 _LINK_ROWS = _rows("link", 0, type_="int")
@@ -334,6 +345,35 @@ FUNCTIONS["gantrytau_batch.h"] = (
              "gt_constraints of each (poses6[i], q[i]). Any output but status may be NULL. " + _THREAD_RULES + " "
              + _BATCH_RULES),
 )
+_POOL_RULES = ("on the pool's threads (its workers and the caller), which serve one batch at a time: a call "
+               "made while another runs on the pool starts threads of its own, as with threads. The same "
+               "results as on any thread count. GT_INVALID_INPUT, writing nothing, also for a NULL pool.")
+
+
+def _pooled(function: Function) -> Function:
+    """The batch function on a pool's threads: gt_pool_<name>(pool, ...), without threads."""
+    return Function("gt_pool_" + function.name[3:], function.returns,
+                    (_POOL, *(p for p in function.params if p != _THREADS)),
+                    f"{function.name} {_POOL_RULES}")
+
+
+FUNCTIONS["gantrytau_batch.h"] += (
+    Function("gt_pool_size", "gt_status", (Param("threads", "int"), Param("bytes", "int", pointer=True)),
+             "*bytes: the memory a pool of threads (at most GT_BATCH_MAX_THREADS) takes. GT_INVALID_INPUT, "
+             "*bytes 0, for threads < 1; GT_INVALID_INPUT for a NULL bytes."),
+    Function("gt_pool_start", "gt_status", (_POOL, Param("bytes", "int"), Param("threads", "int")),
+             "Makes a pool in the caller's memory (bytes of it, aligned for any scalar; gt_pool_size) and starts "
+             "its threads - 1 worker threads (threads at most GT_BATCH_MAX_THREADS), kept asleep between the "
+             "batch calls on it (gt_pool_ik_batch, ...), which then do not pay for starting threads: tens of "
+             "microseconds each, a tenth of a 1000-pose batch. On Linux each worker is held to another CPU "
+             "than its caller's. A worker that cannot be started is not an error (the caller takes its "
+             "share). GT_INVALID_INPUT, starting nothing, for threads < 1, a NULL or misaligned pool, or "
+             "fewer bytes than gt_pool_size gives."),
+    Function("gt_pool_stop", "gt_status", (_POOL,),
+             "Ends a pool's workers, once no call on it runs; its memory is then the caller's again. "
+             "GT_INVALID_INPUT for NULL."),
+    *(_pooled(f) for f in FUNCTIONS["gantrytau_batch.h"] if _THREADS in f.params),
+)
 
 HEADERS = {
     "gantrytau.h": """Gantry-Tau 5-DoF kinematics: inverse kinematics, Jacobians, forward kinematics.
@@ -368,7 +408,9 @@ Moves: X, Y, Z (m), alpha, gamma (rad), vel (mm/s), zone (mm), as the seed's mov
 }
 HEADERS["gantrytau_batch.h"] = """Gantry-Tau kinematics over arrays of poses: the functions of gantrytau.h, one call for n
 poses, each with its own status; optionally on several threads (POSIX threads; the results do
-not depend on their number). With threads <= 1: C99, no allocation, no I/O, bounded loops."""
+not depend on their number), started by the call or kept in a pool between calls (gt_pool_*).
+C99, no allocation (a pool lives in the caller's memory), no I/O; with threads <= 1 bounded
+loops and no thread."""
 GEOMETRY_HEADER = "gantrytau.h"  # the header that records the geometry's hash
 ENUMS = {"gantrytau.h": (("gt_status", "", STATUSES), ("gt_link", "LINK_", LINKS), ("gt_limit", "LIMIT_", LIMITS))}
 INCLUDES = {"gantrytau.h": (), "gantrytau_path.h": ("gantrytau.h",), "gantrytau_batch.h": ("gantrytau.h",)}

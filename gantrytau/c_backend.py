@@ -16,6 +16,7 @@ import os
 import struct
 import tempfile
 import threading
+import weakref
 from functools import lru_cache
 from pathlib import Path
 
@@ -78,7 +79,12 @@ STRUCTURES = _structures()
 _Solution, _PathOptions, _Path = (STRUCTURES[n] for n in ("gt_solution", "gt_path_options", "gt_path"))
 
 
+_OPAQUES = {o.name for opaques in abi.OPAQUES.values() for o in opaques}
+
+
 def _argument_type(param: abi.Param):
+    if param.type in _OPAQUES:  # a pointer to one: a void pointer here
+        return ctypes.c_void_p
     base = _SCALARS.get(param.type) or STRUCTURES[param.type]
     if param.shape:
         return ctypes.POINTER(_array(base, param.shape[1:]))  # an array argument is a pointer to its rows
@@ -158,6 +164,36 @@ class CLibrary:
         self.library = library
         self._gt_ik, self._gt_ik_track = library.gt_ik, library.gt_ik_track
         self._scratch = _Scratch()
+        self._pools, self._pools_lock = {}, threading.Lock()
+        weakref.finalize(self, _stop_pools, library, self._pools)
+
+    def _pool(self, threads: int):
+        """The library's gt_pool of this many threads, started at the first batch that asks for it
+        and kept (its workers asleep between calls); None for one thread, more than the CPUs, or
+        where none starts. A forked child starts its own: the parent's workers are not in it."""
+        if not 2 <= threads <= _cpu_count():  # no idle threads kept past one per CPU
+            return None
+        with self._pools_lock:
+            pid, memory = self._pools.get(threads, (None, None))
+            if pid != os.getpid():
+                size = ctypes.c_int()
+                if self.library.gt_pool_size(threads, ctypes.byref(size)) != abi.STATUS["ok"]:
+                    return None
+                memory = (ctypes.c_double * (size.value // 8 + 2))()  # 16-byte aligned: CPython allocates so
+                if self.library.gt_pool_start(memory, ctypes.sizeof(memory), threads) != abi.STATUS["ok"]:
+                    return None
+                self._pools[threads] = (os.getpid(), memory)
+            return memory
+
+    def _on_threads(self, name: str, threads: int, before: tuple, after: tuple) -> None:
+        """gt_<name>(*before, threads, *after), on the library's pool of that many threads when
+        there is one (gt_pool_<name>: the same results, without starting threads)."""
+        pool = self._pool(int(threads))
+        if pool is None:
+            status = getattr(self.library, "gt_" + name)(*before, int(threads), *after)
+        else:
+            status = getattr(self.library, "gt_pool_" + name)(pool, *before, *after)
+        _batch_call(status, "gt_" + name)
 
     def beta_roots(self, pose5):
         beta, q3 = (ctypes.c_double * abi.MAX_BETA_ROOTS)(), (ctypes.c_double * abi.MAX_BETA_ROOTS)()
@@ -233,18 +269,16 @@ class CLibrary:
     def ik_batch(self, poses, mode, threads):
         n = len(poses)
         solutions, status, link = np.zeros(n, SOLUTION_DTYPE), np.zeros(n, STATUS_DTYPE), np.zeros(n, STATUS_DTYPE)
-        _batch_call(self.library.gt_ik_batch(_rows_pointer(poses, 5), n, int(mode), int(threads),
-                                             _solutions_pointer(solutions), _int_pointer(status), _int_pointer(link)),
-                    "gt_ik_batch")
+        self._on_threads("ik_batch", threads, (_rows_pointer(poses, 5), n, int(mode)),
+                         (_solutions_pointer(solutions), _int_pointer(status), _int_pointer(link)))
         return solutions, status, link
 
     def ik_all_batch(self, poses, threads):
         n = len(poses)
         solutions = np.zeros((n, abi.MAX_SOLUTIONS), SOLUTION_DTYPE)
         count, status, link = (np.zeros(n, STATUS_DTYPE) for _ in range(3))
-        _batch_call(self.library.gt_ik_all_batch(_rows_pointer(poses, 5), n, int(threads), _solutions_pointer(solutions),
-                                                 _int_pointer(count), _int_pointer(status), _int_pointer(link)),
-                    "gt_ik_all_batch")
+        self._on_threads("ik_all_batch", threads, (_rows_pointer(poses, 5), n),
+                         (_solutions_pointer(solutions), _int_pointer(count), _int_pointer(status), _int_pointer(link)))
         return solutions, count, status, link
 
     def ik_track_batch(self, poses, mode, beta_start):
@@ -259,18 +293,15 @@ class CLibrary:
         n = len(poses)
         j5, status = np.zeros((n, 5, 5)), np.zeros(n, STATUS_DTYPE)
         j6 = np.zeros((n, 5, 6)) if with_j5x6 else None
-        _batch_call(self.library.gt_jacobians_batch(_rows_pointer(poses, 5), _solutions_pointer(solutions), n,
-                                                    int(threads), _rows_pointer(j5, 25),
-                                                    None if j6 is None else _rows_pointer(j6, 30), _int_pointer(status)),
-                    "gt_jacobians_batch")
+        self._on_threads("jacobians_batch", threads, (_rows_pointer(poses, 5), _solutions_pointer(solutions), n),
+                         (_rows_pointer(j5, 25), None if j6 is None else _rows_pointer(j6, 30), _int_pointer(status)))
         return j5, j6, status
 
     def limit_margins_batch(self, poses, solutions, threads):
         n = len(poses)
         margins, status = np.zeros((n, abi.LIMIT_COUNT)), np.zeros(n, STATUS_DTYPE)
-        _batch_call(self.library.gt_limit_margins_batch(_rows_pointer(poses, 5), _solutions_pointer(solutions), n,
-                                                        int(threads), _rows_pointer(margins, abi.LIMIT_COUNT),
-                                                        _int_pointer(status)), "gt_limit_margins_batch")
+        self._on_threads("limit_margins_batch", threads, (_rows_pointer(poses, 5), _solutions_pointer(solutions), n),
+                         (_rows_pointer(margins, abi.LIMIT_COUNT), _int_pointer(status)))
         return margins, status
 
     def fk_track_batch(self, q, guess6):
@@ -285,10 +316,8 @@ class CLibrary:
     def constraints_batch(self, poses6, q, threads):
         n = len(q)
         phi, dpose, dq, status = np.zeros((n, 6)), np.zeros((n, 6, 6)), np.zeros((n, 6, 5)), np.zeros(n, STATUS_DTYPE)
-        _batch_call(self.library.gt_constraints_batch(_rows_pointer(poses6, 6), _rows_pointer(q, 5), n, int(threads),
-                                                      _rows_pointer(phi, 6), _rows_pointer(dpose, 36),
-                                                      _rows_pointer(dq, 30), _int_pointer(status)),
-                    "gt_constraints_batch")
+        self._on_threads("constraints_batch", threads, (_rows_pointer(poses6, 6), _rows_pointer(q, 5), n),
+                         (_rows_pointer(phi, 6), _rows_pointer(dpose, 36), _rows_pointer(dq, 30), _int_pointer(status)))
         return phi, dpose, dq, status
 
 
@@ -449,6 +478,22 @@ def _solutions_pointer(array):
 
 def _int_pointer(array):
     return array.ctypes.data_as(ctypes.POINTER(ctypes.c_int))
+
+
+def _cpu_count() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _stop_pools(library, pools: dict) -> None:
+    """Ends the workers of a library's pools (those this process started)."""
+    for pid, pool in pools.values():
+        if pid == os.getpid():
+            library.gt_pool_stop(pool)
+    pools.clear()
 
 
 def _batch_call(status: int, name: str) -> None:

@@ -199,3 +199,64 @@ def test_the_principal_fast_path_equals_the_full_search(tmp_path):
     assert "800000 cases, 0 differ" in result.stdout
     counts = dict(part.rsplit(" ", 1) for part in result.stdout.split("; ")[1].strip().split(", "))
     assert all(int(counts[name]) > 10000 for name in ("ok", "unreachable", "no_solution_for_mode")), counts
+
+
+def test_a_pool_is_kept_per_thread_count_and_gives_the_same_arrays(c):
+    """Threaded batches run on the library's gt_pool (workers kept between calls), made once per
+    thread count; its answers are those of one thread, batch after batch."""
+    library = c.machine.c_library(c.limits)
+    poses = _poses(301)
+    one = c.ik_batch(poses, threads=1)
+    first = c.ik_batch(poses, threads=2)
+    pool = library._pool(2)
+    assert pool is not None and library._pool(2) is pool
+    for _ in range(5):
+        again = c.ik_batch(poses, threads=2)
+        for name in one.__dataclass_fields__:
+            assert np.array_equal(getattr(one, name), getattr(first, name)), name
+            assert np.array_equal(getattr(one, name), getattr(again, name)), name
+    assert library._pool(2) is pool and library._pool(1) is None
+
+
+def test_a_pool_serves_several_python_threads_at_once(c):
+    """One batch runs on the pool at a time; the others start threads of their own (gt_run):
+    every caller gets the 1-thread answer."""
+    import threading
+
+    poses = _poses(301)
+    one = c.ik_batch(poses, all_solutions=True, threads=1)
+    results, errors = [None] * 6, []
+
+    def call(k):
+        try:
+            results[k] = c.ik_batch(poses, all_solutions=True, threads=2)
+        except Exception as error:  # noqa: BLE001 (reported below)
+            errors.append(error)
+
+    callers = [threading.Thread(target=call, args=(k,)) for k in range(len(results))]
+    for caller in callers:
+        caller.start()
+    for caller in callers:
+        caller.join()
+    assert not errors
+    for result in results:
+        for name in one.__dataclass_fields__:
+            assert np.array_equal(getattr(one, name), getattr(result, name)), name
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="needs fork")
+def test_a_forked_child_starts_a_pool_of_its_own(c):
+    """The parent's pool workers are not in a forked child: its batches must not wait for them."""
+    import multiprocessing
+
+    poses = _poses(301)
+    c.ik_batch(poses, threads=2)  # the parent's pool exists before the fork
+    one = c.ik_batch(poses, threads=1)
+    with multiprocessing.get_context("fork").Pool(1) as children:
+        q, status = children.apply_async(_child_batch, (poses,)).get(timeout=120)
+    assert np.array_equal(q, one.q) and np.array_equal(status, one.status)
+
+
+def _child_batch(poses):
+    batch = Kinematics("c").ik_batch(poses, threads=2)
+    return batch.q, batch.status

@@ -5,7 +5,9 @@
 /*
  * Gantry-Tau kinematics over arrays of poses: the functions of gantrytau.h, one call for n
  * poses, each with its own status; optionally on several threads (POSIX threads; the results do
- * not depend on their number). With threads <= 1: C99, no allocation, no I/O, bounded loops.
+ * not depend on their number), started by the call or kept in a pool between calls (gt_pool_*).
+ * C99, no allocation (a pool lives in the caller's memory), no I/O; with threads <= 1 bounded
+ * loops and no thread.
  */
 #ifndef GANTRYTAU_BATCH_H
 #define GANTRYTAU_BATCH_H
@@ -17,6 +19,9 @@ extern "C" {
 #endif
 
 #define GT_BATCH_MAX_THREADS 64  /* threads of one batch call, at most (more are this many) */
+
+/* Worker threads kept between batch calls, in memory the caller owns (gt_pool_size, gt_pool_start). */
+typedef struct gt_pool gt_pool;
 
 /*
  * gt_ik of each of poses[n][5] into solutions[i], status[i], link[i]. threads <= 1 runs in the
@@ -84,6 +89,67 @@ gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solu
  * array that may not be NULL.
  */
 gt_status gt_constraints_batch(const double poses6[][6], const double q[][5], int n, int threads, double phi[][6], double dphi_dpose[][36], double dphi_dq[][30], gt_status status[]);
+
+/*
+ * *bytes: the memory a pool of threads (at most GT_BATCH_MAX_THREADS) takes. GT_INVALID_INPUT,
+ * *bytes 0, for threads < 1; GT_INVALID_INPUT for a NULL bytes.
+ */
+gt_status gt_pool_size(int threads, int *bytes);
+
+/*
+ * Makes a pool in the caller's memory (bytes of it, aligned for any scalar; gt_pool_size) and
+ * starts its threads - 1 worker threads (threads at most GT_BATCH_MAX_THREADS), kept asleep
+ * between the batch calls on it (gt_pool_ik_batch, ...), which then do not pay for starting
+ * threads: tens of microseconds each, a tenth of a 1000-pose batch. On Linux each worker is held
+ * to another CPU than its caller's. A worker that cannot be started is not an error (the caller
+ * takes its share). GT_INVALID_INPUT, starting nothing, for threads < 1, a NULL or misaligned
+ * pool, or fewer bytes than gt_pool_size gives.
+ */
+gt_status gt_pool_start(gt_pool *pool, int bytes, int threads);
+
+/*
+ * Ends a pool's workers, once no call on it runs; its memory is then the caller's again.
+ * GT_INVALID_INPUT for NULL.
+ */
+gt_status gt_pool_stop(gt_pool *pool);
+
+/*
+ * gt_ik_batch on the pool's threads (its workers and the caller), which serve one batch at a time:
+ * a call made while another runs on the pool starts threads of its own, as with threads. The same
+ * results as on any thread count. GT_INVALID_INPUT, writing nothing, also for a NULL pool.
+ */
+gt_status gt_pool_ik_batch(gt_pool *pool, const double poses[][5], int n, int mode, gt_solution solutions[], gt_status status[], int link[]);
+
+/*
+ * gt_ik_all_batch on the pool's threads (its workers and the caller), which serve one batch at a
+ * time: a call made while another runs on the pool starts threads of its own, as with threads. The
+ * same results as on any thread count. GT_INVALID_INPUT, writing nothing, also for a NULL pool.
+ */
+gt_status gt_pool_ik_all_batch(gt_pool *pool, const double poses[][5], int n, gt_solution solutions[][GT_MAX_SOLUTIONS], int count[], gt_status status[], int link[]);
+
+/*
+ * gt_jacobians_batch on the pool's threads (its workers and the caller), which serve one batch at
+ * a time: a call made while another runs on the pool starts threads of its own, as with threads.
+ * The same results as on any thread count. GT_INVALID_INPUT, writing nothing, also for a NULL
+ * pool.
+ */
+gt_status gt_pool_jacobians_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, double j5x5[][25], double j5x6[][30], gt_status status[]);
+
+/*
+ * gt_limit_margins_batch on the pool's threads (its workers and the caller), which serve one batch
+ * at a time: a call made while another runs on the pool starts threads of its own, as with
+ * threads. The same results as on any thread count. GT_INVALID_INPUT, writing nothing, also for a
+ * NULL pool.
+ */
+gt_status gt_pool_limit_margins_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, double margins[][GT_LIMIT_COUNT], gt_status status[]);
+
+/*
+ * gt_constraints_batch on the pool's threads (its workers and the caller), which serve one batch
+ * at a time: a call made while another runs on the pool starts threads of its own, as with
+ * threads. The same results as on any thread count. GT_INVALID_INPUT, writing nothing, also for a
+ * NULL pool.
+ */
+gt_status gt_pool_constraints_batch(gt_pool *pool, const double poses6[][6], const double q[][5], int n, double phi[][6], double dphi_dpose[][36], double dphi_dq[][30], gt_status status[]);
 
 #ifdef __cplusplus
 }

@@ -13,6 +13,12 @@
  * 1000-pose batch on 2 threads took as long as on 1). So on Linux each worker starts on
  * another CPU of the process's set and then takes the whole set back, and the caller waits for
  * the workers' end polling (gt_join).
+ *
+ * Starting a thread costs its creator tens of microseconds on a VM, and the new one starts tens
+ * later: a tenth of a 1000-pose batch on 2 threads. A gt_pool keeps its workers between calls,
+ * asleep on a condition variable; a batch on it wakes them instead. On Linux a waking thread
+ * goes to its waker's CPU when it may (so it would wait there as a new one does), so each pool
+ * worker is held to another CPU than its caller's, and moved when a call comes from another.
  */
 #if defined(__linux__)
 #define _GNU_SOURCE
@@ -24,6 +30,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "gantrytau_batch.h"
 
@@ -64,6 +71,43 @@ typedef struct {
     int has_cpus;
 #endif
 } gt_share;
+
+/* A pool worker: its thread, and its pool and index among the workers (its thread's argument). */
+typedef struct {
+    pthread_t thread;
+    gt_pool *pool;
+    int index;
+} gt_pool_worker_slot;
+
+/* Workers kept between batch calls, in the caller's memory (gt_pool_start). A batch wakes them
+ * by publishing its share and a new generation; each worker takes chunks and then counts itself
+ * out of `active`. */
+struct gt_pool {
+    pthread_mutex_t lock;    /* guards share, generation, active, quit */
+    pthread_cond_t wake;     /* the workers wait here for a new generation (or quit) */
+    pthread_mutex_t in_use;  /* held by the batch running on the pool: one at a time */
+    gt_share *share;         /* the running batch's */
+    unsigned long generation;
+    int active;              /* workers still in the running batch */
+    int quit;
+    int threads;             /* the caller and its workers */
+    int workers;             /* started: threads - 1, or fewer if some could not be */
+    int wanted;              /* workers 0..wanted-1 take part in the running batch */
+#if defined(__linux__)
+    cpu_set_t cpus;          /* the process's CPUs when the pool started */
+    int has_cpus;
+    int placed_for;          /* the caller's CPU the workers were last placed for (-1: none yet) */
+#endif
+    gt_pool_worker_slot worker[]; /* threads - 1 of them */
+};
+
+/* The alignment the pool's memory must have: that of any scalar (C99 has no max_align_t). */
+typedef union {
+    long double l;
+    void *p;
+    long long i;
+} gt_aligned;
+#define GT_POOL_ALIGNMENT (offsetof(struct { char c; gt_aligned a; }, a))
 
 static void gt_run_pose(const gt_job *job, int i)
 {
@@ -117,6 +161,26 @@ static void *gt_worker(void *argument)
     return NULL;
 }
 
+#if defined(__linux__)
+/* The set of just the k-th CPU (k = 1, 2, ...; round the others again past their count) of cpus
+ * other than here; 0 when cpus has no other. */
+static int gt_other_cpu(const cpu_set_t *cpus, int here, int k, cpu_set_t *one)
+{
+    int others = 0, cpu, seen = 0;
+    for (cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+        others += CPU_ISSET(cpu, cpus) && cpu != here;
+    if (others == 0)
+        return 0;
+    for (cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+        if (CPU_ISSET(cpu, cpus) && cpu != here && seen++ == (k - 1) % others)
+            break;
+    }
+    CPU_ZERO(one);
+    CPU_SET(cpu, one);
+    return 1;
+}
+#endif
+
 /* Attributes that start worker k (1, 2, ...) on the k-th CPU of the process's set other than
  * the caller's, where there is one; plain attributes elsewhere. */
 static int gt_worker_attributes(gt_share *share, int k, pthread_attr_t *attributes)
@@ -124,21 +188,10 @@ static int gt_worker_attributes(gt_share *share, int k, pthread_attr_t *attribut
     if (pthread_attr_init(attributes) != 0)
         return 0;
 #if defined(__linux__)
-    if (share->has_cpus) {
-        const int here = sched_getcpu();
-        int others = 0, cpu, seen = 0;
+    {
         cpu_set_t start;
-        for (cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-            others += CPU_ISSET(cpu, &share->cpus) && cpu != here;
-        if (others > 0) {
-            for (cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
-                if (CPU_ISSET(cpu, &share->cpus) && cpu != here && seen++ == (k - 1) % others)
-                    break;
-            }
-            CPU_ZERO(&start);
-            CPU_SET(cpu, &start);
+        if (share->has_cpus && gt_other_cpu(&share->cpus, sched_getcpu(), k, &start))
             pthread_attr_setaffinity_np(attributes, sizeof start, &start);
-        }
     }
 #else
     (void)share;
@@ -160,7 +213,76 @@ static void gt_join(pthread_t worker)
 #endif
 }
 
-static void gt_run(const gt_job *job, int n, int threads)
+/* A pool worker: asleep until a batch (a new generation) wants it, then its chunks of it. */
+static void *gt_pool_worker(void *argument)
+{
+    const gt_pool_worker_slot *seat = (const gt_pool_worker_slot *)argument;
+    gt_pool *pool = seat->pool;
+    unsigned long seen = 0;
+    gt_share *share;
+    pthread_mutex_lock(&pool->lock);
+    for (;;) {
+        while (pool->generation == seen && !pool->quit)
+            pthread_cond_wait(&pool->wake, &pool->lock);
+        if (pool->quit)
+            break;
+        seen = pool->generation;
+        if (seat->index >= pool->wanted)
+            continue; /* a batch too short for every worker: not counted in it */
+        share = pool->share;
+        pthread_mutex_unlock(&pool->lock);
+        gt_take_chunks(share);
+        pthread_mutex_lock(&pool->lock);
+        --pool->active;
+    }
+    pthread_mutex_unlock(&pool->lock);
+    return NULL;
+}
+
+/* Holds worker k to the k-th CPU other than the caller's (only when the caller's has changed:
+ * the workers stay where they were put). */
+static void gt_place_workers(gt_pool *pool)
+{
+#if defined(__linux__)
+    const int here = sched_getcpu();
+    cpu_set_t one;
+    int k;
+    if (!pool->has_cpus || here == pool->placed_for)
+        return;
+    for (k = 0; k < pool->workers; ++k) {
+        if (gt_other_cpu(&pool->cpus, here, k + 1, &one))
+            pthread_setaffinity_np(pool->worker[k].thread, sizeof one, &one);
+    }
+    pool->placed_for = here;
+#else
+    (void)pool;
+#endif
+}
+
+/* The batch on the pool's first threads - 1 workers and the caller, who holds pool->in_use. */
+static void gt_run_on_pool(gt_pool *pool, gt_share *share, int threads)
+{
+    int busy = 1;
+    gt_place_workers(pool);
+    pthread_mutex_lock(&pool->lock);
+    pool->share = share;
+    pool->wanted = threads - 1;
+    pool->active = threads - 1;
+    ++pool->generation;
+    pthread_cond_broadcast(&pool->wake);
+    pthread_mutex_unlock(&pool->lock);
+    gt_take_chunks(share);
+    /* polled, as gt_join: each worker is at most a chunk from done */
+    while (busy) {
+        pthread_mutex_lock(&pool->lock);
+        busy = pool->active > 0;
+        pthread_mutex_unlock(&pool->lock);
+        if (busy)
+            sched_yield();
+    }
+}
+
+static void gt_run(const gt_job *job, int n, int threads, gt_pool *pool)
 {
     gt_share share;
     pthread_t workers[GT_BATCH_MAX_THREADS];
@@ -178,6 +300,13 @@ static void gt_run(const gt_job *job, int n, int threads)
     share.job = job;
     share.n = n;
     share.next = 0;
+    if (pool != NULL && pthread_mutex_trylock(&pool->in_use) == 0) {
+        gt_run_on_pool(pool, &share, threads <= pool->workers + 1 ? threads : pool->workers + 1);
+        pthread_mutex_unlock(&pool->in_use);
+        pthread_mutex_destroy(&share.lock);
+        return;
+    }
+    /* no pool, or one busy with another caller's batch: threads of this call's own */
 #if defined(__linux__)
     share.has_cpus = sched_getaffinity(0, sizeof share.cpus, &share.cpus) == 0;
 #endif
@@ -205,7 +334,7 @@ static gt_job gt_empty_job(gt_job_kind kind, gt_status status[])
     return job;
 }
 
-gt_status gt_ik_batch(const double poses[][5], int n, int mode, int threads, gt_solution solutions[], gt_status status[],
+static gt_status gt_ik_batch_on(gt_pool *pool, const double poses[][5], int n, int mode, int threads, gt_solution solutions[], gt_status status[],
                       int link[])
 {
     gt_job job;
@@ -216,11 +345,11 @@ gt_status gt_ik_batch(const double poses[][5], int n, int mode, int threads, gt_
     job.mode = mode;
     job.solutions = solutions;
     job.link = link;
-    gt_run(&job, n, threads);
+    gt_run(&job, n, threads, pool);
     return GT_OK;
 }
 
-gt_status gt_ik_all_batch(const double poses[][5], int n, int threads, gt_solution solutions[][GT_MAX_SOLUTIONS],
+static gt_status gt_ik_all_batch_on(gt_pool *pool, const double poses[][5], int n, int threads, gt_solution solutions[][GT_MAX_SOLUTIONS],
                           int count[], gt_status status[], int link[])
 {
     gt_job job;
@@ -232,7 +361,7 @@ gt_status gt_ik_all_batch(const double poses[][5], int n, int threads, gt_soluti
     job.all_solutions = solutions;
     job.count = count;
     job.link = link;
-    gt_run(&job, n, threads);
+    gt_run(&job, n, threads, pool);
     return GT_OK;
 }
 
@@ -251,7 +380,7 @@ gt_status gt_ik_track_batch(const double poses[][5], int n, int mode, double bet
     return GT_OK;
 }
 
-gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solutions[], int n, int threads,
+static gt_status gt_jacobians_batch_on(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, int threads,
                              double j5x5[][25], double j5x6[][30], gt_status status[])
 {
     gt_job job;
@@ -262,11 +391,11 @@ gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solution
     job.given = solutions;
     job.j5x5 = j5x5;
     job.j5x6 = j5x6;
-    gt_run(&job, n, threads);
+    gt_run(&job, n, threads, pool);
     return GT_OK;
 }
 
-gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solutions[], int n, int threads,
+static gt_status gt_limit_margins_batch_on(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, int threads,
                                  double margins[][GT_LIMIT_COUNT], gt_status status[])
 {
     gt_job job;
@@ -276,7 +405,7 @@ gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solu
     job.poses = poses;
     job.given = solutions;
     job.margins = margins;
-    gt_run(&job, n, threads);
+    gt_run(&job, n, threads, pool);
     return GT_OK;
 }
 
@@ -299,7 +428,7 @@ gt_status gt_fk_track_batch(const double q[][5], int n, const double guess6[6], 
     return GT_OK;
 }
 
-gt_status gt_constraints_batch(const double poses6[][6], const double q[][5], int n, int threads, double phi[][6],
+static gt_status gt_constraints_batch_on(gt_pool *pool, const double poses6[][6], const double q[][5], int n, int threads, double phi[][6],
                                double dphi_dpose[][36], double dphi_dq[][30], gt_status status[])
 {
     gt_job job;
@@ -311,6 +440,136 @@ gt_status gt_constraints_batch(const double poses6[][6], const double q[][5], in
     job.phi = phi;
     job.dphi_dpose = dphi_dpose;
     job.dphi_dq = dphi_dq;
-    gt_run(&job, n, threads);
+    gt_run(&job, n, threads, pool);
+    return GT_OK;
+}
+
+gt_status gt_ik_batch(const double poses[][5], int n, int mode, int threads, gt_solution solutions[], gt_status status[],
+                      int link[])
+{
+    return gt_ik_batch_on(NULL, poses, n, mode, threads, solutions, status, link);
+}
+
+gt_status gt_pool_ik_batch(gt_pool *pool, const double poses[][5], int n, int mode, gt_solution solutions[], gt_status status[], int link[])
+{
+    return pool == NULL ? GT_INVALID_INPUT : gt_ik_batch_on(pool, poses, n, mode, pool->threads, solutions, status, link);
+}
+
+gt_status gt_ik_all_batch(const double poses[][5], int n, int threads, gt_solution solutions[][GT_MAX_SOLUTIONS],
+                          int count[], gt_status status[], int link[])
+{
+    return gt_ik_all_batch_on(NULL, poses, n, threads, solutions, count, status, link);
+}
+
+gt_status gt_pool_ik_all_batch(gt_pool *pool, const double poses[][5], int n, gt_solution solutions[][GT_MAX_SOLUTIONS], int count[], gt_status status[], int link[])
+{
+    return pool == NULL ? GT_INVALID_INPUT : gt_ik_all_batch_on(pool, poses, n, pool->threads, solutions, count, status, link);
+}
+
+gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solutions[], int n, int threads,
+                             double j5x5[][25], double j5x6[][30], gt_status status[])
+{
+    return gt_jacobians_batch_on(NULL, poses, solutions, n, threads, j5x5, j5x6, status);
+}
+
+gt_status gt_pool_jacobians_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, double j5x5[][25], double j5x6[][30], gt_status status[])
+{
+    return pool == NULL ? GT_INVALID_INPUT : gt_jacobians_batch_on(pool, poses, solutions, n, pool->threads, j5x5, j5x6, status);
+}
+
+gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solutions[], int n, int threads,
+                                 double margins[][GT_LIMIT_COUNT], gt_status status[])
+{
+    return gt_limit_margins_batch_on(NULL, poses, solutions, n, threads, margins, status);
+}
+
+gt_status gt_pool_limit_margins_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, double margins[][GT_LIMIT_COUNT], gt_status status[])
+{
+    return pool == NULL ? GT_INVALID_INPUT : gt_limit_margins_batch_on(pool, poses, solutions, n, pool->threads, margins, status);
+}
+
+gt_status gt_constraints_batch(const double poses6[][6], const double q[][5], int n, int threads, double phi[][6],
+                               double dphi_dpose[][36], double dphi_dq[][30], gt_status status[])
+{
+    return gt_constraints_batch_on(NULL, poses6, q, n, threads, phi, dphi_dpose, dphi_dq, status);
+}
+
+gt_status gt_pool_constraints_batch(gt_pool *pool, const double poses6[][6], const double q[][5], int n, double phi[][6], double dphi_dpose[][36], double dphi_dq[][30], gt_status status[])
+{
+    return pool == NULL ? GT_INVALID_INPUT : gt_constraints_batch_on(pool, poses6, q, n, pool->threads, phi, dphi_dpose, dphi_dq, status);
+}
+
+/* the bytes a pool of threads (1..GT_BATCH_MAX_THREADS) takes */
+static size_t gt_pool_bytes(int threads)
+{
+    return sizeof(gt_pool) + (size_t)(threads - 1) * sizeof(gt_pool_worker_slot);
+}
+
+gt_status gt_pool_size(int threads, int *bytes)
+{
+    if (bytes == NULL)
+        return GT_INVALID_INPUT;
+    *bytes = 0;
+    if (threads < 1)
+        return GT_INVALID_INPUT;
+    *bytes = (int)gt_pool_bytes(threads < GT_BATCH_MAX_THREADS ? threads : GT_BATCH_MAX_THREADS);
+    return GT_OK;
+}
+
+gt_status gt_pool_start(gt_pool *pool, int bytes, int threads)
+{
+    int k, ok;
+    if (pool == NULL || threads < 1 || (uintptr_t)pool % GT_POOL_ALIGNMENT != 0)
+        return GT_INVALID_INPUT;
+    if (threads > GT_BATCH_MAX_THREADS)
+        threads = GT_BATCH_MAX_THREADS;
+    if (bytes < 0 || (size_t)bytes < gt_pool_bytes(threads))
+        return GT_INVALID_INPUT;
+    ok = pthread_mutex_init(&pool->lock, NULL) == 0;
+    if (ok && pthread_mutex_init(&pool->in_use, NULL) != 0) {
+        pthread_mutex_destroy(&pool->lock);
+        ok = 0;
+    }
+    if (ok && pthread_cond_init(&pool->wake, NULL) != 0) {
+        pthread_mutex_destroy(&pool->in_use);
+        pthread_mutex_destroy(&pool->lock);
+        ok = 0;
+    }
+    if (!ok)
+        return GT_INVALID_INPUT;
+    pool->share = NULL;
+    pool->generation = 0;
+    pool->active = pool->wanted = pool->quit = 0;
+    pool->threads = threads;
+    pool->workers = 0;
+#if defined(__linux__)
+    pool->has_cpus = sched_getaffinity(0, sizeof pool->cpus, &pool->cpus) == 0;
+    pool->placed_for = -1;
+#endif
+    /* a worker that cannot be started is not an error: the caller takes its chunks */
+    for (k = 0; k < threads - 1; ++k) {
+        pool->worker[k].pool = pool;
+        pool->worker[k].index = k;
+        if (pthread_create(&pool->worker[k].thread, NULL, gt_pool_worker, &pool->worker[k]) != 0)
+            break;
+        ++pool->workers;
+    }
+    return GT_OK;
+}
+
+gt_status gt_pool_stop(gt_pool *pool)
+{
+    int k;
+    if (pool == NULL)
+        return GT_INVALID_INPUT;
+    pthread_mutex_lock(&pool->lock);
+    pool->quit = 1;
+    pthread_cond_broadcast(&pool->wake);
+    pthread_mutex_unlock(&pool->lock);
+    for (k = 0; k < pool->workers; ++k)
+        pthread_join(pool->worker[k].thread, NULL);
+    pthread_cond_destroy(&pool->wake);
+    pthread_mutex_destroy(&pool->in_use);
+    pthread_mutex_destroy(&pool->lock);
     return GT_OK;
 }

@@ -9,7 +9,10 @@
  * same garbage first, must give exactly (memcmp) what it gives on 1 thread. Then four threads of
  * the caller's run all six batch functions at once (the threaded ones on 3 threads each), each
  * into its own outputs, and must give the same again: the library keeps no shared mutable
- * state. Exit 1, naming the function and thread count, on a difference; TSan reports any race. */
+ * state. The same on pools (gt_pool_start) of 2, 3 and 8 threads, each used REPEATS times
+ * and for a batch shorter than its workers, and by the four callers at once on one pool
+ * (one batch runs on it, the others start threads of their own). Exit 1, naming the function
+ * and thread count, on a difference; TSan reports any race. */
 #define _POSIX_C_SOURCE 200112L
 #include <math.h>
 #include <pthread.h>
@@ -198,34 +201,41 @@ static void expect(int ok, const char *function, int threads, const char *what)
     printf("FAIL %s on %d threads: %s differs from the 1-thread result\n", function, threads, what);
 }
 
-static void run_ik(const inputs *in, outputs *o, int threads)
+/* Each run_ function calls its batch function on threads, or on pool (its threads) when not NULL. */
+static void run_ik(const inputs *in, outputs *o, int threads, gt_pool *pool)
 {
-    if (gt_ik_batch(CONST5(in->poses), in->n, 3, threads, o->ik, o->ik_status, o->ik_link) != GT_OK) {
+    if ((pool ? gt_pool_ik_batch(pool, CONST5(in->poses), in->n, 3, o->ik, o->ik_status, o->ik_link)
+              : gt_ik_batch(CONST5(in->poses), in->n, 3, threads, o->ik, o->ik_status, o->ik_link)) != GT_OK) {
         printf("FAIL gt_ik_batch refused a valid call\n");
         ++failures;
     }
 }
 
-static void run_ik_all(const inputs *in, outputs *o, int threads)
+static void run_ik_all(const inputs *in, outputs *o, int threads, gt_pool *pool)
 {
-    if (gt_ik_all_batch(CONST5(in->poses), in->n, threads, o->all, o->all_count, o->all_status, o->all_link) != GT_OK) {
+    if ((pool ? gt_pool_ik_all_batch(pool, CONST5(in->poses), in->n, o->all, o->all_count, o->all_status, o->all_link)
+              : gt_ik_all_batch(CONST5(in->poses), in->n, threads, o->all, o->all_count, o->all_status, o->all_link))
+        != GT_OK) {
         printf("FAIL gt_ik_all_batch refused a valid call\n");
         ++failures;
     }
 }
 
-static void run_jacobians(const inputs *in, outputs *o, int threads)
+static void run_jacobians(const inputs *in, outputs *o, int threads, gt_pool *pool)
 {
-    if (gt_jacobians_batch(CONST5(in->poses), in->given, in->n, threads, o->j5, o->j6, o->jac_status) != GT_OK) {
+    if ((pool ? gt_pool_jacobians_batch(pool, CONST5(in->poses), in->given, in->n, o->j5, o->j6, o->jac_status)
+              : gt_jacobians_batch(CONST5(in->poses), in->given, in->n, threads, o->j5, o->j6, o->jac_status)) != GT_OK) {
         printf("FAIL gt_jacobians_batch refused a valid call\n");
         ++failures;
     }
 }
 
-static void run_constraints(const inputs *in, outputs *o, int threads)
+static void run_constraints(const inputs *in, outputs *o, int threads, gt_pool *pool)
 {
-    if (gt_constraints_batch(CONST6(in->poses6), CONST5(in->q), in->n, threads, o->phi, o->dpose, o->dq, o->con_status)
-        != GT_OK) {
+    if ((pool ? gt_pool_constraints_batch(pool, CONST6(in->poses6), CONST5(in->q), in->n, o->phi, o->dpose, o->dq,
+                                          o->con_status)
+              : gt_constraints_batch(CONST6(in->poses6), CONST5(in->q), in->n, threads, o->phi, o->dpose, o->dq,
+                                     o->con_status)) != GT_OK) {
         printf("FAIL gt_constraints_batch refused a valid call\n");
         ++failures;
     }
@@ -240,13 +250,21 @@ static void run_tracking(const inputs *in, outputs *o)
     }
 }
 
-static void run_all(const inputs *in, outputs *o, int threads)
+static void run_all(const inputs *in, outputs *o, int threads, gt_pool *pool)
 {
-    run_ik(in, o, threads);
-    run_ik_all(in, o, threads);
-    run_jacobians(in, o, threads);
-    run_constraints(in, o, threads);
+    run_ik(in, o, threads, pool);
+    run_ik_all(in, o, threads, pool);
+    run_jacobians(in, o, threads, pool);
+    run_constraints(in, o, threads, pool);
     run_tracking(in, o);
+}
+
+static void run_threaded(const inputs *in, outputs *o, int threads, gt_pool *pool)
+{
+    run_ik(in, o, threads, pool);
+    run_ik_all(in, o, threads, pool);
+    run_jacobians(in, o, threads, pool);
+    run_constraints(in, o, threads, pool);
 }
 
 /* each of o's outputs against the reference's; the tracking ones when with_tracking */
@@ -288,13 +306,109 @@ static int count_ok(const gt_status *status, int n)
 typedef struct {
     const inputs *in;
     outputs out;
+    gt_pool *pool; /* shared by the callers, or NULL */
 } caller_job;
 
 static void *caller(void *argument)
 {
     caller_job *job = (caller_job *)argument;
-    run_all(job->in, &job->out, 3);
+    run_all(job->in, &job->out, 3, job->pool);
     return NULL;
+}
+
+/* the callers' threads at once, each into its own outputs, on pool when not NULL */
+static void run_callers(const inputs *in, const outputs *reference, gt_pool *pool)
+{
+    caller_job jobs[CALLERS];
+    pthread_t callers[CALLERS];
+    int k, started[CALLERS];
+    for (k = 0; k < CALLERS; ++k) {
+        jobs[k].in = in;
+        jobs[k].pool = pool;
+        allocate_outputs(&jobs[k].out, in->n);
+        started[k] = pthread_create(&callers[k], NULL, caller, &jobs[k]) == 0;
+        if (!started[k]) caller(&jobs[k]);
+    }
+    for (k = 0; k < CALLERS; ++k) {
+        if (started[k]) pthread_join(callers[k], NULL);
+        compare(reference, &jobs[k].out, in->n, 3, 1);
+        free_outputs(&jobs[k].out);
+    }
+}
+
+/* a pool of threads in memory of its own, or NULL (a failure counted) */
+static gt_pool *start_pool(int threads)
+{
+    int bytes = 0;
+    gt_pool *pool;
+    if (gt_pool_size(threads, &bytes) != GT_OK || bytes <= 0) {
+        printf("FAIL gt_pool_size(%d) refused\n", threads);
+        ++failures;
+        return NULL;
+    }
+    pool = (gt_pool *)allocate((size_t)bytes);
+    if (gt_pool_start(pool, bytes, threads) != GT_OK) {
+        printf("FAIL gt_pool_start(%d) refused\n", threads);
+        ++failures;
+        free(pool);
+        return NULL;
+    }
+    return pool;
+}
+
+static void stop_pool(gt_pool *pool, int threads)
+{
+    expect(gt_pool_stop(pool) == GT_OK, "gt_pool_stop", threads, "status");
+    free(pool);
+}
+
+/* pools of each thread count: used repeats times, then for a batch of fewer chunks than workers */
+static void run_pools(const inputs *in, const outputs *reference, const int *thread_counts, int counts, int repeats)
+{
+    int t, r;
+    for (t = 0; t < counts; ++t) {
+        gt_pool *pool = start_pool(thread_counts[t]);
+        inputs short_batch = *in;
+        outputs out;
+        if (pool == NULL)
+            continue;
+        for (r = 0; r < repeats; ++r) {
+            allocate_outputs(&out, in->n);
+            run_threaded(in, &out, 0, pool);
+            compare(reference, &out, in->n, thread_counts[t], 0);
+            free_outputs(&out);
+        }
+        short_batch.n = in->n < 20 ? in->n : 20; /* 2 chunks */
+        allocate_outputs(&out, in->n);
+        run_threaded(&short_batch, &out, 0, pool);
+        compare(reference, &out, short_batch.n, thread_counts[t], 0);
+        free_outputs(&out);
+        stop_pool(pool, thread_counts[t]);
+    }
+}
+
+/* what the pool functions refuse */
+static void check_pool_refusals(const inputs *in)
+{
+    int bytes = -1;
+    char *memory;
+    outputs out;
+    expect(gt_pool_size(0, &bytes) == GT_INVALID_INPUT && bytes == 0, "gt_pool_size", 0, "refusal");
+    expect(gt_pool_size(2, NULL) == GT_INVALID_INPUT, "gt_pool_size", 2, "refusal of NULL");
+    expect(gt_pool_size(2, &bytes) == GT_OK && bytes > 0, "gt_pool_size", 2, "size");
+    memory = (char *)allocate((size_t)bytes + 1);
+    expect(gt_pool_start(NULL, bytes, 2) == GT_INVALID_INPUT, "gt_pool_start", 2, "refusal of NULL");
+    expect(gt_pool_start((gt_pool *)memory, bytes - 1, 2) == GT_INVALID_INPUT, "gt_pool_start", 2,
+           "refusal of too little memory");
+    expect(gt_pool_start((gt_pool *)memory, bytes, 0) == GT_INVALID_INPUT, "gt_pool_start", 0, "refusal");
+    expect(gt_pool_start((gt_pool *)(void *)(memory + 1), bytes, 2) == GT_INVALID_INPUT, "gt_pool_start", 2,
+           "refusal of misaligned memory");
+    free(memory);
+    expect(gt_pool_stop(NULL) == GT_INVALID_INPUT, "gt_pool_stop", 0, "refusal of NULL");
+    allocate_outputs(&out, in->n);
+    expect(gt_pool_ik_batch(NULL, CONST5(in->poses), in->n, 3, out.ik, out.ik_status, out.ik_link)
+           == GT_INVALID_INPUT, "gt_pool_ik_batch", 0, "refusal of NULL");
+    free_outputs(&out);
 }
 
 int main(int argc, char **argv)
@@ -303,41 +417,34 @@ int main(int argc, char **argv)
     const int n = argc > 1 ? atoi(argv[1]) : 500, repeats = argc > 2 ? atoi(argv[2]) : 3;
     inputs in;
     outputs reference, out;
-    caller_job jobs[CALLERS];
-    pthread_t callers[CALLERS];
-    int t, r, k, started[CALLERS];
+    gt_pool *shared;
+    int t, r;
     if (n < 1 || repeats < 1) {
         printf("usage: batch_threads_driver [N [REPEATS]]\n");
         return 2;
     }
     make_inputs(&in, n);
     allocate_outputs(&reference, n);
-    run_all(&in, &reference, 1);
+    run_all(&in, &reference, 1, NULL);
     for (t = 0; t < 3; ++t) {
         for (r = 0; r < repeats; ++r) {
             allocate_outputs(&out, n);
-            run_ik(&in, &out, thread_counts[t]);
-            run_ik_all(&in, &out, thread_counts[t]);
-            run_jacobians(&in, &out, thread_counts[t]);
-            run_constraints(&in, &out, thread_counts[t]);
+            run_threaded(&in, &out, thread_counts[t], NULL);
             compare(&reference, &out, n, thread_counts[t], 0);
             free_outputs(&out);
         }
     }
-    /* the callers' threads at once */
-    for (k = 0; k < CALLERS; ++k) {
-        jobs[k].in = &in;
-        allocate_outputs(&jobs[k].out, n);
-        started[k] = pthread_create(&callers[k], NULL, caller, &jobs[k]) == 0;
-        if (!started[k]) caller(&jobs[k]);
+    run_callers(&in, &reference, NULL);
+    run_pools(&in, &reference, thread_counts, 3, repeats);
+    shared = start_pool(3);
+    if (shared != NULL) {
+        run_callers(&in, &reference, shared);
+        stop_pool(shared, 3);
     }
-    for (k = 0; k < CALLERS; ++k) {
-        if (started[k]) pthread_join(callers[k], NULL);
-        compare(&reference, &jobs[k].out, n, 3, 1);
-        free_outputs(&jobs[k].out);
-    }
-    printf("batch_threads_driver: %d poses, threads 2, 3, 8 x %d and %d callers at once: %d comparisons, %d failures; "
-           "rows ok: ik %d, ik_all %d, jacobians %d, constraints %d, ik_track %d, fk_track %d\n",
+    check_pool_refusals(&in);
+    printf("batch_threads_driver: %d poses, threads 2, 3, 8 x %d and %d callers at once, on threads and on pools: "
+           "%d comparisons, %d failures; rows ok: ik %d, ik_all %d, jacobians %d, constraints %d, ik_track %d, "
+           "fk_track %d\n",
            n, repeats, CALLERS, compared, failures, count_ok(reference.ik_status, n), count_ok(reference.all_status, n),
            count_ok(reference.jac_status, n), count_ok(reference.con_status, n), count_ok(reference.track_status, n),
            count_ok(reference.fk_status, n));
