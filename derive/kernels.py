@@ -190,8 +190,15 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
     # derivative below is written with -1/pivot (the carts' 1/u_x, 1/q4, 1/q5): no negation left.
     half_pivots = {"A": g["A_cart"], "B": g["B_cart"], "C": -q4, "D": g["D_cart"], "F": -q5}
     minus_inv = {name: safe_inverse(-p) for name, p in half_pivots.items()}
+    # X moves the platform and every cart alike, so dq/dX = (1, 1, 1, 0, 0) and d(beta)/dX = 0
+    # exactly where the pivots are regular (as the caller checks); implicit differentiation
+    # would give them as u_x / u_x and its rounding, at the cost of 26 operations
+    x_col = POSE6.index(X)
     j6 = []
     for col in range(len(POSE6)):
+        if col == x_col:
+            j6.append([sp.Integer(1)] * 3 + [sp.Integer(0)] * 2)
+            continue
         dq1 = g["A"][col] * minus_inv["A"]
         dq2 = g["B"][col] * minus_inv["B"]
         dq3 = g["D"][col] * minus_inv["D"]
@@ -206,7 +213,8 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
     j5x5 = [[None] * 5 for _ in range(5)]
     for col, var in enumerate((X, Y, Z, alpha, gamma)):
         pose6_col = POSE6.index(var)
-        dbeta = (g["D_cart"] * g["E"][pose6_col] - g["D"][pose6_col] * g["E_cart"]) * safe_inverse(half_det)
+        dbeta = (0 if var == X else
+                 (g["D_cart"] * g["E"][pose6_col] - g["D"][pose6_col] * g["E_cart"]) * safe_inverse(half_det))
         for row in range(5):
             j5x5[row][col] = j5x6[row][pose6_col] + j5x6[row][beta_col] * dbeta
     return Kernel(
