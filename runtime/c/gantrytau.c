@@ -855,20 +855,30 @@ static gt_status gt_mark_limits(const double pose_trig[9], double cb, double sb,
 
 static int gt_arm3_side(const gt_arm3_root *root) { return root->q3 > root->x_d ? 1 : 0; }
 
-/* q1..q5 for a polished root and cart choices; 0 or the unreachable link. */
-static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root, int mode, gt_solution *solution,
-                            int *link)
+/* The actuator kernel at a polished root for cart signs (sign1, sign2). */
+static void gt_actuators_at(const double pose_trig[9], const gt_arm3_root *root, double sign1, double sign2,
+                            double out[GT_ACTUATORS_SIZE])
 {
-    double trig[9], signs[2], out[GT_ACTUATORS_SIZE];
+    double trig[9], signs[2];
     gt_trig_with_beta(pose_trig, root->cb, root->sb, trig);
-    signs[0] = (mode & 4) ? 1.0 : -1.0;
-    signs[1] = (mode & 2) ? 1.0 : -1.0;
+    signs[0] = sign1;
+    signs[1] = sign2;
     gt_kernel_actuators(trig, signs, &root->q3, out);
-    if (out[GT_ACTUATORS_RADICAND_A] < 0.0) {
+}
+
+/* q1..q5 for a polished root and cart choices (mode) from the actuator kernel's outputs: q1 from
+ * out1 (computed with the mode's sign1), q2 and q4 from out2 (with its sign2; each output depends
+ * on its own sign alone, and q5 and the radicands on neither); 0 or the unreachable link. */
+static int gt_solution_from(const double pose_trig[9], const gt_arm3_root *root, int mode, const double *out1,
+                            const double *out2, gt_solution *solution, int *link)
+{
+    const double q[5] = { out1[GT_ACTUATORS_Q1], out2[GT_ACTUATORS_Q2], root->q3, out2[GT_ACTUATORS_Q4],
+                          out2[GT_ACTUATORS_Q5] };
+    if (out2[GT_ACTUATORS_RADICAND_A] < 0.0) {
         *link = GT_LINK_A;
         return 0;
     }
-    if (out[GT_ACTUATORS_RADICAND_B] < 0.0) {
+    if (out2[GT_ACTUATORS_RADICAND_B] < 0.0) {
         *link = GT_LINK_B;
         return 0;
     }
@@ -876,22 +886,22 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
      * or a telescopic length beyond it is that link's failure (this is the finiteness check
      * too; within the range of the pose none can overflow) */
     {
-        static const int index[4] = { GT_ACTUATORS_Q1, GT_ACTUATORS_Q2, GT_ACTUATORS_Q4, GT_ACTUATORS_Q5 };
+        static const int index[4] = { 0, 1, 3, 4 }; /* q1, q2, q4, q5 */
         static const int links[4] = { GT_LINK_A, GT_LINK_B, GT_LINK_C, GT_LINK_F };
         int i;
         for (i = 0; i < 4; ++i) {
-            if (!(fabs(out[index[i]]) <= GT_MAX_LENGTH)) {
+            if (!(fabs(q[index[i]]) <= GT_MAX_LENGTH)) {
                 *link = links[i];
                 return 0;
             }
         }
     }
     solution->beta = root->beta;
-    solution->q[0] = out[GT_ACTUATORS_Q1];
-    solution->q[1] = out[GT_ACTUATORS_Q2];
-    solution->q[2] = root->q3;
-    solution->q[3] = out[GT_ACTUATORS_Q4];
-    solution->q[4] = out[GT_ACTUATORS_Q5];
+    solution->q[0] = q[0];
+    solution->q[1] = q[1];
+    solution->q[2] = q[2];
+    solution->q[3] = q[3];
+    solution->q[4] = q[4];
     solution->mode = mode;
     solution->limit = GT_LIMIT_NONE;
     solution->excess = 0.0;
@@ -902,6 +912,15 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
     solution->trig[4] = root->cb;
     solution->trig[5] = root->sb; /* the angles they belong to: gt_keep_angles, once solved */
     return 1;
+}
+
+/* q1..q5 for a polished root and cart choices; 0 or the unreachable link. */
+static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root, int mode, gt_solution *solution,
+                            int *link)
+{
+    double out[GT_ACTUATORS_SIZE];
+    gt_actuators_at(pose_trig, root, (mode & 4) ? 1.0 : -1.0, (mode & 2) ? 1.0 : -1.0, out);
+    return gt_solution_from(pose_trig, root, mode, out, out, solution, link);
 }
 
 /* All zero but for the limit: none. Field by field: a copy of a cleared constant made the IK 4%
@@ -1002,14 +1021,18 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
     }
     for (i = 0; i < n_roots; ++i) {
         const int side = gt_arm3_side(&roots[i]);
+        double out[2][GT_ACTUATORS_SIZE]; /* the kernel with both signs -1, and both +1: every mode's */
+        const int first = n; /* this root's first solution (roots differ in beta by GT_ROOT_MERGE) */
+        gt_actuators_at(trig, &roots[i], -1.0, -1.0, out[0]);
+        gt_actuators_at(trig, &roots[i], 1.0, 1.0, out[1]);
         for (cart1 = 0; cart1 < 2; ++cart1) {
             for (cart2 = 0; cart2 < 2; ++cart2) {
                 const int mode = cart1 * 4 + cart2 * 2 + side;
                 int bad_link = GT_LINK_NONE;
-                if (gt_fill_solution(trig, &roots[i], mode, &solutions[n], &bad_link)) {
+                if (gt_solution_from(trig, &roots[i], mode, out[cart1], out[cart2], &solutions[n], &bad_link)) {
                     /* a radicand of exactly zero gives one solution, not two */
                     int j, duplicate = 0;
-                    for (j = 0; j < n; ++j) {
+                    for (j = first; j < n; ++j) {
                         if (solutions[j].beta == solutions[n].beta && solutions[j].q[0] == solutions[n].q[0]
                             && solutions[j].q[1] == solutions[n].q[1]) duplicate = 1;
                     }
