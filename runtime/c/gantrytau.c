@@ -855,8 +855,10 @@ static gt_status gt_mark_limits(const double pose_trig[9], double cb, double sb,
 
 static int gt_arm3_side(const gt_arm3_root *root) { return root->q3 > root->x_d ? 1 : 0; }
 
-/* The actuator kernel at a polished root for cart signs (sign1, sign2). */
-static void gt_actuators_at(const double pose_trig[9], const gt_arm3_root *root, double sign1, double sign2,
+/* The actuator kernel at a polished root for cart signs (sign1, sign2). Out of line, and the
+ * kernel's one call site: called from three places, gcc left the kernel itself out of line,
+ * and tracking was 5-8% slower. */
+GT_NOINLINE static void gt_actuators_at(const double pose_trig[9], const gt_arm3_root *root, double sign1, double sign2,
                             double out[GT_ACTUATORS_SIZE])
 {
     double trig[9], signs[2];
@@ -1003,7 +1005,7 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
 {
     double trig[9];
     gt_arm3_root roots[GT_MAX_BETA_ROOTS];
-    int n_roots, i, cart1, cart2, n = 0, failed_link = GT_LINK_NONE;
+    int n_roots, i, k, cart1, cart2, n = 0, failed_link = GT_LINK_NONE;
     gt_set_link(link, GT_LINK_NONE);
     if (solutions == NULL || count == NULL) return GT_INVALID_INPUT;
     *count = 0;
@@ -1023,8 +1025,7 @@ gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTION
         const int side = gt_arm3_side(&roots[i]);
         double out[2][GT_ACTUATORS_SIZE]; /* the kernel with both signs -1, and both +1: every mode's */
         const int first = n; /* this root's first solution (roots differ in beta by GT_ROOT_MERGE) */
-        gt_actuators_at(trig, &roots[i], -1.0, -1.0, out[0]);
-        gt_actuators_at(trig, &roots[i], 1.0, 1.0, out[1]);
+        for (k = 0; k < 2; ++k) gt_actuators_at(trig, &roots[i], k ? 1.0 : -1.0, k ? 1.0 : -1.0, out[k]);
         for (cart1 = 0; cart1 < 2; ++cart1) {
             for (cart2 = 0; cart2 < 2; ++cart2) {
                 const int mode = cart1 * 4 + cart2 * 2 + side;
