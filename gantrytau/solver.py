@@ -475,20 +475,31 @@ class PythonSolver:
         roots.sort(key=lambda r: r.beta)
         return roots
 
-    def _fill_solution(self, pose_trig, root, mode):
-        """(solution, link): solution = (beta, [q1..q5], mode) or None with the unreachable link."""
-        trig = _trig_with_beta(pose_trig, root.cb, root.sb)
-        signs = [1.0 if mode & 4 else -1.0, 1.0 if mode & 2 else -1.0]
-        out = self.kernels.actuators(trig, signs, [root.q3])
-        if out.radicand_a < 0.0:
+    def _actuators_at(self, pose_trig, root, sign1, sign2):
+        """The actuator kernel at a polished root for cart signs (sign1, sign2)."""
+        return self.kernels.actuators(_trig_with_beta(pose_trig, root.cb, root.sb), [sign1, sign2], [root.q3])
+
+    @staticmethod
+    def _solution_from(root, mode, out1, out2):
+        """(solution, link) from the actuator kernel's outputs, as C's gt_solution_from: q1 from
+        out1 (the mode's sign1), q2 and q4 from out2 (its sign2; each output depends on its own
+        sign alone, q5 and the radicands on neither). solution = (beta, [q1..q5], mode) or None
+        with the unreachable link."""
+        if out2.radicand_a < 0.0:
             return None, LINK_A
-        if out.radicand_b < 0.0:
+        if out2.radicand_b < 0.0:
             return None, LINK_B
+        q = [out1.q1, out2.q2, root.q3, out2.q4, out2.q5]
         # every output within the input range, so it can be passed back in (and so finite)
-        for value, link in ((out.q1, LINK_A), (out.q2, LINK_B), (out.q4, LINK_C), (out.q5, LINK_F)):
+        for value, link in ((q[0], LINK_A), (q[1], LINK_B), (q[3], LINK_C), (q[4], LINK_F)):
             if not abs(value) <= MAX_LENGTH:
                 return None, link
-        return (root.beta, [out.q1, out.q2, root.q3, out.q4, out.q5], mode), LINK_NONE
+        return (root.beta, q, mode), LINK_NONE
+
+    def _fill_solution(self, pose_trig, root, mode):
+        """(solution, link): solution = (beta, [q1..q5], mode) or None with the unreachable link."""
+        out = self._actuators_at(pose_trig, root, 1.0 if mode & 4 else -1.0, 1.0 if mode & 2 else -1.0)
+        return self._solution_from(root, mode, out, out)
 
     def _check_limits(self, pose_trig, root, solution):
         """(limit, excess): the first limit the solution breaks (as C's gt_mark_limits)."""
@@ -514,15 +525,18 @@ class PythonSolver:
         solutions, failed_link = Marked(), LINK_NONE
         for root in roots:
             side = _arm3_side(root)
+            # the kernel with both signs -1, and both +1: every mode's outputs (as C)
+            outs = [self._actuators_at(trig, root, sign, sign) for sign in (-1.0, 1.0)]
+            first = len(solutions)  # this root's first solution (roots differ in beta)
             for cart1 in range(2):
                 for cart2 in range(2):
-                    solution, link = self._fill_solution(trig, root, cart1 * 4 + cart2 * 2 + side)
+                    solution, link = self._solution_from(root, cart1 * 4 + cart2 * 2 + side, outs[cart1], outs[cart2])
                     if solution is None:
                         if failed_link == LINK_NONE:
                             failed_link = link
                         continue
                     if any(s[0] == solution[0] and s[1][0] == solution[1][0] and s[1][1] == solution[1][1]
-                           for s in solutions):
+                           for s in solutions[first:]):
                         continue
                     solutions.marks.append(self._check_limits(trig, root, solution))
                     solutions.append(solution)
