@@ -305,6 +305,7 @@ FUNCTIONS = {
 _BATCH_RULES = ("Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose "
                 "function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that "
                 "may not be NULL.")
+_IN_ORDER_RULES = _BATCH_RULES.replace(", threads < 0", "")  # the trajectories: no threads
 _THREAD_RULES = ("threads <= 1 runs in the caller, with no allocation; more share the poses, a chunk at a "
                  "time, between the caller and threads - 1 POSIX threads (at most GT_BATCH_MAX_THREADS), and "
                  "the results are the same for any thread count.")
@@ -322,7 +323,7 @@ FUNCTIONS["gantrytau_batch.h"] = (
              (_rows("poses", 5, const=True), _N, Param("mode", "int"), Param("beta_start", "double"),
               _rows("solutions", 0, type_="gt_solution"), _STATUS_ROWS, _LINK_ROWS),
              "gt_ik_track along a trajectory: pose i starts from the beta of the last pose solved before it "
-             "(pose 0 from beta_start). In the caller, one pose after the other. " + _BATCH_RULES),
+             "(pose 0 from beta_start). In the caller, one pose after the other. " + _IN_ORDER_RULES),
     Function("gt_jacobians_batch", "gt_status",
              (_rows("poses", 5, const=True), _rows("solutions", 0, const=True, type_="gt_solution"), _N, _THREADS,
               _rows("j5x5", 25), _rows("j5x6", 30), _STATUS_ROWS),
@@ -333,7 +334,7 @@ FUNCTIONS["gantrytau_batch.h"] = (
               _rows("iterations", 0, type_="int"), _STATUS_ROWS),
              "gt_fk along a trajectory: q[i] starts from the pose of the last q solved before it (q[0] from "
              "guess6, or the home pose when it is NULL). iterations may be NULL. In the caller, one after the "
-             "other. " + _BATCH_RULES),
+             "other. " + _IN_ORDER_RULES),
     Function("gt_limit_margins_batch", "gt_status",
              (_rows("poses", 5, const=True), _rows("solutions", 0, const=True, type_="gt_solution"), _N, _THREADS,
               _rows("margins", "LIMIT_COUNT"), _STATUS_ROWS),
@@ -365,13 +366,15 @@ FUNCTIONS["gantrytau_batch.h"] += (
              "Makes a pool in the caller's memory (bytes of it, aligned for any scalar; gt_pool_size) and starts "
              "its threads - 1 worker threads (threads at most GT_BATCH_MAX_THREADS), kept asleep between the "
              "batch calls on it (gt_pool_ik_batch, ...), which then do not pay for starting threads: tens of "
-             "microseconds each, a tenth of a 1000-pose batch. On Linux each worker is held to another CPU "
-             "than its caller's. A worker that cannot be started is not an error (the caller takes its "
-             "share). GT_INVALID_INPUT, starting nothing, for threads < 1, a NULL or misaligned pool, or "
-             "fewer bytes than gt_pool_size gives."),
+             "microseconds each, a tenth of a 1000-pose batch. On Linux each worker is held to one CPU other "
+             "than its caller's, the next ones after the caller's, chosen again at a batch whose caller is on "
+             "another CPU than the last one's. A worker that cannot be started is not an error: the pool has "
+             "fewer (even none), and the caller takes their share. GT_INVALID_INPUT, starting nothing, for "
+             "threads < 1, a NULL or misaligned pool, fewer bytes than gt_pool_size gives, or when its mutexes "
+             "cannot be made. Start a pool once; a forked child may neither use nor stop its parent's."),
     Function("gt_pool_stop", "gt_status", (_POOL,),
-             "Ends a pool's workers, once no call on it runs; its memory is then the caller's again. "
-             "GT_INVALID_INPUT for NULL."),
+             "Ends a pool's workers, once no call on it runs (and once only; not in a forked child for its "
+             "parent's pool); its memory is then the caller's again. GT_INVALID_INPUT for NULL."),
     *(_pooled(f) for f in FUNCTIONS["gantrytau_batch.h"] if _THREADS in f.params),
 )
 

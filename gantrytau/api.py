@@ -12,12 +12,12 @@ angle. A wrong number of values, or a value that is not a number, is a UserError
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import abi
+from .cpus import available_cpus
 from .errors import UserError
 
 STATUS_NAMES = abi.STATUS_NAMES   # status code -> name
@@ -397,7 +397,7 @@ def _rows(values, width: int, what: str) -> np.ndarray:
 
 def _threads(threads) -> int:
     if threads is None:
-        return os.cpu_count() or 1
+        return available_cpus()
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise UserError(f"threads must be a positive whole number, got {threads!r}")
     return threads

@@ -24,6 +24,7 @@ import numpy as np
 
 from . import abi, resources
 from .compiler import run_compiler
+from .cpus import available_cpus
 from .errors import UserError
 from .limit_check import Marked, Refused
 from .generated.python import kernels
@@ -165,25 +166,22 @@ class CLibrary:
         self._gt_ik, self._gt_ik_track = library.gt_ik, library.gt_ik_track
         self._scratch = _Scratch()
         self._pools, self._pools_lock = {}, threading.Lock()
-        weakref.finalize(self, _stop_pools, library, self._pools)
+        # not at exit: a daemon thread may still be in a batch there, and sleeping workers do
+        # not hold the process up
+        weakref.finalize(self, _stop_pools, library, self._pools).atexit = False
+        _LIBRARIES.add(self)
 
     def _pool(self, threads: int):
         """The library's gt_pool of this many threads, started at the first batch that asks for it
         and kept (its workers asleep between calls); None for one thread, more than the CPUs, or
-        where none starts. A forked child starts its own: the parent's workers are not in it."""
-        if not 2 <= threads <= _cpu_count():  # no idle threads kept past one per CPU
+        where none starts. A forked child starts its own (_forget_pools_in_child)."""
+        threads = min(threads, abi.BATCH_MAX_THREADS)  # C makes no more
+        if not 2 <= threads <= available_cpus():  # no idle threads kept past one per CPU
             return None
         with self._pools_lock:
-            pid, memory = self._pools.get(threads, (None, None))
-            if pid != os.getpid():
-                size = ctypes.c_int()
-                if self.library.gt_pool_size(threads, ctypes.byref(size)) != abi.STATUS["ok"]:
-                    return None
-                memory = (ctypes.c_double * (size.value // 8 + 2))()  # 16-byte aligned: CPython allocates so
-                if self.library.gt_pool_start(memory, ctypes.sizeof(memory), threads) != abi.STATUS["ok"]:
-                    return None
-                self._pools[threads] = (os.getpid(), memory)
-            return memory
+            if threads not in self._pools:
+                self._pools[threads] = _start_pool(self.library, threads)
+            return self._pools[threads].pool
 
     def _on_threads(self, name: str, threads: int, before: tuple, after: tuple) -> None:
         """gt_<name>(*before, threads, *after), on the library's pool of that many threads when
@@ -480,20 +478,49 @@ def _int_pointer(array):
     return array.ctypes.data_as(ctypes.POINTER(ctypes.c_int))
 
 
-def _cpu_count() -> int:
-    """The CPUs this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
+class _Pool:
+    """A started gt_pool: its address (None where it would not start) and the memory it lives in."""
+
+    ALIGNMENT = 16  # what the C asks for (any scalar's) on the platforms built for, or more
+
+    def __init__(self, memory=None, address=None):
+        self.memory, self.pool = memory, address
+
+
+def _start_pool(library, threads: int) -> _Pool:
+    size = ctypes.c_int()
+    if library.gt_pool_size(threads, ctypes.byref(size)) != abi.STATUS["ok"]:
+        return _Pool()
+    memory = ctypes.create_string_buffer(size.value + _Pool.ALIGNMENT)  # aligned by hand below
+    address = ctypes.addressof(memory)
+    address += -address % _Pool.ALIGNMENT
+    if library.gt_pool_start(address, size.value, threads) != abi.STATUS["ok"]:
+        return _Pool()  # remembered: not tried again at every batch
+    return _Pool(memory, ctypes.c_void_p(address))
 
 
 def _stop_pools(library, pools: dict) -> None:
-    """Ends the workers of a library's pools (those this process started)."""
-    for pid, pool in pools.values():
-        if pid == os.getpid():
-            library.gt_pool_stop(pool)
+    """Ends the workers of a library's pools (this process's: a forked child's are cleared)."""
+    for pool in list(pools.values()):
+        if pool.pool is not None:
+            library.gt_pool_stop(pool.pool)
     pools.clear()
+
+
+# every library's pools are its parent's in a forked child, whose threads are not in it (a
+# batch on them would wait for ever): the child forgets them, and its lock, which another
+# thread may have held at the fork
+_LIBRARIES: weakref.WeakSet = weakref.WeakSet()
+
+
+def _forget_pools_in_child() -> None:
+    for library in list(_LIBRARIES):
+        library._pools_lock = threading.Lock()
+        library._pools.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pools_in_child)
 
 
 def _batch_call(status: int, name: str) -> None:

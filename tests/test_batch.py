@@ -201,6 +201,7 @@ def test_the_principal_fast_path_equals_the_full_search(tmp_path):
     assert all(int(counts[name]) > 10000 for name in ("ok", "unreachable", "no_solution_for_mode")), counts
 
 
+@pytest.mark.skipif(__import__("gantrytau.cpus").cpus.available_cpus() < 2, reason="a pool needs 2 CPUs")
 def test_a_pool_is_kept_per_thread_count_and_gives_the_same_arrays(c):
     """Threaded batches run on the library's gt_pool (workers kept between calls), made once per
     thread count; its answers are those of one thread, batch after batch."""

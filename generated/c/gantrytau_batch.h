@@ -47,7 +47,7 @@ gt_status gt_ik_all_batch(const double poses[][5], int n, int threads, gt_soluti
  * gt_ik_track along a trajectory: pose i starts from the beta of the last pose solved before it
  * (pose 0 from beta_start). In the caller, one pose after the other. Returns GT_OK when it ran,
  * with each pose's own status in status[i] (as the single-pose function's); GT_INVALID_INPUT,
- * writing nothing, for n < 0, threads < 0 or a NULL array that may not be NULL.
+ * writing nothing, for n < 0 or a NULL array that may not be NULL.
  */
 gt_status gt_ik_track_batch(const double poses[][5], int n, int mode, double beta_start, gt_solution solutions[], gt_status status[], int link[]);
 
@@ -65,8 +65,7 @@ gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solution
  * gt_fk along a trajectory: q[i] starts from the pose of the last q solved before it (q[0] from
  * guess6, or the home pose when it is NULL). iterations may be NULL. In the caller, one after the
  * other. Returns GT_OK when it ran, with each pose's own status in status[i] (as the single-pose
- * function's); GT_INVALID_INPUT, writing nothing, for n < 0, threads < 0 or a NULL array that may
- * not be NULL.
+ * function's); GT_INVALID_INPUT, writing nothing, for n < 0 or a NULL array that may not be NULL.
  */
 gt_status gt_fk_track_batch(const double q[][5], int n, const double guess6[6], double poses6[][6], int iterations[], gt_status status[]);
 
@@ -101,15 +100,18 @@ gt_status gt_pool_size(int threads, int *bytes);
  * starts its threads - 1 worker threads (threads at most GT_BATCH_MAX_THREADS), kept asleep
  * between the batch calls on it (gt_pool_ik_batch, ...), which then do not pay for starting
  * threads: tens of microseconds each, a tenth of a 1000-pose batch. On Linux each worker is held
- * to another CPU than its caller's. A worker that cannot be started is not an error (the caller
- * takes its share). GT_INVALID_INPUT, starting nothing, for threads < 1, a NULL or misaligned
- * pool, or fewer bytes than gt_pool_size gives.
+ * to one CPU other than its caller's, the next ones after the caller's, chosen again at a batch
+ * whose caller is on another CPU than the last one's. A worker that cannot be started is not an
+ * error: the pool has fewer (even none), and the caller takes their share. GT_INVALID_INPUT,
+ * starting nothing, for threads < 1, a NULL or misaligned pool, fewer bytes than gt_pool_size
+ * gives, or when its mutexes cannot be made. Start a pool once; a forked child may neither use nor
+ * stop its parent's.
  */
 gt_status gt_pool_start(gt_pool *pool, int bytes, int threads);
 
 /*
- * Ends a pool's workers, once no call on it runs; its memory is then the caller's again.
- * GT_INVALID_INPUT for NULL.
+ * Ends a pool's workers, once no call on it runs (and once only; not in a forked child for its
+ * parent's pool); its memory is then the caller's again. GT_INVALID_INPUT for NULL.
  */
 gt_status gt_pool_stop(gt_pool *pool);
 

@@ -107,7 +107,11 @@ typedef union {
     void *p;
     long long i;
 } gt_aligned;
-#define GT_POOL_ALIGNMENT (offsetof(struct { char c; gt_aligned a; }, a))
+typedef struct {
+    char c;
+    gt_aligned a;
+} gt_aligned_probe; /* named: a type defined inside offsetof is an extension (clang -Wpedantic) */
+#define GT_POOL_ALIGNMENT (offsetof(gt_aligned_probe, a))
 
 static void gt_run_pose(const gt_job *job, int i)
 {
@@ -162,16 +166,20 @@ static void *gt_worker(void *argument)
 }
 
 #if defined(__linux__)
-/* The set of just the k-th CPU (k = 1, 2, ...; round the others again past their count) of cpus
- * other than here; 0 when cpus has no other. */
+/* The set of just the k-th CPU of cpus after here (k = 1, 2, ..., counting on round them, past
+ * here again; here itself skipped), so that the workers of callers on different CPUs spread out
+ * rather than all taking the lowest; 0 when cpus has no other. */
 static int gt_other_cpu(const cpu_set_t *cpus, int here, int k, cpu_set_t *one)
 {
-    int others = 0, cpu, seen = 0;
+    /* from the CPU after here (from CPU 0 when sched_getcpu failed), once round */
+    const int start = here >= 0 && here < CPU_SETSIZE ? here : CPU_SETSIZE - 1;
+    int others = 0, cpu = 0, step, seen = 0;
     for (cpu = 0; cpu < CPU_SETSIZE; ++cpu)
         others += CPU_ISSET(cpu, cpus) && cpu != here;
     if (others == 0)
         return 0;
-    for (cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    for (step = 1; step <= CPU_SETSIZE; ++step) {
+        cpu = (start + step) % CPU_SETSIZE;
         if (CPU_ISSET(cpu, cpus) && cpu != here && seen++ == (k - 1) % others)
             break;
     }
