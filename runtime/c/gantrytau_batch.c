@@ -342,8 +342,8 @@ static gt_job gt_empty_job(gt_job_kind kind, gt_status status[])
     return job;
 }
 
-static gt_status gt_ik_batch_on(gt_pool *pool, const double poses[][5], int n, int mode, int threads, gt_solution solutions[], gt_status status[],
-                      int link[])
+static gt_status gt_ik_batch_on(gt_pool *pool, const double poses[][5], int n, int mode, int threads,
+                                gt_solution solutions[], gt_status status[], int link[])
 {
     gt_job job;
     if (n < 0 || threads < 0 || (n > 0 && (poses == NULL || solutions == NULL || status == NULL || link == NULL)))
@@ -357,8 +357,9 @@ static gt_status gt_ik_batch_on(gt_pool *pool, const double poses[][5], int n, i
     return GT_OK;
 }
 
-static gt_status gt_ik_all_batch_on(gt_pool *pool, const double poses[][5], int n, int threads, gt_solution solutions[][GT_MAX_SOLUTIONS],
-                          int count[], gt_status status[], int link[])
+static gt_status gt_ik_all_batch_on(gt_pool *pool, const double poses[][5], int n, int threads,
+                                    gt_solution solutions[][GT_MAX_SOLUTIONS], int count[], gt_status status[],
+                                    int link[])
 {
     gt_job job;
     if (n < 0 || threads < 0
@@ -388,8 +389,8 @@ gt_status gt_ik_track_batch(const double poses[][5], int n, int mode, double bet
     return GT_OK;
 }
 
-static gt_status gt_jacobians_batch_on(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, int threads,
-                             double j5x5[][25], double j5x6[][30], gt_status status[])
+static gt_status gt_jacobians_batch_on(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n,
+                                       int threads, double j5x5[][25], double j5x6[][30], gt_status status[])
 {
     gt_job job;
     if (n < 0 || threads < 0 || (n > 0 && (poses == NULL || solutions == NULL || status == NULL)))
@@ -403,8 +404,8 @@ static gt_status gt_jacobians_batch_on(gt_pool *pool, const double poses[][5], c
     return GT_OK;
 }
 
-static gt_status gt_limit_margins_batch_on(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, int threads,
-                                 double margins[][GT_LIMIT_COUNT], gt_status status[])
+static gt_status gt_limit_margins_batch_on(gt_pool *pool, const double poses[][5], const gt_solution solutions[],
+                                           int n, int threads, double margins[][GT_LIMIT_COUNT], gt_status status[])
 {
     gt_job job;
     if (n < 0 || threads < 0 || (n > 0 && (poses == NULL || solutions == NULL || margins == NULL || status == NULL)))
@@ -436,8 +437,9 @@ gt_status gt_fk_track_batch(const double q[][5], int n, const double guess6[6], 
     return GT_OK;
 }
 
-static gt_status gt_constraints_batch_on(gt_pool *pool, const double poses6[][6], const double q[][5], int n, int threads, double phi[][6],
-                               double dphi_dpose[][36], double dphi_dq[][30], gt_status status[])
+static gt_status gt_constraints_batch_on(gt_pool *pool, const double poses6[][6], const double q[][5], int n,
+                                         int threads, double phi[][6], double dphi_dpose[][36], double dphi_dq[][30],
+                                         gt_status status[])
 {
     gt_job job;
     if (n < 0 || threads < 0 || (n > 0 && (poses6 == NULL || q == NULL || status == NULL)))
@@ -452,15 +454,17 @@ static gt_status gt_constraints_batch_on(gt_pool *pool, const double poses6[][6]
     return GT_OK;
 }
 
-gt_status gt_ik_batch(const double poses[][5], int n, int mode, int threads, gt_solution solutions[], gt_status status[],
-                      int link[])
+gt_status gt_ik_batch(const double poses[][5], int n, int mode, int threads, gt_solution solutions[],
+                      gt_status status[], int link[])
 {
     return gt_ik_batch_on(NULL, poses, n, mode, threads, solutions, status, link);
 }
 
-gt_status gt_pool_ik_batch(gt_pool *pool, const double poses[][5], int n, int mode, gt_solution solutions[], gt_status status[], int link[])
+gt_status gt_pool_ik_batch(gt_pool *pool, const double poses[][5], int n, int mode, gt_solution solutions[],
+                           gt_status status[], int link[])
 {
-    return pool == NULL ? GT_INVALID_INPUT : gt_ik_batch_on(pool, poses, n, mode, pool->threads, solutions, status, link);
+    return pool == NULL ? GT_INVALID_INPUT : gt_ik_batch_on(pool, poses, n, mode, pool->threads, solutions, status,
+                                                            link);
 }
 
 gt_status gt_ik_all_batch(const double poses[][5], int n, int threads, gt_solution solutions[][GT_MAX_SOLUTIONS],
@@ -469,9 +473,11 @@ gt_status gt_ik_all_batch(const double poses[][5], int n, int threads, gt_soluti
     return gt_ik_all_batch_on(NULL, poses, n, threads, solutions, count, status, link);
 }
 
-gt_status gt_pool_ik_all_batch(gt_pool *pool, const double poses[][5], int n, gt_solution solutions[][GT_MAX_SOLUTIONS], int count[], gt_status status[], int link[])
+gt_status gt_pool_ik_all_batch(gt_pool *pool, const double poses[][5], int n,
+                               gt_solution solutions[][GT_MAX_SOLUTIONS], int count[], gt_status status[], int link[])
 {
-    return pool == NULL ? GT_INVALID_INPUT : gt_ik_all_batch_on(pool, poses, n, pool->threads, solutions, count, status, link);
+    return pool == NULL ? GT_INVALID_INPUT : gt_ik_all_batch_on(pool, poses, n, pool->threads, solutions, count,
+                                                                status, link);
 }
 
 gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solutions[], int n, int threads,
@@ -480,9 +486,11 @@ gt_status gt_jacobians_batch(const double poses[][5], const gt_solution solution
     return gt_jacobians_batch_on(NULL, poses, solutions, n, threads, j5x5, j5x6, status);
 }
 
-gt_status gt_pool_jacobians_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, double j5x5[][25], double j5x6[][30], gt_status status[])
+gt_status gt_pool_jacobians_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n,
+                                  double j5x5[][25], double j5x6[][30], gt_status status[])
 {
-    return pool == NULL ? GT_INVALID_INPUT : gt_jacobians_batch_on(pool, poses, solutions, n, pool->threads, j5x5, j5x6, status);
+    return pool == NULL ? GT_INVALID_INPUT : gt_jacobians_batch_on(pool, poses, solutions, n, pool->threads, j5x5,
+                                                                   j5x6, status);
 }
 
 gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solutions[], int n, int threads,
@@ -491,9 +499,11 @@ gt_status gt_limit_margins_batch(const double poses[][5], const gt_solution solu
     return gt_limit_margins_batch_on(NULL, poses, solutions, n, threads, margins, status);
 }
 
-gt_status gt_pool_limit_margins_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n, double margins[][GT_LIMIT_COUNT], gt_status status[])
+gt_status gt_pool_limit_margins_batch(gt_pool *pool, const double poses[][5], const gt_solution solutions[], int n,
+                                      double margins[][GT_LIMIT_COUNT], gt_status status[])
 {
-    return pool == NULL ? GT_INVALID_INPUT : gt_limit_margins_batch_on(pool, poses, solutions, n, pool->threads, margins, status);
+    return pool == NULL ? GT_INVALID_INPUT : gt_limit_margins_batch_on(pool, poses, solutions, n, pool->threads,
+                                                                       margins, status);
 }
 
 gt_status gt_constraints_batch(const double poses6[][6], const double q[][5], int n, int threads, double phi[][6],
@@ -502,9 +512,11 @@ gt_status gt_constraints_batch(const double poses6[][6], const double q[][5], in
     return gt_constraints_batch_on(NULL, poses6, q, n, threads, phi, dphi_dpose, dphi_dq, status);
 }
 
-gt_status gt_pool_constraints_batch(gt_pool *pool, const double poses6[][6], const double q[][5], int n, double phi[][6], double dphi_dpose[][36], double dphi_dq[][30], gt_status status[])
+gt_status gt_pool_constraints_batch(gt_pool *pool, const double poses6[][6], const double q[][5], int n,
+                                    double phi[][6], double dphi_dpose[][36], double dphi_dq[][30], gt_status status[])
 {
-    return pool == NULL ? GT_INVALID_INPUT : gt_constraints_batch_on(pool, poses6, q, n, pool->threads, phi, dphi_dpose, dphi_dq, status);
+    return pool == NULL ? GT_INVALID_INPUT : gt_constraints_batch_on(pool, poses6, q, n, pool->threads, phi,
+                                                                     dphi_dpose, dphi_dq, status);
 }
 
 /* the bytes a pool of threads (1..GT_BATCH_MAX_THREADS) takes */
