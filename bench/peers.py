@@ -143,7 +143,7 @@ def casadi_ops(function: ca.Function) -> int:
 def our_kernel_ops() -> dict[str, int]:
     """Each generated kernel's op count, from the comment above it."""
     text = (GENERATED_C / "gantrytau_kernels.h").read_text()
-    found = re.findall(r"(\d+) operations after CSE\. \*/\nstatic void gt_kernel_(\w+)\(", text)
+    found = re.findall(r"(\d+) operations after CSE\. \*/\nstatic (?:inline )?void gt_kernel_(\w+)\(", text)
     return {f"kernel_{name}": int(ops) for ops, name in found}
 
 
@@ -207,10 +207,11 @@ def numpy_roots_ik(expanded: list) -> Callable[[np.ndarray], np.ndarray]:
         x, y, z, alpha, gamma = pose
         trig = [x, y, z, math.cos(alpha), math.sin(alpha), math.cos(gamma), math.sin(gamma)]
         roots = np.roots(coefficients(*(trig[k] for k in slots))[::-1])
+        arm3 = kernels.arm3_coefficients(trig).coefficients
         candidates = []
         for w in roots[np.abs(roots.imag) <= REAL_ROOT * (1.0 + np.abs(roots.real))].real:
             beta, cb, sb = 2.0 * math.atan(w), (1.0 - w * w) / (1.0 + w * w), 2.0 * w / (1.0 + w * w)
-            k = kernels.arm3_equations(trig + [cb, sb])
+            k = kernels.arm3_equations(arm3, [cb, sb])
             q3 = (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))
             if q3 <= k.x_d and abs(beta) < 0.5 * math.pi:
                 candidates.append((abs(beta), beta, cb, sb, q3))

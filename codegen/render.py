@@ -43,6 +43,11 @@ def _camel(name: str) -> str:
     return "".join(part.capitalize() for part in name.split("_"))
 
 
+# A kernel of this few operations is emitted inline: arm3_equations runs once per Newton step, and
+# out of line its outputs went through memory (tracking IK 4.5% slower, in-process A/B of both)
+INLINE_OPS = 40
+
+
 def _kernel_context(line: StraightLine) -> dict:
     kernel: Kernel = line.kernel
     used = set()
@@ -74,6 +79,7 @@ def _kernel_context(line: StraightLine) -> dict:
         "size": offset,
         "doc": kernel.doc,
         "op_count": line.op_count,
+        "inline": line.op_count <= INLINE_OPS,
         "args": args,
         "temporaries": [{"symbol": str(t), "c": print_c(e), "py": print_python(e)} for t, e in line.temporaries],
         "outs": outs,

@@ -20,8 +20,8 @@ import sympy as sp
 from gantrytau.geometry import Geometry
 
 from . import model
-from .kernels import (TRIG_POSE, TRIG_POSE_BETA, Kernel, _d, actuators_kernel, arm3_kernel, joints_kernel, safe_inverse,
-                      scalar, vector, w_poly_kernel)
+from .kernels import (TRIG_POSE, TRIG_POSE_BETA, Kernel, _d, actuators_kernel, arm3_coefficients_kernel, arm3_kernel,
+                      joints_kernel, safe_inverse, scalar, vector, w_poly_kernel)
 from .model import X, Y, Z, beta, ca, cg, q1, q2, q3, sa, sg
 
 # alpha = gamma = 0: what locking C and F leaves of the platform orientation
@@ -80,7 +80,7 @@ def constraints3_kernel(geometry: Geometry) -> Kernel:
 
 def all_kernels_3dof(geometry: Geometry) -> list[Kernel]:
     """The IK kernels of the 5-DoF model specialised, then the 3-DoF model's own."""
-    return [specialised(w_poly_kernel(geometry)), specialised(arm3_kernel(geometry)),
+    return [specialised(w_poly_kernel(geometry)), specialised(arm3_coefficients_kernel(geometry)), arm3_kernel(geometry),
             specialised(actuators_kernel(geometry)), jacobian3_kernel(geometry), constraints3_kernel(geometry),
             specialised(joints_kernel(geometry))]
 

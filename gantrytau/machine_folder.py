@@ -45,7 +45,7 @@ RUNTIME_PLACES = {"gantrytau.c": "src/gantrytau.c", "gantrytau_path.c": "src/gan
 BUILD_TEMPLATES = {"machine/CMakeLists.txt.jinja": "CMakeLists.txt",
                    "machine/gantrytauConfig.cmake.in.jinja": "cmake/gantrytauConfig.cmake.in",
                    "machine/gantrytau.pc.in.jinja": "gantrytau.pc.in"}
-OP_COUNT = re.compile(r"\n \* (\d+) operations after CSE\. \*/\nstatic void gt_kernel_(\w+)")
+OP_COUNT = re.compile(r"\n \* (\d+) operations after CSE\. \*/\nstatic (?:inline )?void gt_kernel_(\w+)")
 
 
 def _toolchain() -> str:

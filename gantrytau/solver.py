@@ -391,10 +391,18 @@ class PythonSolver:
     def __repr__(self):
         return f"PythonSolver({self.kernels.__name__}, geometry {self.kernels.GEOMETRY_HASH})"
 
-    def _polish_arm3(self, trig, k, root):
+    def _arm3_coefficients(self, pose_trig):
+        """Links D and E of this pose as functions of beta (the arm3_coefficients kernel)."""
+        return list(self.kernels.arm3_coefficients(pose_trig[:POSE_CB]).coefficients)
+
+    def _arm3_at(self, arm3, trig):
+        """The arm-3 kernel at the beta of trig (its cosine and sine), from the pose's coefficients."""
+        return self.kernels.arm3_equations(arm3, trig[POSE_CB:POSE_SB + 1])
+
+    def _polish_arm3(self, arm3, trig, k, root):
         """Newton on D and E in (beta, q3) from root (the cosine and sine of root.beta in trig, k
-        the arm-3 kernel there), stopping at the fewest steps the precision allows, as C's
-        gt_polish_arm3."""
+        the arm-3 kernel there, arm3 the pose's coefficients), stopping at the fewest steps the
+        precision allows, as C's gt_polish_arm3."""
         converged, previous_step, shrink = False, 0.0, 1.0
         for it in range(POLISH_MAX_ITERATIONS):
             r = _arm3_residuals(k, root.q3)
@@ -419,7 +427,7 @@ class PythonSolver:
                     shrink, converged = rate * rate, True  # the residuals this step leaves
                     break
             previous_step = step
-            k = self.kernels.arm3_equations(trig)
+            k = self._arm3_at(arm3, trig)
         if not converged:
             r = _arm3_residuals(k, root.q3)
         root.x_d = k.x_d
@@ -445,28 +453,29 @@ class PythonSolver:
             deflated[k] = c[k + 2] - deflated[k + 2]
         return deflated
 
-    def _polish_w_root(self, pose_trig, w, half):
+    def _polish_w_root(self, pose_trig, arm3, w, half):
         """The root w in [-1, 1] of the deflated polynomial (half 0: W = w) or its reverse
         (half 1: W = 1/w), polished on D and E: a _Root, or None."""
         w2 = w * w
         trig = _trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2), 2.0 * w / (1.0 + w2))
         beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
-        k = self.kernels.arm3_equations(trig)
+        k = self._arm3_at(arm3, trig)
         q3 = _q3_estimate(k, 0)
         if q3 is None:
             return None
         root = _Root(beta, q3)
-        return root if self._polish_arm3(trig, k, root) else None
+        return root if self._polish_arm3(arm3, trig, k, root) else None
 
     def arm3_roots(self, pose_trig):
         """Polished real beta roots, sorted by beta (pose_trig: X, Y, Z, cos/sin alpha, gamma)."""
         deflated = self._deflated_w_poly(pose_trig)
         if deflated is None:
             return []
+        arm3 = self._arm3_coefficients(pose_trig)
         roots = []
         for half, poly in ((0, deflated), (1, deflated[::-1])):
             for w in unit_interval_roots(poly, 6):
-                root = self._polish_w_root(pose_trig, w, half)
+                root = self._polish_w_root(pose_trig, arm3, w, half)
                 if root is None:
                     continue
                 if any(abs(wrap_angle(root.beta - r.beta)) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
@@ -579,11 +588,12 @@ class PythonSolver:
         nearest W = 0 first; the full search when there is none (as gt_principal)."""
         deflated = self._deflated_w_poly(trig)
         ws = sorted(unit_interval_roots(deflated, 6) if deflated is not None else [], key=abs)
+        arm3 = self._arm3_coefficients(trig) if ws else None
         best, first_w = None, 0.0
         for w in ws:
             if best is not None and abs(w) > first_w + PRINCIPAL_TIE:
                 break
-            root = self._polish_w_root(trig, w, 0)
+            root = self._polish_w_root(trig, arm3, w, 0)
             if root is None or _arm3_side(root) != (mode & 1) or abs(root.beta) >= 0.5 * math.pi:
                 continue
             if best is None:
@@ -608,11 +618,12 @@ class PythonSolver:
         # its rounding, and beta would no longer be the angle of the cosine and sine used
         beta_previous = wrap_angle(beta_previous)
         trig = _trig_pose(pose5, beta_previous)
-        k = self.kernels.arm3_equations(trig)
+        arm3 = self._arm3_coefficients(trig)
+        k = self._arm3_at(arm3, trig)
         q3 = _q3_estimate(k, 1 if mode & 1 else -1)
         if q3 is not None:
             root = _Root(beta_previous, q3)
-            if (self._polish_arm3(trig, k, root) and _arm3_side(root) == (mode & 1)
+            if (self._polish_arm3(arm3, trig, k, root) and _arm3_side(root) == (mode & 1)
                     and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
                 return self._finish(trig, root, mode)
         return self._select(trig, mode, beta_previous)

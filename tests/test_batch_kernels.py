@@ -7,7 +7,8 @@ from gantrytau.generated.python import kernels
 # kernel -> sizes of its arguments
 KERNELS = {
     "w_poly_coefficients": (7,),
-    "arm3_equations": (9,),
+    "arm3_coefficients": (7,),
+    "arm3_equations": (12, 2),
     "actuators": (9, 2, 1),
     "jacobians": (9, 5),
     "constraints": (9, 5),
@@ -21,7 +22,8 @@ def _arguments(rng, sizes, rows):
     angles = rng.uniform(-0.4, 0.4, (rows, 3))
     trig = np.column_stack([pose, np.cos(angles[:, 0]), np.sin(angles[:, 0]), np.cos(angles[:, 1]),
                             np.sin(angles[:, 1]), np.cos(angles[:, 2]), np.sin(angles[:, 2])])
-    out = [trig[:, :sizes[0]]]
+    # the pose's trig, or (arm3_equations) the arm-3 coefficients
+    out = [trig[:, :sizes[0]] if sizes[0] <= trig.shape[1] else rng.uniform(-0.3, 1.5, (rows, sizes[0]))]
     for size in sizes[1:]:
         if size == 2:
             out.append(rng.choice([-1.0, 1.0], (rows, 2)))

@@ -67,8 +67,8 @@ def test_the_manifest_records_the_geometry_the_files_and_the_op_counts(machine):
     manifest = json.loads((machine["out"] / "manifest.json").read_text())
     assert manifest["format"] == "gantrytau-machine 1"
     assert manifest["geometry_hash"] == machine["geometry"].content_hash()
-    assert set(manifest["op_counts"]) == {"w_poly_coefficients", "arm3_equations", "actuators", "jacobians",
-                                          "constraints", "constraints_dq", "link_velocities", "joints"}
+    assert set(manifest["op_counts"]) == {"w_poly_coefficients", "arm3_coefficients", "arm3_equations", "actuators",
+                                          "jacobians", "constraints", "constraints_dq", "link_velocities", "joints"}
     for name in ("include/gantrytau.h", "src/gantrytau.c", "CMakeLists.txt", "lib/libgantrytau.so", "geometry.toml"):
         assert name in manifest["files"]
     import hashlib

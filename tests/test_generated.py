@@ -63,10 +63,10 @@ def test_generated_files_carry_no_dates_or_versions(regenerated):
 def test_op_counts_are_reported_and_small():
     import re
     text = KERNELS_HEADER.read_text()
-    pattern = r"\n \* (\d+) operations after CSE\. \*/\nstatic void gt_kernel_(\w+)"
+    pattern = r"\n \* (\d+) operations after CSE\. \*/\nstatic (?:inline )?void gt_kernel_(\w+)"
     counts = {name: int(n) for n, name in re.findall(pattern, text)}
-    assert set(counts) == {"w_poly_coefficients", "arm3_equations", "actuators", "jacobians", "constraints",
-                           "constraints_dq", "link_velocities", "joints"}
+    assert set(counts) == {"w_poly_coefficients", "arm3_coefficients", "arm3_equations", "actuators", "jacobians",
+                           "constraints", "constraints_dq", "link_velocities", "joints"}
     # expanded into monomials, as the seed's Appendix A did, the coefficients cost 2,283 (make bench)
     assert counts["w_poly_coefficients"] < 300
 

@@ -44,8 +44,10 @@ def run(capsys, *argv):
 # ---------------------------------------------------------------- general model
 
 def test_the_3dof_kernels_are_specialised_and_smaller():
-    for name in ("w_poly_coefficients", "arm3_equations", "actuators"):
+    for name in ("w_poly_coefficients", "arm3_coefficients", "actuators"):
         assert kernels_3dof.OP_COUNTS[name] < kernels.OP_COUNTS[name] / 1.5
+    # links D and E in beta from their coefficients: the same few operations for any machine
+    assert kernels_3dof.OP_COUNTS["arm3_equations"] == kernels.OP_COUNTS["arm3_equations"]
     assert kernels_3dof.GEOMETRY_HASH == kernels.GEOMETRY_HASH
     assert (kernels_3dof.LOCKED_LENGTH_C, kernels_3dof.LOCKED_LENGTH_F) == (1.09, 1.25)
 

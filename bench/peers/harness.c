@@ -35,6 +35,7 @@ static bench_pose *poses;
 static int n_poses;
 static gt_solution *solution, *before; /* gt_ik at each pose and at the pose before it */
 static double (*trig)[9];              /* the kernels' pose input at each solution */
+static double (*arm3)[GT_ARM3_COEFFICIENTS_SIZE]; /* links D and E in beta at each pose */
 double kernel_rows[KERNEL_ROWS][KERNEL_ROW]; /* not static: for all gcc knows, it is read, so no output is dead code */
 static const double right_hand[3] = { -1.0, -1.0, -1.0 };
 static volatile double sink;
@@ -229,10 +230,17 @@ static double run_kernel_w_poly_coefficients(void)
     return n_poses;
 }
 
+static double run_kernel_arm3_coefficients(void)
+{
+    int i;
+    for (i = 0; i < n_poses; ++i) gt_kernel_arm3_coefficients(trig[i], kernel_rows[i % KERNEL_ROWS]);
+    return n_poses;
+}
+
 static double run_kernel_arm3_equations(void)
 {
     int i;
-    for (i = 0; i < n_poses; ++i) gt_kernel_arm3_equations(trig[i], kernel_rows[i % KERNEL_ROWS]);
+    for (i = 0; i < n_poses; ++i) gt_kernel_arm3_equations(arm3[i], &trig[i][GT_POSE_CB], kernel_rows[i % KERNEL_ROWS]);
     return n_poses;
 }
 
@@ -344,6 +352,7 @@ static const bench_entry entries[] = {
     { "casadi_j5x5", run_casadi_j5x5 },
     { "casadi_j5x5_j5x6", run_casadi_j5x5_j5x6 },
     { "kernel_w_poly_coefficients", run_kernel_w_poly_coefficients },
+    { "kernel_arm3_coefficients", run_kernel_arm3_coefficients },
     { "kernel_arm3_equations", run_kernel_arm3_equations },
     { "kernel_actuators", run_kernel_actuators },
     { "kernel_jacobians", run_kernel_jacobians },
@@ -471,7 +480,8 @@ static void solve_poses(void)
     solution = malloc((size_t)n_poses * sizeof *solution);
     before = malloc((size_t)n_poses * sizeof *before);
     trig = malloc((size_t)n_poses * sizeof *trig);
-    if (solution == NULL || before == NULL || trig == NULL) fail("out of memory");
+    arm3 = malloc((size_t)n_poses * sizeof *arm3);
+    if (solution == NULL || before == NULL || trig == NULL || arm3 == NULL) fail("out of memory");
     for (i = 0; i < n_poses; ++i) {
         const double *p = poses[i].pose;
         if (gt_ik(p, 0, &solution[i], &link) != GT_OK || gt_ik(poses[i].previous, 0, &before[i], &link) != GT_OK) {
@@ -486,6 +496,7 @@ static void solve_poses(void)
         trig[i][GT_POSE_SG] = sin(p[4]);
         trig[i][GT_POSE_CB] = cos(solution[i].beta);
         trig[i][GT_POSE_SB] = sin(solution[i].beta);
+        gt_kernel_arm3_coefficients(trig[i], arm3[i]);
     }
 }
 

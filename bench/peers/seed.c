@@ -68,10 +68,11 @@ static int real_roots(const double c[DEGREE + 1], double w[DEGREE])
 /* Every real root with q3 by eq. 2.41, sorted by beta (as gt_ik_all sorts). */
 static int seed_roots(double trig[9], seed_root roots[DEGREE])
 {
-    double c[DEGREE + 1], w[DEGREE], k3[GT_ARM3_EQUATIONS_SIZE];
+    double c[DEGREE + 1], w[DEGREE], arm3[GT_ARM3_COEFFICIENTS_SIZE], k3[GT_ARM3_EQUATIONS_SIZE];
     int n, i, j;
     seed_w_coefficients(trig, c);
     n = real_roots(c, w);
+    gt_kernel_arm3_coefficients(trig, arm3);
     for (i = 0; i < n; ++i) {
         seed_root r;
         r.beta = 2.0 * atan(w[i]);
@@ -79,7 +80,7 @@ static int seed_roots(double trig[9], seed_root roots[DEGREE])
         r.sb = 2.0 * w[i] / (1.0 + w[i] * w[i]);
         trig[GT_POSE_CB] = r.cb;
         trig[GT_POSE_SB] = r.sb;
-        gt_kernel_arm3_equations(trig, k3);
+        gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k3);
         r.q3 = (k3[GT_ARM3_EQUATIONS_PHI_D] - k3[GT_ARM3_EQUATIONS_PHI_E])
              / (2.0 * (k3[GT_ARM3_EQUATIONS_X_D] - k3[GT_ARM3_EQUATIONS_X_E]));
         r.side = r.q3 > k3[GT_ARM3_EQUATIONS_X_D];

@@ -192,6 +192,59 @@ static void gt_kernel_w_poly_coefficients(const double pose[7], double out[GT_W_
     out[GT_W_POLY_COEFFICIENTS_COEFFICIENTS + 8] = t55*t57 + (t58*t58);
 }
 
+/* arm3_coefficients: outputs */
+#define GT_ARM3_COEFFICIENTS_SIZE 12
+#define GT_ARM3_COEFFICIENTS_COEFFICIENTS 0
+#define GT_ARM3_COEFFICIENTS_COEFFICIENTS_SIZE 12
+
+/* Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's.
+ * 80 operations after CSE. */
+static void gt_kernel_arm3_coefficients(const double pose[7], double out[GT_ARM3_COEFFICIENTS_SIZE])
+{
+    (void)pose;
+    const double X = pose[0];
+    const double Y = pose[1];
+    const double Z = pose[2];
+    const double ca = pose[3];
+    const double sa = pose[4];
+    const double cg = pose[5];
+    const double sg = pose[6];
+    const double t0 = (0.1126)*cg;
+    const double t1 = -0.065*cg;
+    const double t2 = Y + (-0.125);
+    const double t3 = Z + (-0.188);
+    const double t4 = X*cg;
+    const double t5 = (0.065)*sa;
+    const double t6 = (0.1126)*ca;
+    const double t7 = sg*t6;
+    const double t8 = 2.0*t2;
+    const double t9 = (0.065)*ca;
+    const double t10 = (0.1126)*sa;
+    const double t11 = sg*t10;
+    const double t12 = 2.0*t3;
+    const double t13 = sg*t9;
+    const double t14 = sg*t5;
+    const double t15 = X + (0.125)*sg;
+    const double t16 = (0.125)*cg;
+    const double t17 = Y - ca*t16;
+    const double t18 = Z - sa*t16 + (-0.188);
+    const double t19 = cg*t15;
+    const double t20 = 2.0*t17;
+    const double t21 = 2.0*t18;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 0] = X;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 1] = t0;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 2] = t1;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 3] = (X*X) + (t2*t2) + (t3*t3) + (-1.54559624);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 4] = t12*(t11 - t9) + (0.2252)*t4 + t8*(t5 + t7);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 5] = t12*(-t14 - t6) - 0.13*t4 + t8*(t10 - t13);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 6] = t15;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 7] = -t0;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 8] = t1;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 9] = (t15*t15) + (t17*t17) + (t18*t18) + (-1.54559624);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 10] = -0.2252*t19 + t20*((0.065)*sa - t7) + t21*(-t11 - t9);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 11] = -0.13*t19 + t20*(-t10 - t13) + t21*(-t14 + t6);
+}
+
 /* arm3_equations: outputs */
 #define GT_ARM3_EQUATIONS_SIZE 8
 #define GT_ARM3_EQUATIONS_PHI_D 0
@@ -203,63 +256,34 @@ static void gt_kernel_w_poly_coefficients(const double pose[7], double out[GT_W_
 #define GT_ARM3_EQUATIONS_DX_D_DBETA 6
 #define GT_ARM3_EQUATIONS_DX_E_DBETA 7
 
-/* Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta.
- * 123 operations after CSE. */
-static void gt_kernel_arm3_equations(const double pose[9], double out[GT_ARM3_EQUATIONS_SIZE])
+/* Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta.
+ * 32 operations after CSE. */
+static inline void gt_kernel_arm3_equations(const double coefficients[12], const double beta[2], double out[GT_ARM3_EQUATIONS_SIZE])
 {
-    (void)pose;
-    const double X = pose[0];
-    const double Y = pose[1];
-    const double Z = pose[2];
-    const double ca = pose[3];
-    const double sa = pose[4];
-    const double cg = pose[5];
-    const double sg = pose[6];
-    const double cb = pose[7];
-    const double sb = pose[8];
-    const double t0 = cb*cg;
-    const double t1 = (0.1126)*t0;
-    const double t2 = cg*sb;
-    const double t3 = X - 0.065*t2;
-    const double t4 = t1 + t3;
-    const double t5 = (0.065)*cb;
-    const double t6 = (0.065)*sb;
-    const double t7 = ca*sg;
-    const double t8 = t6*t7;
-    const double t9 = (0.1126)*sb;
-    const double t10 = (0.1126)*cb;
-    const double t11 = sa*t9 + t10*t7;
-    const double t12 = Y + sa*t5 + t11 - t8 + (-0.125);
-    const double t13 = ca*t9;
-    const double t14 = sa*sg;
-    const double t15 = t10*t14;
-    const double t16 = -Z + ca*t5 + t14*t6 + 0.188;
-    const double t17 = -t13 + t15 - t16;
-    const double t18 = (0.125)*sg - t1 + t3;
-    const double t19 = (0.125)*cg;
-    const double t20 = Y - ca*t19 + (0.065)*cb*sa - t11 - t8;
-    const double t21 = -sa*t19 + t13 - t15 - t16;
-    const double t22 = (0.13)*t0;
-    const double t23 = (0.2252)*t2;
-    const double t24 = (0.13)*cb;
-    const double t25 = t14*t24;
-    const double t26 = (0.2252)*cb;
-    const double t27 = (0.2252)*sb;
-    const double t28 = ca*t26 + t14*t27;
-    const double t29 = sa*t26;
-    const double t30 = t27*t7;
-    const double t31 = (0.13)*sb;
-    const double t32 = sa*t31 + t24*t7;
-    const double t33 = (0.065)*t0;
-    const double t34 = (0.1126)*t2;
-    out[GT_ARM3_EQUATIONS_PHI_D] = (t12*t12) + (t17*t17) + (t4*t4) + (-1.5625);
-    out[GT_ARM3_EQUATIONS_PHI_E] = (t18*t18) + (t20*t20) + (t21*t21) + (-1.5625);
-    out[GT_ARM3_EQUATIONS_DPHI_D_DBETA] = t12*(t29 - t30 - t32) + t17*((0.13)*ca*sb - t25 - t28) + t4*(-t22 - t23);
-    out[GT_ARM3_EQUATIONS_DPHI_E_DBETA] = t18*(-t22 + t23) + t20*(-t29 + t30 - t32) + t21*(ca*t31 - t25 + t28);
-    out[GT_ARM3_EQUATIONS_X_D] = t4;
-    out[GT_ARM3_EQUATIONS_X_E] = t18;
-    out[GT_ARM3_EQUATIONS_DX_D_DBETA] = -t33 - t34;
-    out[GT_ARM3_EQUATIONS_DX_E_DBETA] = -t33 + t34;
+    (void)coefficients;
+    const double x_d_0 = coefficients[0];
+    const double x_d_cos = coefficients[1];
+    const double x_d_sin = coefficients[2];
+    const double phi_d_0 = coefficients[3];
+    const double phi_d_cos = coefficients[4];
+    const double phi_d_sin = coefficients[5];
+    const double x_e_0 = coefficients[6];
+    const double x_e_cos = coefficients[7];
+    const double x_e_sin = coefficients[8];
+    const double phi_e_0 = coefficients[9];
+    const double phi_e_cos = coefficients[10];
+    const double phi_e_sin = coefficients[11];
+    (void)beta;
+    const double cb = beta[0];
+    const double sb = beta[1];
+    out[GT_ARM3_EQUATIONS_PHI_D] = cb*phi_d_cos + phi_d_0 + phi_d_sin*sb;
+    out[GT_ARM3_EQUATIONS_PHI_E] = cb*phi_e_cos + phi_e_0 + phi_e_sin*sb;
+    out[GT_ARM3_EQUATIONS_DPHI_D_DBETA] = cb*phi_d_sin - phi_d_cos*sb;
+    out[GT_ARM3_EQUATIONS_DPHI_E_DBETA] = cb*phi_e_sin - phi_e_cos*sb;
+    out[GT_ARM3_EQUATIONS_X_D] = cb*x_d_cos + sb*x_d_sin + x_d_0;
+    out[GT_ARM3_EQUATIONS_X_E] = cb*x_e_cos + sb*x_e_sin + x_e_0;
+    out[GT_ARM3_EQUATIONS_DX_D_DBETA] = cb*x_d_sin - sb*x_d_cos;
+    out[GT_ARM3_EQUATIONS_DX_E_DBETA] = cb*x_e_sin - sb*x_e_cos;
 }
 
 /* actuators: outputs */

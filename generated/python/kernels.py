@@ -31,7 +31,8 @@ PAIR_CHECKED = (1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
 # operations of each kernel after its CSE (as the generated C counts them)
 OP_COUNTS = {
     "w_poly_coefficients": 198,
-    "arm3_equations": 123,
+    "arm3_coefficients": 80,
+    "arm3_equations": 32,
     "actuators": 104,
     "jacobians": 413,
     "constraints": 435,
@@ -175,8 +176,69 @@ def w_poly_coefficients_batch(pose):
     return WPolyCoefficients(_batch_output(values[0], rows, False))
 
 
+class Arm3Coefficients(NamedTuple):
+    """Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    coefficients: list
+
+
+def _arm3_coefficients_values(X, Y, Z, ca, sa, cg, sg, _safe_inverse, _safe_sqrt):
+    """80 operations; each output as a list of its values."""
+    t0 = (0.1126)*cg
+    t1 = -0.065*cg
+    t2 = Y + (-0.125)
+    t3 = Z + (-0.188)
+    t4 = X*cg
+    t5 = (0.065)*sa
+    t6 = (0.1126)*ca
+    t7 = sg*t6
+    t8 = 2.0*t2
+    t9 = (0.065)*ca
+    t10 = (0.1126)*sa
+    t11 = sg*t10
+    t12 = 2.0*t3
+    t13 = sg*t9
+    t14 = sg*t5
+    t15 = X + (0.125)*sg
+    t16 = (0.125)*cg
+    t17 = Y - ca*t16
+    t18 = Z - sa*t16 + (-0.188)
+    t19 = cg*t15
+    t20 = 2.0*t17
+    t21 = 2.0*t18
+    return (
+        [
+            X,
+            t0,
+            t1,
+            (X*X) + (t2*t2) + (t3*t3) + (-1.54559624),
+            t12*(t11 - t9) + (0.2252)*t4 + t8*(t5 + t7),
+            t12*(-t14 - t6) - 0.13*t4 + t8*(t10 - t13),
+            t15,
+            -t0,
+            t1,
+            (t15*t15) + (t17*t17) + (t18*t18) + (-1.54559624),
+            -0.2252*t19 + t20*((0.065)*sa - t7) + t21*(-t11 - t9),
+            -0.13*t19 + t20*(-t10 - t13) + t21*(-t14 + t6),
+],
+    )
+
+
+def arm3_coefficients(pose):
+    """Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    values = _arm3_coefficients_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], _safe_inverse, _safe_sqrt)
+    return Arm3Coefficients(values[0])
+
+
+def arm3_coefficients_batch(pose):
+    """Batch arm3_coefficients: each argument an array of shape (N, size)."""
+    pose = np.asarray(pose, dtype=float)
+    rows = pose.shape[0]
+    values = _arm3_coefficients_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], _batch_safe_inverse, _batch_safe_sqrt)
+    return Arm3Coefficients(_batch_output(values[0], rows, False))
+
+
 class Arm3Equations(NamedTuple):
-    """Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
     phi_d: float
     phi_e: float
     dphi_d_dbeta: float
@@ -187,66 +249,32 @@ class Arm3Equations(NamedTuple):
     dx_e_dbeta: float
 
 
-def _arm3_equations_values(X, Y, Z, ca, sa, cg, sg, cb, sb, _safe_inverse, _safe_sqrt):
-    """123 operations; each output as a list of its values."""
-    t0 = cb*cg
-    t1 = (0.1126)*t0
-    t2 = cg*sb
-    t3 = X - 0.065*t2
-    t4 = t1 + t3
-    t5 = (0.065)*cb
-    t6 = (0.065)*sb
-    t7 = ca*sg
-    t8 = t6*t7
-    t9 = (0.1126)*sb
-    t10 = (0.1126)*cb
-    t11 = sa*t9 + t10*t7
-    t12 = Y + sa*t5 + t11 - t8 + (-0.125)
-    t13 = ca*t9
-    t14 = sa*sg
-    t15 = t10*t14
-    t16 = -Z + ca*t5 + t14*t6 + 0.188
-    t17 = -t13 + t15 - t16
-    t18 = (0.125)*sg - t1 + t3
-    t19 = (0.125)*cg
-    t20 = Y - ca*t19 + (0.065)*cb*sa - t11 - t8
-    t21 = -sa*t19 + t13 - t15 - t16
-    t22 = (0.13)*t0
-    t23 = (0.2252)*t2
-    t24 = (0.13)*cb
-    t25 = t14*t24
-    t26 = (0.2252)*cb
-    t27 = (0.2252)*sb
-    t28 = ca*t26 + t14*t27
-    t29 = sa*t26
-    t30 = t27*t7
-    t31 = (0.13)*sb
-    t32 = sa*t31 + t24*t7
-    t33 = (0.065)*t0
-    t34 = (0.1126)*t2
+def _arm3_equations_values(x_d_0, x_d_cos, x_d_sin, phi_d_0, phi_d_cos, phi_d_sin, x_e_0, x_e_cos, x_e_sin, phi_e_0, phi_e_cos, phi_e_sin, cb, sb, _safe_inverse, _safe_sqrt):
+    """32 operations; each output as a list of its values."""
     return (
-        [(t12*t12) + (t17*t17) + (t4*t4) + (-1.5625)],
-        [(t18*t18) + (t20*t20) + (t21*t21) + (-1.5625)],
-        [t12*(t29 - t30 - t32) + t17*((0.13)*ca*sb - t25 - t28) + t4*(-t22 - t23)],
-        [t18*(-t22 + t23) + t20*(-t29 + t30 - t32) + t21*(ca*t31 - t25 + t28)],
-        [t4],
-        [t18],
-        [-t33 - t34],
-        [-t33 + t34],
+        [cb*phi_d_cos + phi_d_0 + phi_d_sin*sb],
+        [cb*phi_e_cos + phi_e_0 + phi_e_sin*sb],
+        [cb*phi_d_sin - phi_d_cos*sb],
+        [cb*phi_e_sin - phi_e_cos*sb],
+        [cb*x_d_cos + sb*x_d_sin + x_d_0],
+        [cb*x_e_cos + sb*x_e_sin + x_e_0],
+        [cb*x_d_sin - sb*x_d_cos],
+        [cb*x_e_sin - sb*x_e_cos],
     )
 
 
-def arm3_equations(pose):
-    """Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
-    values = _arm3_equations_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7], pose[8], _safe_inverse, _safe_sqrt)
+def arm3_equations(coefficients, beta):
+    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    values = _arm3_equations_values(coefficients[0], coefficients[1], coefficients[2], coefficients[3], coefficients[4], coefficients[5], coefficients[6], coefficients[7], coefficients[8], coefficients[9], coefficients[10], coefficients[11], beta[0], beta[1], _safe_inverse, _safe_sqrt)
     return Arm3Equations(values[0][0], values[1][0], values[2][0], values[3][0], values[4][0], values[5][0], values[6][0], values[7][0])
 
 
-def arm3_equations_batch(pose):
+def arm3_equations_batch(coefficients, beta):
     """Batch arm3_equations: each argument an array of shape (N, size)."""
-    pose = np.asarray(pose, dtype=float)
-    rows = pose.shape[0]
-    values = _arm3_equations_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], pose[:, 7], pose[:, 8], _batch_safe_inverse, _batch_safe_sqrt)
+    coefficients = np.asarray(coefficients, dtype=float)
+    beta = np.asarray(beta, dtype=float)
+    rows = coefficients.shape[0]
+    values = _arm3_equations_values(coefficients[:, 0], coefficients[:, 1], coefficients[:, 2], coefficients[:, 3], coefficients[:, 4], coefficients[:, 5], coefficients[:, 6], coefficients[:, 7], coefficients[:, 8], coefficients[:, 9], coefficients[:, 10], coefficients[:, 11], beta[:, 0], beta[:, 1], _batch_safe_inverse, _batch_safe_sqrt)
     return Arm3Equations(_batch_output(values[0], rows, True), _batch_output(values[1], rows, True), _batch_output(values[2], rows, True), _batch_output(values[3], rows, True), _batch_output(values[4], rows, True), _batch_output(values[5], rows, True), _batch_output(values[6], rows, True), _batch_output(values[7], rows, True))
 
 

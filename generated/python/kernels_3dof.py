@@ -33,7 +33,8 @@ LOCKED_LENGTH_F = 1.25  # m, link F in the 3-DoF configuration
 # operations of each kernel after its CSE (as the generated C counts them)
 OP_COUNTS = {
     "w_poly_coefficients": 34,
-    "arm3_equations": 52,
+    "arm3_coefficients": 26,
+    "arm3_equations": 32,
     "actuators": 51,
     "jacobian3": 162,
     "constraints3": 117,
@@ -128,8 +129,52 @@ def w_poly_coefficients_batch(pose):
     return WPolyCoefficients(_batch_output(values[0], rows, False))
 
 
+class Arm3Coefficients(NamedTuple):
+    """3-DoF (alpha = gamma = 0): Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    coefficients: list
+
+
+def _arm3_coefficients_values(X, Y, Z, _safe_inverse, _safe_sqrt):
+    """26 operations; each output as a list of its values."""
+    t0 = (X*X) + ((Y + (-0.125))*(Y + (-0.125))) + ((Z + (-0.188))*(Z + (-0.188))) + (-1.54559624)
+    t1 = (0.2252)*X
+    t2 = (0.13)*Z
+    t3 = (0.13)*X
+    t4 = (0.2252)*Z
+    return (
+        [
+            X,
+            0.1126,
+            (-0.065),
+            t0,
+            t1 - t2 + 0.02444,
+            -t3 - t4 + 0.0423376,
+            X,
+            (-0.1126),
+            (-0.065),
+            t0,
+            -t1 - t2 + 0.02444,
+            -t3 + t4 + (-0.0423376),
+],
+    )
+
+
+def arm3_coefficients(pose):
+    """3-DoF (alpha = gamma = 0): Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    values = _arm3_coefficients_values(pose[0], pose[1], pose[2], _safe_inverse, _safe_sqrt)
+    return Arm3Coefficients(values[0])
+
+
+def arm3_coefficients_batch(pose):
+    """Batch arm3_coefficients: each argument an array of shape (N, size)."""
+    pose = np.asarray(pose, dtype=float)
+    rows = pose.shape[0]
+    values = _arm3_coefficients_values(pose[:, 0], pose[:, 1], pose[:, 2], _batch_safe_inverse, _batch_safe_sqrt)
+    return Arm3Coefficients(_batch_output(values[0], rows, False))
+
+
 class Arm3Equations(NamedTuple):
-    """3-DoF (alpha = gamma = 0): Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
     phi_d: float
     phi_e: float
     dphi_d_dbeta: float
@@ -140,44 +185,32 @@ class Arm3Equations(NamedTuple):
     dx_e_dbeta: float
 
 
-def _arm3_equations_values(X, Y, Z, cb, sb, _safe_inverse, _safe_sqrt):
-    """52 operations; each output as a list of its values."""
-    t0 = (0.1126)*cb
-    t1 = (0.065)*sb
-    t2 = X + t0 - t1
-    t3 = (0.065)*cb
-    t4 = (0.1126)*sb
-    t5 = t3 + t4
-    t6 = Z - t5 + (-0.188)
-    t7 = ((Y + (-0.125))*(Y + (-0.125))) + (-1.5625)
-    t8 = X - t0 - t1
-    t9 = Z - t3 + t4 + (-0.188)
-    t10 = (0.13)*cb
-    t11 = (0.2252)*sb
-    t12 = (0.2252)*cb
+def _arm3_equations_values(x_d_0, x_d_cos, x_d_sin, phi_d_0, phi_d_cos, phi_d_sin, x_e_0, x_e_cos, x_e_sin, phi_e_0, phi_e_cos, phi_e_sin, cb, sb, _safe_inverse, _safe_sqrt):
+    """32 operations; each output as a list of its values."""
     return (
-        [(t2*t2) + (t6*t6) + t7],
-        [t7 + (t8*t8) + (t9*t9)],
-        [t2*(-t10 - t11) + t6*((0.13)*sb - t12)],
-        [t8*(-t10 + t11) + t9*((0.13)*sb + t12)],
-        [t2],
-        [t8],
-        [-t5],
-        [-t3 + t4],
+        [cb*phi_d_cos + phi_d_0 + phi_d_sin*sb],
+        [cb*phi_e_cos + phi_e_0 + phi_e_sin*sb],
+        [cb*phi_d_sin - phi_d_cos*sb],
+        [cb*phi_e_sin - phi_e_cos*sb],
+        [cb*x_d_cos + sb*x_d_sin + x_d_0],
+        [cb*x_e_cos + sb*x_e_sin + x_e_0],
+        [cb*x_d_sin - sb*x_d_cos],
+        [cb*x_e_sin - sb*x_e_cos],
     )
 
 
-def arm3_equations(pose):
-    """3-DoF (alpha = gamma = 0): Links D, E at q3 = 0: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
-    values = _arm3_equations_values(pose[0], pose[1], pose[2], pose[7], pose[8], _safe_inverse, _safe_sqrt)
+def arm3_equations(coefficients, beta):
+    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    values = _arm3_equations_values(coefficients[0], coefficients[1], coefficients[2], coefficients[3], coefficients[4], coefficients[5], coefficients[6], coefficients[7], coefficients[8], coefficients[9], coefficients[10], coefficients[11], beta[0], beta[1], _safe_inverse, _safe_sqrt)
     return Arm3Equations(values[0][0], values[1][0], values[2][0], values[3][0], values[4][0], values[5][0], values[6][0], values[7][0])
 
 
-def arm3_equations_batch(pose):
+def arm3_equations_batch(coefficients, beta):
     """Batch arm3_equations: each argument an array of shape (N, size)."""
-    pose = np.asarray(pose, dtype=float)
-    rows = pose.shape[0]
-    values = _arm3_equations_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 7], pose[:, 8], _batch_safe_inverse, _batch_safe_sqrt)
+    coefficients = np.asarray(coefficients, dtype=float)
+    beta = np.asarray(beta, dtype=float)
+    rows = coefficients.shape[0]
+    values = _arm3_equations_values(coefficients[:, 0], coefficients[:, 1], coefficients[:, 2], coefficients[:, 3], coefficients[:, 4], coefficients[:, 5], coefficients[:, 6], coefficients[:, 7], coefficients[:, 8], coefficients[:, 9], coefficients[:, 10], coefficients[:, 11], beta[:, 0], beta[:, 1], _batch_safe_inverse, _batch_safe_sqrt)
     return Arm3Equations(_batch_output(values[0], rows, True), _batch_output(values[1], rows, True), _batch_output(values[2], rows, True), _batch_output(values[3], rows, True), _batch_output(values[4], rows, True), _batch_output(values[5], rows, True), _batch_output(values[6], rows, True), _batch_output(values[7], rows, True))
 
 

@@ -463,7 +463,8 @@ static inline gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATION
  * convergence-rate test of SUNDIALS' Newton solvers). Once that error is below rounding the
  * result is final, without evaluating the kernel there again: tracking from the pose 1 ms
  * before takes two kernel evaluations instead of three. */
-static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS_SIZE], gt_arm3_root *root)
+static int gt_polish_arm3(const double arm3[GT_ARM3_COEFFICIENTS_SIZE], double trig[9],
+                          const double k_start[GT_ARM3_EQUATIONS_SIZE], gt_arm3_root *root)
 {
     double k[GT_ARM3_EQUATIONS_SIZE];
     gt_arm3_residual r;
@@ -498,7 +499,7 @@ static int gt_polish_arm3(double trig[9], const double k_start[GT_ARM3_EQUATIONS
             }
         }
         previous_step = step;
-        gt_kernel_arm3_equations(trig, k);
+        gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k);
     }
     if (!converged) r = gt_arm3_residuals(k, root->q3);
     root->x_d = k[GT_ARM3_EQUATIONS_X_D];
@@ -573,21 +574,23 @@ static int gt_deflated_w_poly(const double pose_trig[9], double deflated[9])
 /* A root w in [-1, 1] of the deflated polynomial (half 0: W = w) or of its reverse (half 1:
  * W = 1/w), polished on D and E into root; 1 when that succeeds. beta = 2 atan(W), and its
  * cosine and sine are rational in w. */
-static int gt_polish_w_root(const double pose_trig[9], double w, int half, gt_arm3_root *root)
+static int gt_polish_w_root(const double pose_trig[9], const double arm3[GT_ARM3_COEFFICIENTS_SIZE], double w, int half,
+                            gt_arm3_root *root)
 {
     const double w2 = w * w;
     double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
     gt_trig_with_beta(pose_trig, (half == 0 ? 1.0 - w2 : w2 - 1.0) / (1.0 + w2), 2.0 * w / (1.0 + w2), trig);
     root->beta = half == 0 ? 2.0 * atan(w) : (w >= 0.0 ? GT_PI : -GT_PI) - 2.0 * atan(w);
-    gt_kernel_arm3_equations(trig, k3);
-    return gt_q3_estimate(k3, 0, &root->q3) && gt_polish_arm3(trig, k3, root);
+    gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k3);
+    return gt_q3_estimate(k3, 0, &root->q3) && gt_polish_arm3(arm3, trig, k3, root);
 }
 
 static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BETA_ROOTS])
 {
-    double deflated[9], reversed[9], unit_roots[8];
+    double deflated[9], reversed[9], unit_roots[8], arm3[GT_ARM3_COEFFICIENTS_SIZE];
     int n = 0, i, k, half;
     if (!gt_deflated_w_poly(pose_trig, deflated)) return 0;
+    gt_kernel_arm3_coefficients(pose_trig, arm3);
     for (k = 0; k <= 6; ++k) reversed[6 - k] = deflated[k];
     reversed[7] = reversed[8] = 0.0;
     for (half = 0; half < 2; ++half) {
@@ -595,7 +598,7 @@ static int gt_arm3_roots(const double pose_trig[9], gt_arm3_root roots[GT_MAX_BE
         for (i = 0; i < count; ++i) {
             gt_arm3_root root;
             int j, duplicate = 0;
-            if (!gt_polish_w_root(pose_trig, unit_roots[i], half, &root)) continue;
+            if (!gt_polish_w_root(pose_trig, arm3, unit_roots[i], half, &root)) continue;
             for (j = 0; j < n; ++j) {
                 if (fabs(gt_wrap_angle(root.beta - roots[j].beta)) < GT_ROOT_MERGE) duplicate = 1;
             }
@@ -1117,11 +1120,12 @@ static gt_status gt_select(const double trig[9], int mode, double beta_previous,
  * (unreachable or no solution for the mode). */
 static gt_status gt_principal(const double pose_trig[9], int mode, gt_solution *solution, int *link)
 {
-    double deflated[9], w[8];
+    double deflated[9], w[8], arm3[GT_ARM3_COEFFICIENTS_SIZE];
     gt_arm3_root best;
     int order[8], count, i, j, found = 0;
     double first_w = 0.0;
     count = gt_deflated_w_poly(pose_trig, deflated) ? gt_unit_interval_roots(deflated, 6, w) : 0;
+    if (count > 0) gt_kernel_arm3_coefficients(pose_trig, arm3);
     for (i = 0; i < count; ++i) { /* by |w|, the ascending order kept among equals */
         for (j = i - 1; j >= 0 && fabs(w[order[j]]) > fabs(w[i]); --j) order[j + 1] = order[j];
         order[j + 1] = i;
@@ -1130,7 +1134,7 @@ static gt_status gt_principal(const double pose_trig[9], int mode, gt_solution *
         gt_arm3_root root;
         const double w_i = w[order[i]];
         if (found && fabs(w_i) > first_w + GT_PRINCIPAL_TIE) break;
-        if (!gt_polish_w_root(pose_trig, w_i, 0, &root) || gt_arm3_side(&root) != (mode & 1)
+        if (!gt_polish_w_root(pose_trig, arm3, w_i, 0, &root) || gt_arm3_side(&root) != (mode & 1)
             || fabs(root.beta) >= 0.5 * GT_PI)
             continue;
         if (!found) first_w = fabs(w_i);
@@ -1157,7 +1161,7 @@ gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *lin
 
 gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution, int *link)
 {
-    double trig[9], k3[GT_ARM3_EQUATIONS_SIZE];
+    double trig[9], arm3[GT_ARM3_COEFFICIENTS_SIZE], k3[GT_ARM3_EQUATIONS_SIZE];
     gt_arm3_root root;
     gt_status status;
     const int side = (mode & 1) ? 1 : -1;
@@ -1171,8 +1175,9 @@ gt_status gt_ik_track(const double pose5[5], int mode, double beta_previous, gt_
     beta_previous = gt_wrap_angle(beta_previous);
     gt_trig_pose(pose5, beta_previous, trig);
     root.beta = beta_previous;
-    gt_kernel_arm3_equations(trig, k3);
-    if (gt_q3_estimate(k3, side, &root.q3) && gt_polish_arm3(trig, k3, &root) && gt_arm3_side(&root) == (mode & 1)
+    gt_kernel_arm3_coefficients(trig, arm3);
+    gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k3);
+    if (gt_q3_estimate(k3, side, &root.q3) && gt_polish_arm3(arm3, trig, k3, &root) && gt_arm3_side(&root) == (mode & 1)
         && fabs(gt_wrap_angle(root.beta - beta_previous)) <= GT_TRACK_MAX_JUMP) {
         status = gt_finish(trig, &root, mode, solution, link);
     } else {
