@@ -212,9 +212,9 @@ def numpy_roots_ik(expanded: list) -> Callable[[np.ndarray], np.ndarray]:
         for w in roots[np.abs(roots.imag) <= REAL_ROOT * (1.0 + np.abs(roots.real))].real:
             beta, cb, sb = 2.0 * math.atan(w), (1.0 - w * w) / (1.0 + w * w), 2.0 * w / (1.0 + w * w)
             k = kernels.arm3_equations(arm3, [cb, sb])
-            q3 = (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))
-            if q3 <= k.x_d and abs(beta) < 0.5 * math.pi:
-                candidates.append((abs(beta), beta, cb, sb, q3))
+            s = (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))  # q3 - X (arm3_coefficients)
+            if s <= k.x_d and abs(beta) < 0.5 * math.pi:
+                candidates.append((abs(beta), beta, cb, sb, s + x))
         if not candidates:
             return (math.nan,) * 6  # the check before timing stops the run
         _, beta, cb, sb, q3 = min(candidates)

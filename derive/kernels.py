@@ -105,14 +105,14 @@ def w_poly_kernel(geometry: Geometry) -> Kernel:
     )
 
 
-# The arm-3 kernels' coefficients: for links D and E, x (of Kp - Kb at q3 = 0) and Phi(q3 = 0)
+# The arm-3 kernels' coefficients: for links D and E, x (of Kp - Kb at q3 = X) and Phi(q3 = X)
 # as c0 + c_cos cos(beta) + c_sin sin(beta)
 ARM3_COEFFICIENTS = tuple(sp.symbols(" ".join(f"{quantity}_{link}_{part}" for link in "de" for quantity in ("x", "phi")
                                               for part in ("0", "cos", "sin")), real=True))
 
 
 def _in_beta(link_vector: sp.Matrix, length) -> tuple[list, list]:
-    """x and Phi = |u|^2 - L^2 of a link vector u at q3 = 0 as (c0, c_cos, c_sin) in beta.
+    """x and Phi = |u|^2 - L^2 of a link vector u as (c0, c_cos, c_sin) in beta.
 
     u = R p + TCP - Kb is affine in (cos beta, sin beta): u = a + cos(beta) b + sin(beta) c, with
     b = Rx Rz (p_x, 0, p_z) and c = Rx Rz (p_z, 0, -p_x) orthogonal and of one length. So
@@ -121,27 +121,34 @@ def _in_beta(link_vector: sp.Matrix, length) -> tuple[list, list]:
     """
     u = model.to_trig_symbols(link_vector)
     a, b, c = u.xreplace({cb: 0, sb: 0}), u.diff(cb), u.diff(sb)
-    assert sp.expand(a + cb * b + sb * c - u) == sp.zeros(3, 1), "u is not affine in (cos beta, sin beta)"
+    model.require(sp.expand(a + cb * b + sb * c - u) == sp.zeros(3, 1), "u is not affine in (cos beta, sin beta)")
     angles = {ca: sp.cos(alpha), sa: sp.sin(alpha), cg: sp.cos(gamma), sg: sp.sin(gamma)}
     b_squared = sp.simplify(b.dot(b).xreplace(angles))
-    assert b_squared.free_symbols == set(), "|b| depends on the pose"
-    assert sp.simplify((c.dot(c) - b.dot(b)).xreplace(angles)) == 0, "|c| != |b|"
-    assert sp.simplify(b.dot(c).xreplace(angles)) == 0, "b and c are not orthogonal"
+    model.require(b_squared.free_symbols == set(), "|b| depends on the pose")
+    model.require(sp.simplify((c.dot(c) - b.dot(b)).xreplace(angles)) == 0, "|c| != |b|")
+    model.require(sp.simplify(b.dot(c).xreplace(angles)) == 0, "b and c are not orthogonal")
     return [a[0], b[0], c[0]], [a.dot(a) + b_squared - length ** 2, 2 * a.dot(b), 2 * a.dot(c)]
 
 
 def arm3_coefficients_kernel(geometry: Geometry) -> Kernel:
-    """Links D and E at q3 = 0 as functions of beta, once per pose: x_k and Phi_k(q3 = 0) as
-    c0 + c_cos cos(beta) + c_sin sin(beta) (_in_beta). Every Newton step on beta then costs the
-    few operations of arm3_equations instead of the links' rotation again.
+    """Links D and E as functions of beta, once per pose: x_k and Phi_k as c0 + c_cos cos(beta)
+    + c_sin sin(beta) (_in_beta). Every Newton step on beta then costs the few operations of
+    arm3_equations instead of the links' rotation again.
+
+    X and q3 enter D and E only as X - q3 (X moves the platform and cart 3 alike), so the
+    coefficients are taken at q3 = X, where X drops out, and the solvers polish s = q3 - X.
+    At q3 = 0 instead, Phi(0) ~ X^2 would cancel against q3 (q3 - 2 x), and far from the
+    workspace (|X| up to 100 m is accepted) a root's residual would lose X^2 times the rounding.
     """
     values = []
     for name in "DE":
-        x, phi = _in_beta(model.link_vector(geometry, name).subs(q3, 0), model.link_length(geometry, name))
+        link_vector = model.link_vector(geometry, name).subs(q3, X)
+        model.require(not link_vector.has(X), f"link {name} depends on X other than through X - q3")
+        x, phi = _in_beta(link_vector, model.link_length(geometry, name))
         values += x + phi
     return Kernel(
         name="arm3_coefficients",
-        doc="Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + "
+        doc="Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + "
             "c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's.",
         inputs=(("pose", TRIG_POSE),),
         outputs=(vector("coefficients", values),),
@@ -149,12 +156,12 @@ def arm3_coefficients_kernel(geometry: Geometry) -> Kernel:
 
 
 def arm3_kernel(geometry: Geometry) -> Kernel:
-    """Links D and E at q3 = 0 and one beta, from arm3_coefficients, from which the solvers have
-    them at any q3.
+    """Links D and E at s = q3 - X = 0 and one beta, from arm3_coefficients, from which the
+    solvers have them at any s.
 
-    Phi_k = (x_k - q3)^2 + (rest of k), so with x_k the x of Kp - Kb without q3:
-    Phi_k(q3) = Phi_k(0) + q3 (q3 - 2 x_k) and dPhi_k/dbeta(q3) = dPhi_k/dbeta(0) - 2 q3 dx_k/dbeta.
-    One evaluation per beta then serves eq. 2.41 (q3 from Phi_D = Phi_E) and every Newton step.
+    Phi_k = (x_k - s)^2 + (rest of k), so with x_k the x of Kp - Kb without s:
+    Phi_k(s) = Phi_k(0) + s (s - 2 x_k) and dPhi_k/dbeta(s) = dPhi_k/dbeta(0) - 2 s dx_k/dbeta.
+    One evaluation per beta then serves eq. 2.41 (s from Phi_D = Phi_E) and every Newton step.
     (The geometry is in the coefficients; this kernel is the same for every machine.)
     """
     del geometry
@@ -169,8 +176,8 @@ def arm3_kernel(geometry: Geometry) -> Kernel:
               "x_d": xd, "x_e": xe, "dx_d_dbeta": _d(xd, beta), "dx_e_dbeta": _d(xe, beta)}
     return Kernel(
         name="arm3_equations",
-        doc="Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E "
-            "(x of Kp - Kb without q3), their d/dbeta.",
+        doc="Links D, E at q3 = X and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E "
+            "(x of Kp - Kb without q3 - X), their d/dbeta.",
         inputs=(("coefficients", ARM3_COEFFICIENTS), ("beta", (cb, sb))),
         outputs=tuple(scalar(name, model.to_trig_symbols(value)) for name, value in values.items()),
     )

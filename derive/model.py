@@ -28,6 +28,16 @@ _TRIG = {sp.cos(alpha): ca, sp.sin(alpha): sa, sp.cos(beta): cb, sp.sin(beta): s
          sp.cos(gamma): cg, sp.sin(gamma): sg}
 
 
+class DerivationError(Exception):
+    """An identity the derivation relies on does not hold for this geometry (a bug, not bad input)."""
+
+
+def require(condition, what: str) -> None:
+    """Raise DerivationError(what) unless condition (an assert would vanish under python -O)."""
+    if not condition:
+        raise DerivationError(what)
+
+
 def to_trig_symbols(expr):
     """Replace cos/sin of the angles by the symbols the generated code takes."""
     return expr.xreplace(_TRIG)

@@ -49,7 +49,7 @@ def homogenised_quadratic(linear_form) -> Polynomial:
     f1 = expr.coeff(cb)
     f2 = expr.coeff(sb)
     f0 = sp.expand(expr - f1 * cb - f2 * sb)
-    assert not (f0.has(cb) or f0.has(sb) or f1.has(sb) or f2.has(cb)), "joint not linear in (cb, sb)"
+    model.require(not (f0.has(cb) or f0.has(sb) or f1.has(sb) or f2.has(cb)), "joint not linear in (cb, sb)")
     return [f0 + f1, 2 * f2, f0 - f1]
 
 
@@ -72,5 +72,5 @@ def w_poly_coefficients(geometry: Geometry) -> list:
     d2 = _poly_mul(d, d)
     inner = _poly_add(d2, v, _poly_scale(u, -1))
     p = _poly_add(_poly_mul(inner, inner), _poly_scale(_poly_mul(u, d2), 4))
-    assert len(p) == 9, "the W polynomial must have degree 8"
+    model.require(len(p) == 9, "the W polynomial must have degree 8")
     return p

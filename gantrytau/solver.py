@@ -273,15 +273,16 @@ class _Arm3Residual(NamedTuple):
     dphi_e_dq3: float
 
 
-def _arm3_residuals(k, q3):
-    """The residuals at q3 from the arm-3 kernel's values at q3 = 0 (k), in closed form."""
-    return _Arm3Residual(k.phi_d + q3 * (q3 - 2.0 * k.x_d), k.phi_e + q3 * (q3 - 2.0 * k.x_e),
-                         k.dphi_d_dbeta - 2.0 * q3 * k.dx_d_dbeta, k.dphi_e_dbeta - 2.0 * q3 * k.dx_e_dbeta,
-                         2.0 * (q3 - k.x_d), 2.0 * (q3 - k.x_e))
+def _arm3_residuals(k, s):
+    """The residuals at s = q3 - X from the arm-3 kernel's values at s = 0 (k), in closed form
+    (the arm-3 kernels see X and q3 only as q3 - X: nothing of size X^2 cancels)."""
+    return _Arm3Residual(k.phi_d + s * (s - 2.0 * k.x_d), k.phi_e + s * (s - 2.0 * k.x_e),
+                         k.dphi_d_dbeta - 2.0 * s * k.dx_d_dbeta, k.dphi_e_dbeta - 2.0 * s * k.dx_e_dbeta,
+                         2.0 * (s - k.x_d), 2.0 * (s - k.x_e))
 
 
 def _q3_estimate(k, side):
-    """q3 for a beta estimate (eq. 2.41, or eq. 2.49 on the given side): value or None."""
+    """q3 for a beta estimate, as s = q3 - X (eq. 2.41, or eq. 2.49 on the given side): value or None."""
     if side == 0 and abs(2.0 * (k.x_d - k.x_e)) > 1e-9:
         return (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))
     radicand = k.x_d * k.x_d - k.phi_d
@@ -401,8 +402,8 @@ class PythonSolver:
 
     def _polish_arm3(self, arm3, trig, k, root):
         """Newton on D and E in (beta, q3) from root (the cosine and sine of root.beta in trig, k
-        the arm-3 kernel there, arm3 the pose's coefficients), stopping at the fewest steps the
-        precision allows, as C's gt_polish_arm3."""
+        the arm-3 kernel there, arm3 the pose's coefficients; root.q3 given as s = q3 - X and
+        left as q3), stopping at the fewest steps the precision allows, as C's gt_polish_arm3."""
         converged, previous_step, shrink = False, 0.0, 1.0
         for it in range(POLISH_MAX_ITERATIONS):
             r = _arm3_residuals(k, root.q3)
@@ -430,7 +431,8 @@ class PythonSolver:
             k = self._arm3_at(arm3, trig)
         if not converged:
             r = _arm3_residuals(k, root.q3)
-        root.x_d = k.x_d
+        root.q3 += trig[POSE_X]  # s = q3 - X back to the cart's position, and x_D with it
+        root.x_d = k.x_d + trig[POSE_X]
         root.beta = wrap_angle(root.beta)
         root.cb, root.sb = trig[POSE_CB], trig[POSE_SB]
         # a cart beyond MAX_LENGTH is outside the model's range: no root

@@ -84,3 +84,20 @@ def test_beta_roots_match_numpy_roots(geometry, c_kinematics):
         spurious += sum(1 for f in found if not any(abs(math.remainder(e - f, 2 * math.pi)) < 1e-6 for e in expected))
     assert compared > 1500
     assert (missing, spurious) == (0, 0)
+
+
+@pytest.mark.parametrize("shift", [-60.0, 45.0, 90.0])
+def test_the_beta_roots_move_with_x_alone(c_kinematics, random_poses, shift):
+    """X moves the platform and every cart alike: the roots keep their beta, and q3 moves by the
+    shift. The polish sees X only through q3 - X, so far from the workspace (where Phi(q3 = 0)
+    ~ X^2 would cancel) it is as accurate as near it."""
+    worst_beta = worst_q3 = 0.0
+    for pose in random_poses[:300]:
+        moved = (pose[0] + shift, *pose[1:])
+        status, roots = c_kinematics.beta_roots(pose)
+        moved_status, moved_roots = c_kinematics.beta_roots(moved)
+        assert (moved_status, len(moved_roots)) == (status, len(roots)), (pose, shift)
+        for (beta, q3), (moved_beta, moved_q3) in zip(roots, moved_roots):
+            worst_beta = max(worst_beta, abs(moved_beta - beta))
+            worst_q3 = max(worst_q3, abs(moved_q3 - shift - q3))
+    assert worst_beta <= 1e-13 and worst_q3 <= 1e-13, (worst_beta, worst_q3)

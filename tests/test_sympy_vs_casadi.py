@@ -47,29 +47,31 @@ def test_w_polynomial_coefficients_agree(random_poses, sympy_model, casadi_model
 
 def test_arm3_coefficients_give_links_d_and_e_at_every_beta(random_poses, sympy_model, casadi_model):
     """arm3_equations from the pose's arm3_coefficients, at betas all round, against CasADi's
-    constraints: Phi_D, Phi_E at q3 = 0 and their d/dbeta, and x (Phi(0) + 1 - Phi(1)) / 2."""
+    constraints at q3 = X (s = q3 - X = 0, where the coefficients are taken): Phi_D, Phi_E and
+    their d/dbeta, and x = (Phi(s = 0) + 1 - Phi(s = 1)) / 2; in the workspace and 50 m off it."""
     rng = np.random.default_rng(6)
     d, e = "ABCDEF".index("D"), "ABCDEF".index("E")
+
+    def phi(pose, beta, s):
+        return np.ravel(casadi_model["phi"]((*pose[:4], beta, pose[4]), [0.0, 0.0, pose[0] + s, 0.0, 0.0]))
+
+    def x(pose, beta):
+        return (phi(pose, beta, 0.0) + 1.0 - phi(pose, beta, 1.0)) / 2.0
+
     worst = 0.0
-    for pose in random_poses[:200]:
+    for pose in [*random_poses[:150], *((p[0] + 50.0, *p[1:]) for p in random_poses[150:200])]:
         coefficients = sympy_model["arm3_coefficients"](*_trig(pose, 0.0)[:7])
         for beta in rng.uniform(-math.pi, math.pi, 4):
             ours = sympy_model["arm3_equations"](*coefficients, math.cos(beta), math.sin(beta))
             pose6 = (*pose[:4], beta, pose[4])
-            phi0 = np.ravel(casadi_model["phi"](pose6, np.zeros(5)))
-            phi1 = np.ravel(casadi_model["phi"](pose6, [0.0, 0.0, 1.0, 0.0, 0.0]))
-            dphi = np.reshape(np.asarray(casadi_model["dphi_dpose"](pose6, np.zeros(5))), (6, 6))
-            theirs = [phi0[d], phi0[e], dphi[d, 4], dphi[e, 4], (phi0[d] + 1.0 - phi1[d]) / 2.0,
-                      (phi0[e] + 1.0 - phi1[e]) / 2.0]
+            dphi = np.reshape(np.asarray(casadi_model["dphi_dpose"](pose6, [0.0, 0.0, pose[0], 0.0, 0.0])), (6, 6))
+            at_0, x_at = phi(pose, beta, 0.0), x(pose, beta)
+            theirs = [at_0[d], at_0[e], dphi[d, 4], dphi[e, 4], x_at[d], x_at[e]]
             worst = max(worst, _relative(ours[:6], theirs))
             # d(x)/d(beta) by central differences of CasADi's x (its error ~h^2 and rounding / h)
             h = 1e-5
-            x_at = []
-            for turned in ((*pose[:4], beta + h, pose[4]), (*pose[:4], beta - h, pose[4])):
-                at_0, at_1 = (np.ravel(casadi_model["phi"](turned, q)) for q in (np.zeros(5), [0, 0, 1.0, 0, 0]))
-                x_at.append((at_0 + 1.0 - at_1) / 2.0)
-            assert abs(ours[6] - (x_at[0][d] - x_at[1][d]) / (2 * h)) < 1e-8
-            assert abs(ours[7] - (x_at[0][e] - x_at[1][e]) / (2 * h)) < 1e-8
+            dx = (x(pose, beta + h) - x(pose, beta - h)) / (2 * h)
+            assert abs(ours[6] - dx[d]) < 1e-8 and abs(ours[7] - dx[e]) < 1e-8
     assert worst <= 1e-12
 
 

@@ -237,11 +237,17 @@ static double run_kernel_arm3_coefficients(void)
     return n_poses;
 }
 
+/* As a polish uses it: several betas per pose's coefficients (this beta and the next poses'),
+ * so that the time is the 32-op kernel's rather than a cache miss per call on arm3[] */
 static double run_kernel_arm3_equations(void)
 {
-    int i;
-    for (i = 0; i < n_poses; ++i) gt_kernel_arm3_equations(arm3[i], &trig[i][GT_POSE_CB], kernel_rows[i % KERNEL_ROWS]);
-    return n_poses;
+    int i, j;
+    for (i = 0; i < n_poses; ++i) {
+        for (j = 0; j < 4; ++j) {
+            gt_kernel_arm3_equations(arm3[i], &trig[(i + j) % n_poses][GT_POSE_CB], kernel_rows[(i + j) % KERNEL_ROWS]);
+        }
+    }
+    return 4.0 * n_poses;
 }
 
 static double run_kernel_actuators(void)

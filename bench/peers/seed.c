@@ -81,9 +81,11 @@ static int seed_roots(double trig[9], seed_root roots[DEGREE])
         trig[GT_POSE_CB] = r.cb;
         trig[GT_POSE_SB] = r.sb;
         gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k3);
+        /* q3 - X (the arm-3 kernels see X and q3 only so), then q3 */
         r.q3 = (k3[GT_ARM3_EQUATIONS_PHI_D] - k3[GT_ARM3_EQUATIONS_PHI_E])
              / (2.0 * (k3[GT_ARM3_EQUATIONS_X_D] - k3[GT_ARM3_EQUATIONS_X_E]));
         r.side = r.q3 > k3[GT_ARM3_EQUATIONS_X_D];
+        r.q3 += trig[GT_POSE_X];
         for (j = i - 1; j >= 0 && roots[j].beta > r.beta; --j) roots[j + 1] = roots[j];
         roots[j + 1] = r;
     }

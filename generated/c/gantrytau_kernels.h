@@ -197,12 +197,11 @@ static void gt_kernel_w_poly_coefficients(const double pose[7], double out[GT_W_
 #define GT_ARM3_COEFFICIENTS_COEFFICIENTS 0
 #define GT_ARM3_COEFFICIENTS_COEFFICIENTS_SIZE 12
 
-/* Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's.
- * 80 operations after CSE. */
+/* Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's.
+ * 73 operations after CSE. */
 static void gt_kernel_arm3_coefficients(const double pose[7], double out[GT_ARM3_COEFFICIENTS_SIZE])
 {
     (void)pose;
-    const double X = pose[0];
     const double Y = pose[1];
     const double Z = pose[2];
     const double ca = pose[3];
@@ -213,36 +212,34 @@ static void gt_kernel_arm3_coefficients(const double pose[7], double out[GT_ARM3
     const double t1 = -0.065*cg;
     const double t2 = Y + (-0.125);
     const double t3 = Z + (-0.188);
-    const double t4 = X*cg;
-    const double t5 = (0.065)*sa;
-    const double t6 = (0.1126)*ca;
-    const double t7 = sg*t6;
-    const double t8 = 2.0*t2;
-    const double t9 = (0.065)*ca;
-    const double t10 = (0.1126)*sa;
-    const double t11 = sg*t10;
-    const double t12 = 2.0*t3;
-    const double t13 = sg*t9;
-    const double t14 = sg*t5;
-    const double t15 = X + (0.125)*sg;
-    const double t16 = (0.125)*cg;
-    const double t17 = Y - ca*t16;
-    const double t18 = Z - sa*t16 + (-0.188);
-    const double t19 = cg*t15;
-    const double t20 = 2.0*t17;
-    const double t21 = 2.0*t18;
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 0] = X;
+    const double t4 = (0.065)*sa;
+    const double t5 = (0.1126)*ca;
+    const double t6 = sg*t5;
+    const double t7 = 2.0*t2;
+    const double t8 = (0.065)*ca;
+    const double t9 = (0.1126)*sa;
+    const double t10 = sg*t9;
+    const double t11 = 2.0*t3;
+    const double t12 = sg*t8;
+    const double t13 = sg*t4;
+    const double t14 = (0.125)*cg;
+    const double t15 = Y - ca*t14;
+    const double t16 = Z - sa*t14 + (-0.188);
+    const double t17 = cg*sg;
+    const double t18 = 2.0*t15;
+    const double t19 = 2.0*t16;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 0] = 0.0;
     out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 1] = t0;
     out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 2] = t1;
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 3] = (X*X) + (t2*t2) + (t3*t3) + (-1.54559624);
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 4] = t12*(t11 - t9) + (0.2252)*t4 + t8*(t5 + t7);
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 5] = t12*(-t14 - t6) - 0.13*t4 + t8*(t10 - t13);
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 6] = t15;
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 3] = (t2*t2) + (t3*t3) + (-1.54559624);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 4] = t11*(t10 - t8) + t7*(t4 + t6);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 5] = t11*(-t13 - t5) + t7*(-t12 + t9);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 6] = (0.125)*sg;
     out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 7] = -t0;
     out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 8] = t1;
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 9] = (t15*t15) + (t17*t17) + (t18*t18) + (-1.54559624);
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 10] = -0.2252*t19 + t20*((0.065)*sa - t7) + t21*(-t11 - t9);
-    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 11] = -0.13*t19 + t20*(-t10 - t13) + t21*(-t14 + t6);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 9] = (0.015625)*(sg*sg) + (t15*t15) + (t16*t16) + (-1.54559624);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 10] = -0.02815*t17 + t18*((0.065)*sa - t6) + t19*(-t10 - t8);
+    out[GT_ARM3_COEFFICIENTS_COEFFICIENTS + 11] = -0.01625*t17 + t18*(-t12 - t9) + t19*(-t13 + t5);
 }
 
 /* arm3_equations: outputs */
@@ -256,7 +253,7 @@ static void gt_kernel_arm3_coefficients(const double pose[7], double out[GT_ARM3
 #define GT_ARM3_EQUATIONS_DX_D_DBETA 6
 #define GT_ARM3_EQUATIONS_DX_E_DBETA 7
 
-/* Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta.
+/* Links D, E at q3 = X and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3 - X), their d/dbeta.
  * 32 operations after CSE. */
 static inline void gt_kernel_arm3_equations(const double coefficients[12], const double beta[2], double out[GT_ARM3_EQUATIONS_SIZE])
 {

@@ -31,7 +31,7 @@ PAIR_CHECKED = (1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0,
 # operations of each kernel after its CSE (as the generated C counts them)
 OP_COUNTS = {
     "w_poly_coefficients": 198,
-    "arm3_coefficients": 80,
+    "arm3_coefficients": 73,
     "arm3_equations": 32,
     "actuators": 104,
     "jacobians": 413,
@@ -177,55 +177,53 @@ def w_poly_coefficients_batch(pose):
 
 
 class Arm3Coefficients(NamedTuple):
-    """Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    """Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
     coefficients: list
 
 
-def _arm3_coefficients_values(X, Y, Z, ca, sa, cg, sg, _safe_inverse, _safe_sqrt):
-    """80 operations; each output as a list of its values."""
+def _arm3_coefficients_values(Y, Z, ca, sa, cg, sg, _safe_inverse, _safe_sqrt):
+    """73 operations; each output as a list of its values."""
     t0 = (0.1126)*cg
     t1 = -0.065*cg
     t2 = Y + (-0.125)
     t3 = Z + (-0.188)
-    t4 = X*cg
-    t5 = (0.065)*sa
-    t6 = (0.1126)*ca
-    t7 = sg*t6
-    t8 = 2.0*t2
-    t9 = (0.065)*ca
-    t10 = (0.1126)*sa
-    t11 = sg*t10
-    t12 = 2.0*t3
-    t13 = sg*t9
-    t14 = sg*t5
-    t15 = X + (0.125)*sg
-    t16 = (0.125)*cg
-    t17 = Y - ca*t16
-    t18 = Z - sa*t16 + (-0.188)
-    t19 = cg*t15
-    t20 = 2.0*t17
-    t21 = 2.0*t18
+    t4 = (0.065)*sa
+    t5 = (0.1126)*ca
+    t6 = sg*t5
+    t7 = 2.0*t2
+    t8 = (0.065)*ca
+    t9 = (0.1126)*sa
+    t10 = sg*t9
+    t11 = 2.0*t3
+    t12 = sg*t8
+    t13 = sg*t4
+    t14 = (0.125)*cg
+    t15 = Y - ca*t14
+    t16 = Z - sa*t14 + (-0.188)
+    t17 = cg*sg
+    t18 = 2.0*t15
+    t19 = 2.0*t16
     return (
         [
-            X,
+            0.0,
             t0,
             t1,
-            (X*X) + (t2*t2) + (t3*t3) + (-1.54559624),
-            t12*(t11 - t9) + (0.2252)*t4 + t8*(t5 + t7),
-            t12*(-t14 - t6) - 0.13*t4 + t8*(t10 - t13),
-            t15,
+            (t2*t2) + (t3*t3) + (-1.54559624),
+            t11*(t10 - t8) + t7*(t4 + t6),
+            t11*(-t13 - t5) + t7*(-t12 + t9),
+            (0.125)*sg,
             -t0,
             t1,
-            (t15*t15) + (t17*t17) + (t18*t18) + (-1.54559624),
-            -0.2252*t19 + t20*((0.065)*sa - t7) + t21*(-t11 - t9),
-            -0.13*t19 + t20*(-t10 - t13) + t21*(-t14 + t6),
+            (0.015625)*(sg*sg) + (t15*t15) + (t16*t16) + (-1.54559624),
+            -0.02815*t17 + t18*((0.065)*sa - t6) + t19*(-t10 - t8),
+            -0.01625*t17 + t18*(-t12 - t9) + t19*(-t13 + t5),
 ],
     )
 
 
 def arm3_coefficients(pose):
-    """Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
-    values = _arm3_coefficients_values(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], _safe_inverse, _safe_sqrt)
+    """Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    values = _arm3_coefficients_values(pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], _safe_inverse, _safe_sqrt)
     return Arm3Coefficients(values[0])
 
 
@@ -233,12 +231,12 @@ def arm3_coefficients_batch(pose):
     """Batch arm3_coefficients: each argument an array of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     rows = pose.shape[0]
-    values = _arm3_coefficients_values(pose[:, 0], pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], _batch_safe_inverse, _batch_safe_sqrt)
+    values = _arm3_coefficients_values(pose[:, 1], pose[:, 2], pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6], _batch_safe_inverse, _batch_safe_sqrt)
     return Arm3Coefficients(_batch_output(values[0], rows, False))
 
 
 class Arm3Equations(NamedTuple):
-    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    """Links D, E at q3 = X and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3 - X), their d/dbeta."""
     phi_d: float
     phi_e: float
     dphi_d_dbeta: float
@@ -264,7 +262,7 @@ def _arm3_equations_values(x_d_0, x_d_cos, x_d_sin, phi_d_0, phi_d_cos, phi_d_si
 
 
 def arm3_equations(coefficients, beta):
-    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    """Links D, E at q3 = X and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3 - X), their d/dbeta."""
     values = _arm3_equations_values(coefficients[0], coefficients[1], coefficients[2], coefficients[3], coefficients[4], coefficients[5], coefficients[6], coefficients[7], coefficients[8], coefficients[9], coefficients[10], coefficients[11], beta[0], beta[1], _safe_inverse, _safe_sqrt)
     return Arm3Equations(values[0][0], values[1][0], values[2][0], values[3][0], values[4][0], values[5][0], values[6][0], values[7][0])
 

@@ -33,7 +33,7 @@ LOCKED_LENGTH_F = 1.25  # m, link F in the 3-DoF configuration
 # operations of each kernel after its CSE (as the generated C counts them)
 OP_COUNTS = {
     "w_poly_coefficients": 34,
-    "arm3_coefficients": 26,
+    "arm3_coefficients": 11,
     "arm3_equations": 32,
     "actuators": 51,
     "jacobian3": 162,
@@ -130,38 +130,36 @@ def w_poly_coefficients_batch(pose):
 
 
 class Arm3Coefficients(NamedTuple):
-    """3-DoF (alpha = gamma = 0): Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    """3-DoF (alpha = gamma = 0): Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
     coefficients: list
 
 
-def _arm3_coefficients_values(X, Y, Z, _safe_inverse, _safe_sqrt):
-    """26 operations; each output as a list of its values."""
-    t0 = (X*X) + ((Y + (-0.125))*(Y + (-0.125))) + ((Z + (-0.188))*(Z + (-0.188))) + (-1.54559624)
-    t1 = (0.2252)*X
-    t2 = (0.13)*Z
-    t3 = (0.13)*X
-    t4 = (0.2252)*Z
+def _arm3_coefficients_values(Y, Z, _safe_inverse, _safe_sqrt):
+    """11 operations; each output as a list of its values."""
+    t0 = ((Y + (-0.125))*(Y + (-0.125))) + ((Z + (-0.188))*(Z + (-0.188))) + (-1.54559624)
+    t1 = 0.02444 - 0.13*Z
+    t2 = (0.2252)*Z + (-0.0423376)
     return (
         [
-            X,
+            0.0,
             0.1126,
             (-0.065),
             t0,
-            t1 - t2 + 0.02444,
-            -t3 - t4 + 0.0423376,
-            X,
+            t1,
+            -t2,
+            0.0,
             (-0.1126),
             (-0.065),
             t0,
-            -t1 - t2 + 0.02444,
-            -t3 + t4 + (-0.0423376),
+            t1,
+            t2,
 ],
     )
 
 
 def arm3_coefficients(pose):
-    """3-DoF (alpha = gamma = 0): Links D, E at q3 = 0 in beta: x (of Kp - Kb without q3) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
-    values = _arm3_coefficients_values(pose[0], pose[1], pose[2], _safe_inverse, _safe_sqrt)
+    """3-DoF (alpha = gamma = 0): Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's."""
+    values = _arm3_coefficients_values(pose[1], pose[2], _safe_inverse, _safe_sqrt)
     return Arm3Coefficients(values[0])
 
 
@@ -169,12 +167,12 @@ def arm3_coefficients_batch(pose):
     """Batch arm3_coefficients: each argument an array of shape (N, size)."""
     pose = np.asarray(pose, dtype=float)
     rows = pose.shape[0]
-    values = _arm3_coefficients_values(pose[:, 0], pose[:, 1], pose[:, 2], _batch_safe_inverse, _batch_safe_sqrt)
+    values = _arm3_coefficients_values(pose[:, 1], pose[:, 2], _batch_safe_inverse, _batch_safe_sqrt)
     return Arm3Coefficients(_batch_output(values[0], rows, False))
 
 
 class Arm3Equations(NamedTuple):
-    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    """Links D, E at q3 = X and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3 - X), their d/dbeta."""
     phi_d: float
     phi_e: float
     dphi_d_dbeta: float
@@ -200,7 +198,7 @@ def _arm3_equations_values(x_d_0, x_d_cos, x_d_sin, phi_d_0, phi_d_cos, phi_d_si
 
 
 def arm3_equations(coefficients, beta):
-    """Links D, E at q3 = 0 and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3), their d/dbeta."""
+    """Links D, E at q3 = X and one beta, from arm3_coefficients: Phi_D, Phi_E, their d/dbeta, x_D, x_E (x of Kp - Kb without q3 - X), their d/dbeta."""
     values = _arm3_equations_values(coefficients[0], coefficients[1], coefficients[2], coefficients[3], coefficients[4], coefficients[5], coefficients[6], coefficients[7], coefficients[8], coefficients[9], coefficients[10], coefficients[11], beta[0], beta[1], _safe_inverse, _safe_sqrt)
     return Arm3Equations(values[0][0], values[1][0], values[2][0], values[3][0], values[4][0], values[5][0], values[6][0], values[7][0])
 

@@ -435,28 +435,30 @@ static void gt_rotate_pair(double *cosine, double *sine, double delta)
 /* beta's cosine and sine in trig turned by delta. */
 static void gt_rotate(double trig[9], double delta) { gt_rotate_pair(&trig[GT_POSE_CB], &trig[GT_POSE_SB], delta); }
 
-/* Links D and E at some q3: Phi_D, Phi_E and their derivatives in beta and in q3. */
+/* Links D and E at some q3: Phi_D, Phi_E and their derivatives in beta and in q3. The arm-3
+ * kernels see X and q3 only as s = q3 - X (arm3_coefficients), so the polish runs on s: far from
+ * the workspace nothing of size X^2 cancels there. */
 typedef struct {
     double phi_d, phi_e, dphi_d_dbeta, dphi_e_dbeta, dphi_d_dq3, dphi_e_dq3;
 } gt_arm3_residual;
 
-/* The residuals at q3 from the arm-3 kernel's values at q3 = 0 (k), in closed form. */
-static inline gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE], double q3)
+/* The residuals at s = q3 - X from the arm-3 kernel's values at s = 0 (k), in closed form. */
+static inline gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE], double s)
 {
     gt_arm3_residual r;
-    r.phi_d = k[GT_ARM3_EQUATIONS_PHI_D] + q3 * (q3 - 2.0 * k[GT_ARM3_EQUATIONS_X_D]);
-    r.phi_e = k[GT_ARM3_EQUATIONS_PHI_E] + q3 * (q3 - 2.0 * k[GT_ARM3_EQUATIONS_X_E]);
-    r.dphi_d_dbeta = k[GT_ARM3_EQUATIONS_DPHI_D_DBETA] - 2.0 * q3 * k[GT_ARM3_EQUATIONS_DX_D_DBETA];
-    r.dphi_e_dbeta = k[GT_ARM3_EQUATIONS_DPHI_E_DBETA] - 2.0 * q3 * k[GT_ARM3_EQUATIONS_DX_E_DBETA];
-    r.dphi_d_dq3 = 2.0 * (q3 - k[GT_ARM3_EQUATIONS_X_D]);
-    r.dphi_e_dq3 = 2.0 * (q3 - k[GT_ARM3_EQUATIONS_X_E]);
+    r.phi_d = k[GT_ARM3_EQUATIONS_PHI_D] + s * (s - 2.0 * k[GT_ARM3_EQUATIONS_X_D]);
+    r.phi_e = k[GT_ARM3_EQUATIONS_PHI_E] + s * (s - 2.0 * k[GT_ARM3_EQUATIONS_X_E]);
+    r.dphi_d_dbeta = k[GT_ARM3_EQUATIONS_DPHI_D_DBETA] - 2.0 * s * k[GT_ARM3_EQUATIONS_DX_D_DBETA];
+    r.dphi_e_dbeta = k[GT_ARM3_EQUATIONS_DPHI_E_DBETA] - 2.0 * s * k[GT_ARM3_EQUATIONS_DX_E_DBETA];
+    r.dphi_d_dq3 = 2.0 * (s - k[GT_ARM3_EQUATIONS_X_D]);
+    r.dphi_e_dq3 = 2.0 * (s - k[GT_ARM3_EQUATIONS_X_E]);
     return r;
 }
 
 /* Newton on the length equations of D and E in (beta, q3), from root->beta (its cosine and
- * sine in trig; k the arm-3 kernel there) and root->q3. Returns 1 when the result satisfies
- * both to GT_LENGTH_TOLERANCE with q3 within GT_MAX_LENGTH; trig then holds the result's
- * cosine and sine.
+ * sine in trig; k the arm-3 kernel there) and root->q3, given as s = q3 - X (gt_q3_estimate's)
+ * and left as q3. Returns 1 when the result satisfies both to GT_LENGTH_TOLERANCE with q3 within
+ * GT_MAX_LENGTH; trig then holds the result's cosine and sine.
  *
  * It stops at the fewest steps the precision allows. Newton converges quadratically: a step s
  * after a step s0 leaves an error about s^3 / s0^2 and residuals shrunk by (s / s0)^2 (the
@@ -502,7 +504,8 @@ static int gt_polish_arm3(const double arm3[GT_ARM3_COEFFICIENTS_SIZE], double t
         gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k);
     }
     if (!converged) r = gt_arm3_residuals(k, root->q3);
-    root->x_d = k[GT_ARM3_EQUATIONS_X_D];
+    root->q3 += trig[GT_POSE_X]; /* s = q3 - X back to the cart's position, and x_D with it */
+    root->x_d = k[GT_ARM3_EQUATIONS_X_D] + trig[GT_POSE_X];
     root->beta = gt_wrap_angle(root->beta);
     root->cb = trig[GT_POSE_CB];
     root->sb = trig[GT_POSE_SB];
@@ -511,9 +514,9 @@ static int gt_polish_arm3(const double arm3[GT_ARM3_COEFFICIENTS_SIZE], double t
         && shrink * fabs(r.phi_e) <= 2.0 * GT_LINK_LENGTH_E * GT_LENGTH_TOLERANCE && fabs(root->q3) <= GT_MAX_LENGTH;
 }
 
-/* q3 for a beta estimate, from the arm-3 kernel there (k): eq. 2.41 (Phi_D = Phi_E, linear in
- * q3), or where its denominator vanishes the D solution (eq. 2.49) with the smaller E
- * residual. side < 0: right-hand, > 0: left-hand, 0: either. */
+/* q3 for a beta estimate, as s = q3 - X, from the arm-3 kernel there (k): eq. 2.41 (Phi_D =
+ * Phi_E, linear in q3), or where its denominator vanishes the D solution (eq. 2.49) with the
+ * smaller E residual. side < 0: right-hand, > 0: left-hand, 0: either. */
 static int gt_q3_estimate(const double k[GT_ARM3_EQUATIONS_SIZE], int side, double *q3)
 {
     const double x_d = k[GT_ARM3_EQUATIONS_X_D], x_e = k[GT_ARM3_EQUATIONS_X_E];
@@ -523,7 +526,7 @@ static int gt_q3_estimate(const double k[GT_ARM3_EQUATIONS_SIZE], int side, doub
         *q3 = (k[GT_ARM3_EQUATIONS_PHI_D] - k[GT_ARM3_EQUATIONS_PHI_E]) / (2.0 * (x_d - x_e));
         return 1;
     }
-    radicand = x_d * x_d - k[GT_ARM3_EQUATIONS_PHI_D]; /* Phi_D(0) = x_D^2 + U - L^2 */
+    radicand = x_d * x_d - k[GT_ARM3_EQUATIONS_PHI_D]; /* Phi_D(s = 0) = x_D^2 + U - L^2 */
     if (radicand < 0.0) return 0;
     candidates[0] = x_d - sqrt(radicand);
     candidates[1] = x_d + sqrt(radicand);
