@@ -31,7 +31,9 @@ KERNELS_MODULE = "generated/python/kernels.py"
 
 # the machine folder's layout (gantrytau/machine_folder.py writes it)
 MANIFEST = "manifest.json"
-FORMAT = "gantrytau-machine 1"
+# 2: the arm-3 kernels take links D and E at q3 = X (arm3_coefficients, polished on s = q3 - X);
+# a format-1 folder's Python kernels would give q3 off by X with this solver, so it is refused
+FORMAT = "gantrytau-machine 2"
 FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml", "kernels": "python/kernels.py",
                  "kernels_3dof": "python/kernels_3dof.py",
                  "library": "lib/libgantrytau.so", "fmu": "fmu"}
@@ -180,7 +182,9 @@ def read_manifest(folder: Path) -> dict:
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
         raise MachineFolderError(f"{where}: {MANIFEST} cannot be read ({error})") from None
     if fmt != FORMAT:
-        raise MachineFolderError(f"{where}: {MANIFEST} is of format {fmt!r}, this gantrytau reads {FORMAT!r}")
+        raise MachineFolderError(f"{where}: {MANIFEST} is of format {fmt!r}, this gantrytau reads {FORMAT!r}; "
+                                 "generate the folder again from its geometry.toml with "
+                                 "`gantrytau generate --geometry FILE --out DIR`")
     found = file_hashes(folder)
     changed = sorted(name for name in recorded if found.get(name) != recorded[name])
     added = sorted(set(found) - set(recorded))

@@ -462,10 +462,10 @@ class PythonSolver:
         trig = _trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2), 2.0 * w / (1.0 + w2))
         beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
         k = self._arm3_at(arm3, trig)
-        q3 = _q3_estimate(k, 0)
-        if q3 is None:
+        s = _q3_estimate(k, 0)  # q3 - X: the polish's start, and q3 when it is done
+        if s is None:
             return None
-        root = _Root(beta, q3)
+        root = _Root(beta, s)
         return root if self._polish_arm3(arm3, trig, k, root) else None
 
     def arm3_roots(self, pose_trig):
@@ -622,9 +622,9 @@ class PythonSolver:
         trig = _trig_pose(pose5, beta_previous)
         arm3 = self._arm3_coefficients(trig)
         k = self._arm3_at(arm3, trig)
-        q3 = _q3_estimate(k, 1 if mode & 1 else -1)
-        if q3 is not None:
-            root = _Root(beta_previous, q3)
+        s = _q3_estimate(k, 1 if mode & 1 else -1)  # q3 - X, as the polish takes it
+        if s is not None:
+            root = _Root(beta_previous, s)
             if (self._polish_arm3(arm3, trig, k, root) and _arm3_side(root) == (mode & 1)
                     and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
                 return self._finish(trig, root, mode)

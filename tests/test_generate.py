@@ -65,7 +65,7 @@ def _check_against_the_model(geometry, beta, q):
 
 def test_the_manifest_records_the_geometry_the_files_and_the_op_counts(machine):
     manifest = json.loads((machine["out"] / "manifest.json").read_text())
-    assert manifest["format"] == "gantrytau-machine 1"
+    assert manifest["format"] == "gantrytau-machine 2"
     assert manifest["geometry_hash"] == machine["geometry"].content_hash()
     assert set(manifest["op_counts"]) == {"w_poly_coefficients", "arm3_coefficients", "arm3_equations", "actuators",
                                           "jacobians", "constraints", "constraints_dq", "link_velocities", "joints"}
@@ -188,6 +188,22 @@ def test_a_folder_that_does_not_match_its_manifest_is_refused_naming_the_file(ma
     result = _cli("--machine", out, "ik", *HOME)
     assert result.returncode == 2 and "do not match its manifest.json" in result.stderr and named in result.stderr
     with pytest.raises(MachineFolderError, match=named.replace(".", r"\.")):
+        Kinematics("c", machine=out)
+
+
+def test_a_folder_of_an_older_format_is_refused_with_what_to_do(machine, tmp_path):
+    """A format-1 folder's arm-3 kernels take links D and E at q3 = 0, which this solver would
+    misread (q3 off by X): it is refused, naming both formats and the command to run."""
+    from gantrytau.api import Kinematics
+    from gantrytau.machine import MachineFolderError
+
+    out = tmp_path / "machine"
+    shutil.copytree(machine["out"], out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    (out / "manifest.json").write_text(json.dumps({**manifest, "format": "gantrytau-machine 1"}))
+    result = _cli("--machine", out, "ik", *HOME)
+    assert result.returncode == 2 and "'gantrytau-machine 1'" in result.stderr and "gantrytau generate" in result.stderr
+    with pytest.raises(MachineFolderError, match="gantrytau-machine 2"):
         Kinematics("c", machine=out)
 
 

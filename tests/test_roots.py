@@ -86,18 +86,25 @@ def test_beta_roots_match_numpy_roots(geometry, c_kinematics):
     assert (missing, spurious) == (0, 0)
 
 
+@pytest.mark.parametrize("backend", ["c", "python"])
 @pytest.mark.parametrize("shift", [-60.0, 45.0, 90.0])
-def test_the_beta_roots_move_with_x_alone(c_kinematics, random_poses, shift):
+def test_the_beta_roots_move_with_x_alone(c_kinematics, py_kinematics, random_poses, backend, shift):
     """X moves the platform and every cart alike: the roots keep their beta, and q3 moves by the
-    shift. The polish sees X only through q3 - X, so far from the workspace (where Phi(q3 = 0)
-    ~ X^2 would cancel) it is as accurate as near it."""
+    shift; so does tracking's solution. The polish sees X only through q3 - X, so far from the
+    workspace (where Phi(q3 = 0) ~ X^2 would cancel) it is as accurate as near it."""
+    kinematics = c_kinematics if backend == "c" else py_kinematics
     worst_beta = worst_q3 = 0.0
-    for pose in random_poses[:300]:
+    for pose in random_poses[:300 if backend == "c" else 60]:
         moved = (pose[0] + shift, *pose[1:])
-        status, roots = c_kinematics.beta_roots(pose)
-        moved_status, moved_roots = c_kinematics.beta_roots(moved)
+        status, roots = kinematics.beta_roots(pose)
+        moved_status, moved_roots = kinematics.beta_roots(moved)
         assert (moved_status, len(moved_roots)) == (status, len(roots)), (pose, shift)
-        for (beta, q3), (moved_beta, moved_q3) in zip(roots, moved_roots):
+        pairs = list(zip(roots, moved_roots))
+        near = kinematics.ik(pose, near_beta=roots[0][0] + 1e-3).solutions if roots else []
+        moved_near = kinematics.ik(moved, near_beta=roots[0][0] + 1e-3).solutions if roots else []
+        assert len(near) == len(moved_near)
+        pairs += [((a.beta, a.q[2]), (b.beta, b.q[2])) for a, b in zip(near, moved_near)]
+        for (beta, q3), (moved_beta, moved_q3) in pairs:
             worst_beta = max(worst_beta, abs(moved_beta - beta))
             worst_q3 = max(worst_q3, abs(moved_q3 - shift - q3))
     assert worst_beta <= 1e-13 and worst_q3 <= 1e-13, (worst_beta, worst_q3)

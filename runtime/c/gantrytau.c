@@ -460,8 +460,8 @@ static inline gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATION
  * and left as q3. Returns 1 when the result satisfies both to GT_LENGTH_TOLERANCE with q3 within
  * GT_MAX_LENGTH; trig then holds the result's cosine and sine.
  *
- * It stops at the fewest steps the precision allows. Newton converges quadratically: a step s
- * after a step s0 leaves an error about s^3 / s0^2 and residuals shrunk by (s / s0)^2 (the
+ * It stops at the fewest steps the precision allows. Newton converges quadratically: a step h
+ * after a step h0 leaves an error about h^3 / h0^2 and residuals shrunk by (h / h0)^2 (the
  * convergence-rate test of SUNDIALS' Newton solvers). Once that error is below rounding the
  * result is final, without evaluating the kernel there again: tracking from the pose 1 ms
  * before takes two kernel evaluations instead of three. */
