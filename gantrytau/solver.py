@@ -86,9 +86,30 @@ def _trig_with_beta(pose_trig, cb, sb):
     return list(pose_trig[:POSE_CB]) + [cb, sb]
 
 
+SIN = tuple(SETTING[f"SIN_{k}"] for k in range(1, 7))
+COS = tuple(SETTING[f"COS_{k}"] for k in range(1, 7))
+
+
+def _cos_sin(x):
+    """(cos x, sin x) as C's gt_cos_sin, operation for operation: msun's polynomials on |x| <= pi/4
+    (below 1 ulp), math's elsewhere."""
+    z = x * x
+    w = z * z
+    if not abs(x) <= 0.25 * math.pi:
+        return math.cos(x), math.sin(x)
+    if abs(x) < 2.0 ** -26:
+        return 1.0, x
+    s1, s2, s3, s4, s5, s6 = SIN
+    c1, c2, c3, c4, c5, c6 = COS
+    rs = s2 + z * (s3 + z * s4) + z * w * (s5 + z * s6)
+    rc = z * (c1 + z * (c2 + z * c3)) + w * w * (c4 + z * (c5 + z * c6))
+    half_z = 0.5 * z
+    one_less = 1.0 - half_z
+    return one_less + (((1.0 - one_less) - half_z) + z * rc), x + z * x * (s1 + z * rs)
+
+
 def _trig_pose(pose5, beta):
-    return [pose5[0], pose5[1], pose5[2], math.cos(pose5[3]), math.sin(pose5[3]),
-            math.cos(pose5[4]), math.sin(pose5[4]), math.cos(beta), math.sin(beta)]
+    return [pose5[0], pose5[1], pose5[2], *_cos_sin(pose5[3]), *_cos_sin(pose5[4]), *_cos_sin(beta)]
 
 
 def _poly_eval(p, degree, x):

@@ -69,6 +69,42 @@
 #ifndef GT_FK_FINAL_RATE
 #define GT_FK_FINAL_RATE 0.01  /* residual ratio below which FK trusts Newton's quadratic rate to predict the next residual */
 #endif
+#ifndef GT_SIN_1
+#define GT_SIN_1 -0.16666666666666632  /* sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S1 of FreeBSD msun k_sin.c */
+#endif
+#ifndef GT_SIN_2
+#define GT_SIN_2 0.00833333333332249  /* sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S2 of FreeBSD msun k_sin.c */
+#endif
+#ifndef GT_SIN_3
+#define GT_SIN_3 -0.0001984126982985795  /* sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S3 of FreeBSD msun k_sin.c */
+#endif
+#ifndef GT_SIN_4
+#define GT_SIN_4 2.7557313707070068e-06  /* sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S4 of FreeBSD msun k_sin.c */
+#endif
+#ifndef GT_SIN_5
+#define GT_SIN_5 -2.5050760253406863e-08  /* sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S5 of FreeBSD msun k_sin.c */
+#endif
+#ifndef GT_SIN_6
+#define GT_SIN_6 1.58969099521155e-10  /* sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S6 of FreeBSD msun k_sin.c */
+#endif
+#ifndef GT_COS_1
+#define GT_COS_1 0.0416666666666666  /* cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C1 of FreeBSD msun k_cos.c */
+#endif
+#ifndef GT_COS_2
+#define GT_COS_2 -0.001388888888887411  /* cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C2 of FreeBSD msun k_cos.c */
+#endif
+#ifndef GT_COS_3
+#define GT_COS_3 2.480158728947673e-05  /* cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C3 of FreeBSD msun k_cos.c */
+#endif
+#ifndef GT_COS_4
+#define GT_COS_4 -2.7557314351390663e-07  /* cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C4 of FreeBSD msun k_cos.c */
+#endif
+#ifndef GT_COS_5
+#define GT_COS_5 2.087572321298175e-09  /* cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C5 of FreeBSD msun k_cos.c */
+#endif
+#ifndef GT_COS_6
+#define GT_COS_6 -1.1359647557788195e-11  /* cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C6 of FreeBSD msun k_cos.c */
+#endif
 
 /* the geometry */
 #define GT_LINK_LENGTH_D 1.25  /* m, link D (scales the polish tolerance) */

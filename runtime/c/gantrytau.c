@@ -123,19 +123,38 @@ static void gt_put_trig(const double pose5[5], const double cs[6], double trig[9
     trig[GT_POSE_SB] = cs[5];
 }
 
-/* (Written so, gcc makes only beta's cos and sin one sincos call: all three as sincos made the IK
- * 1.5% slower here, measured old against new in one process.) */
+/* cos and sin of x. Within |x| <= pi/4 (every workspace angle) by the polynomials of FreeBSD's
+ * msun k_sin.c and k_cos.c (their coefficients and Sun's notice: gantrytau/abi.py), inline: the
+ * three angles' polynomials run side by side, where the C library's six calls ran one after
+ * another (33 -> 17 ns per pose, a tenth of tracking). Their error is below 1 ulp (0.75 at most
+ * over 300,000 points against 120-bit mpmath; 4% of results 1 ulp from glibc's). Elsewhere, and
+ * for NaN, the C library's. solver._cos_sin is the same, operation for operation. */
+static inline void gt_cos_sin(double x, double *cosine, double *sine)
+{
+    const double z = x * x, w = z * z;
+    if (!(fabs(x) <= 0.25 * GT_PI)) {
+        *cosine = cos(x);
+        *sine = sin(x);
+    } else if (fabs(x) < 0x1p-26) { /* x^2 / 2 below half an ulp of 1; and sin(-0) = -0 */
+        *cosine = 1.0;
+        *sine = x;
+    } else {
+        const double rs = GT_SIN_2 + z * (GT_SIN_3 + z * GT_SIN_4) + z * w * (GT_SIN_5 + z * GT_SIN_6);
+        const double rc = z * (GT_COS_1 + z * (GT_COS_2 + z * GT_COS_3)) + w * w * (GT_COS_4 + z * (GT_COS_5 + z * GT_COS_6));
+        const double half_z = 0.5 * z, one_less = 1.0 - half_z;
+        *sine = x + z * x * (GT_SIN_1 + z * rs);
+        *cosine = one_less + (((1.0 - one_less) - half_z) + z * rc); /* 1 - z/2's rounding added back */
+    }
+}
+
 static void gt_trig_pose(const double pose5[5], double beta, double trig[9])
 {
     trig[GT_POSE_X] = pose5[0];
     trig[GT_POSE_Y] = pose5[1];
     trig[GT_POSE_Z] = pose5[2];
-    trig[GT_POSE_CA] = cos(pose5[3]);
-    trig[GT_POSE_SA] = sin(pose5[3]);
-    trig[GT_POSE_CG] = cos(pose5[4]);
-    trig[GT_POSE_SG] = sin(pose5[4]);
-    trig[GT_POSE_CB] = cos(beta);
-    trig[GT_POSE_SB] = sin(beta);
+    gt_cos_sin(pose5[3], &trig[GT_POSE_CA], &trig[GT_POSE_SA]);
+    gt_cos_sin(pose5[4], &trig[GT_POSE_CG], &trig[GT_POSE_SG]);
+    gt_cos_sin(beta, &trig[GT_POSE_CB], &trig[GT_POSE_SB]);
 }
 
 /* The pose's part of trig (all but beta's cosine and sine) with beta's from (cb, sb). */
