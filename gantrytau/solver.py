@@ -90,22 +90,21 @@ SIN = tuple(SETTING[f"SIN_{k}"] for k in range(1, 7))
 COS = tuple(SETTING[f"COS_{k}"] for k in range(1, 7))
 
 
-def _cos_sin(x):
+def _cos_sin(x, _s=SIN, _c=COS, _quarter_turn=0.25 * math.pi):
     """(cos x, sin x) as C's gt_cos_sin, operation for operation: msun's polynomials on |x| <= pi/4
-    (below 1 ulp), math's elsewhere."""
+    (below 1 ulp), math's elsewhere. (The coefficients bound as defaults: looked up per call, they
+    made this a third slower.)"""
+    if not abs(x) <= _quarter_turn:
+        return math.cos(x), math.sin(x)
+    if abs(x) < 1.4901161193847656e-08:  # 2^-26: x^2 / 2 below half an ulp of 1; and sin(-0) = -0
+        return 1.0, x
     z = x * x
     w = z * z
-    if not abs(x) <= 0.25 * math.pi:
-        return math.cos(x), math.sin(x)
-    if abs(x) < 2.0 ** -26:
-        return 1.0, x
-    s1, s2, s3, s4, s5, s6 = SIN
-    c1, c2, c3, c4, c5, c6 = COS
-    rs = s2 + z * (s3 + z * s4) + z * w * (s5 + z * s6)
-    rc = z * (c1 + z * (c2 + z * c3)) + w * w * (c4 + z * (c5 + z * c6))
+    rs = _s[1] + z * (_s[2] + z * _s[3]) + z * w * (_s[4] + z * _s[5])
+    rc = z * (_c[0] + z * (_c[1] + z * _c[2])) + w * w * (_c[3] + z * (_c[4] + z * _c[5]))
     half_z = 0.5 * z
     one_less = 1.0 - half_z
-    return one_less + (((1.0 - one_less) - half_z) + z * rc), x + z * x * (s1 + z * rs)
+    return one_less + (((1.0 - one_less) - half_z) + z * rc), x + z * x * (_s[0] + z * rs)
 
 
 def _trig_pose(pose5, beta):
