@@ -96,7 +96,7 @@ def _cos_sin(x, _s=SIN, _c=COS, _quarter_turn=0.25 * math.pi):
     made this a third slower.)"""
     if not abs(x) <= _quarter_turn:
         return math.cos(x), math.sin(x)
-    if abs(x) < 1.4901161193847656e-08:  # 2^-26: x^2 / 2 below half an ulp of 1; and sin(-0) = -0
+    if abs(x) < 7.450580596923828e-09:  # 2^-27: x^2 / 2 below half an ulp of 1 - 2^-53; sin(-0) = -0
         return 1.0, x
     z = x * x
     w = z * z

@@ -29,6 +29,17 @@ def test_within_one_ulp_of_the_exact_values_on_the_quarter_turn():
     assert worst_cos < 1.0 and worst_sin < 1.0, (worst_cos, worst_sin)
 
 
+def test_correctly_rounded_at_small_angles():
+    """Below 2^-25 the polynomials round as the exact values do: the shortcut cos = 1 starts only
+    where x^2 / 2 is below half an ulp of 1 - 2^-53 (2^-27, msun's; at 2^-26 it was 1 ulp off)."""
+    rng = np.random.default_rng(5)
+    xs = np.concatenate([rng.uniform(2.0 ** -28, 2.0 ** -25, 3000), [math.nextafter(2.0 ** -26, 0.0), 2.0 ** -27]])
+    with mpmath.workprec(120):
+        for x in (xs * rng.choice([-1.0, 1.0], len(xs))).tolist():
+            c, s = _cos_sin(x)
+            assert _ulps(c, mpmath.cos(x)) <= 0.5 and _ulps(s, mpmath.sin(x)) <= 0.5, x
+
+
 def test_the_ends_of_the_range_and_beyond():
     assert _cos_sin(0.0) == (1.0, 0.0)
     assert math.copysign(1.0, _cos_sin(-0.0)[1]) == -1.0          # sin(-0) = -0, as the C library's

@@ -124,18 +124,22 @@ static void gt_put_trig(const double pose5[5], const double cs[6], double trig[9
 }
 
 /* cos and sin of x. Within |x| <= pi/4 (every workspace angle) by the polynomials of FreeBSD's
- * msun k_sin.c and k_cos.c (their coefficients and Sun's notice: gantrytau/abi.py), inline: the
- * three angles' polynomials run side by side, where the C library's six calls ran one after
- * another (33 -> 17 ns per pose, a tenth of tracking). Their error is below 1 ulp (0.75 at most
- * over 300,000 points against 120-bit mpmath; 4% of results 1 ulp from glibc's). Elsewhere, and
- * for NaN, the C library's. solver._cos_sin is the same, operation for operation. */
+ * msun k_sin.c and k_cos.c (their coefficients: GT_SIN_*, GT_COS_*, from gantrytau/abi.py),
+ * inline: the three angles' polynomials run side by side, where the C library's six calls ran
+ * one after another (33 -> 17 ns per pose, a tenth of tracking). Their error is below 1 ulp
+ * (0.76 at most over millions of points; 4% of results 1 ulp from glibc's). Elsewhere, and for
+ * NaN, the C library's. solver._cos_sin is the same, operation for operation.
+ *
+ * The polynomials' notice: Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
+ * Developed at SunSoft, a Sun Microsystems, Inc. business. Permission to use, copy, modify, and
+ * distribute this software is freely granted, provided that this notice is preserved. */
 static inline void gt_cos_sin(double x, double *cosine, double *sine)
 {
     const double z = x * x, w = z * z;
     if (!(fabs(x) <= 0.25 * GT_PI)) {
         *cosine = cos(x);
         *sine = sin(x);
-    } else if (fabs(x) < 0x1p-26) { /* x^2 / 2 below half an ulp of 1; and sin(-0) = -0 */
+    } else if (fabs(x) < 0x1p-27) { /* x^2 / 2 below half an ulp of 1 - 2^-53 (msun's bound); sin(-0) = -0 */
         *cosine = 1.0;
         *sine = x;
     } else {
