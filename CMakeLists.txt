@@ -23,7 +23,9 @@ add_library(gantrytau_default SHARED ${GANTRYTAU_SOURCES})
 set_target_properties(gantrytau_default PROPERTIES OUTPUT_NAME gantrytau-${GANTRYTAU_IDENTITY} PREFIX lib
                       C_STANDARD 99 C_STANDARD_REQUIRED ON)
 target_include_directories(gantrytau_default PRIVATE generated/c)
-target_compile_options(gantrytau_default PRIVATE -O2 -Wall -Wextra -Werror)
+# no fused multiply-adds, as gantrytau/compiler.py's LIBRARY_CFLAGS: the C and the Python twin
+# round alike (C_STANDARD 99 compiles as gnu99, where gcc fuses wherever the machine has FMA)
+target_compile_options(gantrytau_default PRIVATE -O2 -ffp-contract=off -Wall -Wextra -Werror)
 set(THREADS_PREFER_PTHREAD_FLAG ON)
 find_package(Threads REQUIRED)
 target_link_libraries(gantrytau_default PRIVATE Threads::Threads)

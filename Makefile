@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CC     ?= gcc
-CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2
+CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2 -ffp-contract=off
 
 .PHONY: venv demo test fmi-sim property regenerate check-generated lib example bench fmu dist install-check clean
 

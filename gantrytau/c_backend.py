@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from . import abi, resources
-from .compiler import run_compiler
+from .compiler import LIBRARY_CFLAGS, run_compiler
 from .cpus import available_cpus
 from .errors import UserError
 from .limit_check import Marked, Refused
@@ -34,7 +34,6 @@ from .path_program import PathProgram, PathProgramError
 SOURCES = ("runtime/c/gantrytau.c", "runtime/c/gantrytau_path.c", "runtime/c/gantrytau_batch.c")  # resource folders
 HEADERS = ("generated/c/gantrytau.h", "generated/c/gantrytau_path.h", "generated/c/gantrytau_batch.h",
            "generated/c/gantrytau_kernels.h")
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra", "-Werror")
 
 
 def _resource(relative: str) -> Path:
@@ -127,7 +126,7 @@ def build_library(folder: Path | None = None, defines=(), sources=C_SOURCES, hea
                         f"({error.strerror or error}): point {resources.CACHE_VARIABLE} at a writable folder, "
                         "or use --backend python") from None
     os.close(fd)
-    arguments = [*CFLAGS, *defines, "-I", str(Path(headers[0]).parent), *map(str, sources), "-o", temporary, "-lm"]
+    arguments = [*LIBRARY_CFLAGS, *defines, "-I", str(Path(headers[0]).parent), *map(str, sources), "-o", temporary, "-lm"]
     try:
         result = run_compiler(arguments, "the C backend")
         if result.returncode != 0:

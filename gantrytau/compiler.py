@@ -8,6 +8,13 @@ import subprocess
 from .errors import UserError
 
 
+# The kinematics library's flags (the C backend's, a machine folder's). -ffp-contract=off: a
+# compiler that fuses a * b + c into one FMA (clang by default, gcc outside ISO mode, wherever the
+# machine has FMA: aarch64, or x86 with -march) rounds once where the Python twin rounds twice,
+# and their results would no longer be the same bit for bit.
+LIBRARY_CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra", "-Werror")
+
+
 class CompilerMissing(UserError):
     """No C compiler where CC points (default gcc)."""
 

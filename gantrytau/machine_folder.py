@@ -27,14 +27,13 @@ import tempfile
 from pathlib import Path
 
 from . import __version__, resources
-from .compiler import c_compiler, run_compiler
+from .compiler import LIBRARY_CFLAGS, c_compiler, run_compiler
 from .drive_train import DEFAULT_DRIVE_TRAIN_FILE, load_drive_train
 from .errors import UserError
 from .geometry import load_geometry
 from .machine import FOLDER_LAYOUT, FORMAT, MANIFEST, file_hashes, folder_machine
 
 LIBRARY = FOLDER_LAYOUT["library"]
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra", "-Werror")
 # generated/ file -> place in the machine folder
 GENERATED_PLACES = {"c/gantrytau.h": "include/gantrytau.h", "c/gantrytau_path.h": "include/gantrytau_path.h",
                     "c/gantrytau_batch.h": "include/gantrytau_batch.h", "c/gantrytau_kernels.h": "src/gantrytau_kernels.h",
@@ -78,7 +77,7 @@ def _write_sources(geometry, drive_train_file: Path, folder: Path) -> dict:
 
 def _compile_library(folder: Path) -> None:
     (folder / LIBRARY).parent.mkdir(parents=True, exist_ok=True)
-    arguments = [*CFLAGS, "-I", str(folder / "include"), "-I", str(folder / "src"),
+    arguments = [*LIBRARY_CFLAGS, "-I", str(folder / "include"), "-I", str(folder / "src"),
                  *(str(folder / place) for place in RUNTIME_PLACES.values()), "-o", str(folder / LIBRARY), "-lm"]
     result = run_compiler(arguments, "gantrytau generate")
     if result.returncode != 0:
