@@ -110,5 +110,5 @@ def test_the_twins_stay_the_same_bit_for_bit_with_a_compiler_that_would_fuse(tmp
     compiler.chmod(0o755)
     environment = {**os.environ, "CC": str(compiler), "GANTRYTAU_CACHE": str(tmp_path / "cache")}
     result = subprocess.run([sys.executable, "-c", _FUSED_COMPARISON], capture_output=True, text=True,
-                            env=environment, cwd=ROOT, check=True)
+                            env=environment, cwd=tmp_path, check=True)
     assert result.stdout.split() == ["0"], result.stdout + result.stderr
