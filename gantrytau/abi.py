@@ -430,6 +430,15 @@ class Setting:
 
 
 EPSILON = 2.220446049250313e-16  # DBL_EPSILON
+# The pose's cosines and sines on |x| <= pi/4 (gt_cos_sin, solver._cos_sin): the polynomials of
+# FreeBSD's msun, S1..S6 of k_sin.c and C1..C6 of k_cos.c (Copyright (C) 1993 by Sun Microsystems,
+# Inc. All rights reserved. Developed at SunSoft, a Sun Microsystems, Inc. business. Permission to
+# use, copy, modify, and distribute this software is freely granted, provided that this notice is
+# preserved.)
+MSUN_SIN = (-1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04,
+            2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10)
+MSUN_COS = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
+            -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
 SETTINGS = (
     Setting("INVERSE_FLOOR", 1e-300, "below this a kernel's guarded reciprocal returns 0; callers check the pivot"),
     Setting("ROOT_MAX_ITERATIONS", 60, "safeguarded Halley per root: bisection alone needs ~55"),
@@ -451,21 +460,9 @@ SETTINGS = (
     Setting("FK_RESIDUAL_TOLERANCE", 1e-13, "m^2 on |Kp - Kb|^2 - L^2: about 4e-14 m of link length"),
     Setting("FK_MAX_STEP", 0.2, "m or rad: a longer Newton step is cut back (far away Newton overshoots)"),
     Setting("FK_FINAL_RATE", 1e-2, "residual ratio below which FK trusts Newton's quadratic rate to predict the next residual"),
-    # The pose's cosines and sines on |x| <= pi/4 (gt_cos_sin, solver._cos_sin), the polynomials of
-    # FreeBSD's msun (Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved. Developed at
-    # SunSoft, a Sun Microsystems, Inc. business. Permission to use, copy, modify, and distribute this
-    # software is freely granted, provided that this notice is preserved.)
-    Setting("SIN_1", -1.66666666666666324348e-01, "sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S1 of FreeBSD msun k_sin.c"),
-    Setting("SIN_2", 8.33333333332248946124e-03, "sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S2 of FreeBSD msun k_sin.c"),
-    Setting("SIN_3", -1.98412698298579493134e-04, "sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S3 of FreeBSD msun k_sin.c"),
-    Setting("SIN_4", 2.75573137070700676789e-06, "sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S4 of FreeBSD msun k_sin.c"),
-    Setting("SIN_5", -2.50507602534068634195e-08, "sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S5 of FreeBSD msun k_sin.c"),
-    Setting("SIN_6", 1.58969099521155010221e-10, "sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S6 of FreeBSD msun k_sin.c"),
-    Setting("COS_1", 4.16666666666666019037e-02, "cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C1 of FreeBSD msun k_cos.c"),
-    Setting("COS_2", -1.38888888888741095749e-03, "cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C2 of FreeBSD msun k_cos.c"),
-    Setting("COS_3", 2.48015872894767294178e-05, "cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C3 of FreeBSD msun k_cos.c"),
-    Setting("COS_4", -2.75573143513906633035e-07, "cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C4 of FreeBSD msun k_cos.c"),
-    Setting("COS_5", 2.08757232129817482790e-09, "cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C5 of FreeBSD msun k_cos.c"),
-    Setting("COS_6", -1.13596475577881948265e-11, "cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C6 of FreeBSD msun k_cos.c"),
+    *(Setting(f"SIN_{k}", value, f"sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S{k} of FreeBSD msun k_sin.c")
+      for k, value in enumerate(MSUN_SIN, 1)),
+    *(Setting(f"COS_{k}", value, f"cos x = 1 - x^2/2 + x^4 (C1 + x^2 (C2 + ...)) on |x| <= pi/4: C{k} of FreeBSD msun "
+              "k_cos.c") for k, value in enumerate(MSUN_COS, 1)),
 )
 SETTING = {s.name: s.value for s in SETTINGS}
