@@ -39,7 +39,7 @@ set(FMU_DIR ${CMAKE_CURRENT_BINARY_DIR}/fmu)
 set(FMU_NAMES GantryTauController-fmi2.fmu GantryTauController-fmi3.fmu GantryTauPlant-fmi2.fmu
               GantryTauPlant-fmi3.fmu)
 list(TRANSFORM FMU_NAMES PREPEND ${FMU_DIR}/ OUTPUT_VARIABLE FMU_FILES)
-file(GLOB_RECURSE FMU_INPUTS CONFIGURE_DEPENDS fmu/*.py fmu/c/*.c fmu/c/*.h templates/fmu/*.jinja paths/*.toml
+file(GLOB_RECURSE FMU_INPUTS CONFIGURE_DEPENDS gantrytau/*.py fmu/c/*.c fmu/c/*.h templates/fmu/*.jinja paths/*.toml
      geometry/*.toml generated/geometry.toml)
 add_custom_command(OUTPUT ${FMU_FILES}
                    COMMAND ${CMAKE_COMMAND} -E env CC=${CMAKE_C_COMPILER} ${Python_EXECUTABLE} ${PREBUILD} fmus ${FMU_DIR}

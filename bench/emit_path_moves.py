@@ -1,7 +1,7 @@
 """Write a path program's moves as a C header, for bench/bench_path.c (make bench)."""
 import sys
 
-from gantrytau.path_program import load_path_program
+from gantrytau.path.program import load_path_program
 
 
 def main(source: str, target: str) -> None:

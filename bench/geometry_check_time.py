@@ -3,8 +3,8 @@ that imports CasADi). Part of `make bench`."""
 import statistics
 import time
 
-from gantrytau.geometry import load_geometry
-from gantrytau.geometry_check import check_geometry_model
+from gantrytau.model.geometry import load_geometry
+from gantrytau.derive.geometry_check import check_geometry_model
 
 
 def main() -> None:

@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 
-from gantrytau import abi
-from gantrytau.api import Kinematics
-from gantrytau.path_program import PATHS, load_path_program
-from gantrytau.planner import make_trajectory
-from gantrytau.preflight import sample_times
+from gantrytau.core import abi
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.path.program import PATHS, load_path_program
+from gantrytau.path.planner import make_trajectory
+from gantrytau.path.preflight import sample_times
 
 BOX = ((0.6, 1.7, 23), (0.70, 0.90, 5), (0.74, 1.10, 10), (-0.25, 0.25, 7), (-0.25, 0.25, 7))
 

@@ -5,7 +5,7 @@ import sympy as sp
 
 from gantrytau.codegen.expressions import count_ops
 from gantrytau.derive import w_polynomial
-from gantrytau.geometry import load_geometry
+from gantrytau.model.geometry import load_geometry
 
 
 def after_cse(expressions) -> int:

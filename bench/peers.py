@@ -39,13 +39,14 @@ import scipy_openblas32
 import sympy as sp
 from sympy.codegen.rewriting import create_expand_pow_optimization
 
-from gantrytau.api import Kinematics
-from gantrytau.c_backend import C_SOURCES, GENERATED_C
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.kinematics.c_backend import C_SOURCES, GENERATED_C
 from gantrytau.codegen.expressions import count_ops
-from gantrytau.derive import casadi_model, w_polynomial
-from gantrytau.derive.kernels import TRIG_POSE
-from gantrytau.generated.python import kernels
-from gantrytau.geometry import load_geometry
+from gantrytau.derive import casadi_model
+from gantrytau.derive import w_polynomial
+from gantrytau.derive.kernel_expressions import TRIG_POSE
+from gantrytau.machine import default_kernels as kernels
+from gantrytau.model.geometry import load_geometry
 
 BENCH = Path(__file__).resolve().parent
 BUILD = BENCH.parent / "build" / "peers"
@@ -235,7 +236,7 @@ def ctypes_gt_ik() -> Callable[[np.ndarray], np.ndarray]:
     """gt_ik through a bare ctypes call with its arguments made once: the floor under the API."""
     import ctypes
 
-    from gantrytau.c_backend import STRUCTURES, default
+    from gantrytau.kinematics.c_backend import STRUCTURES, default
 
     function = default().library.gt_ik
     pose, solution, link = (ctypes.c_double * 5)(), STRUCTURES["gt_solution"](), ctypes.c_int()
@@ -270,8 +271,8 @@ def ctypes_gt_ik_batch() -> PythonEntry:
     """gt_ik_batch on one thread by a bare ctypes call, its arrays made once: gt_ik in a C loop,
     timed in this process beside the numpy API (the C harness runs in another process, at
     another moment of a shared machine)."""
-    from gantrytau.c_backend import SOLUTION_DTYPE, STATUS_DTYPE, _int_pointer, _rows_pointer, _solutions_pointer
-    from gantrytau.c_backend import default
+    from gantrytau.kinematics.c_backend import SOLUTION_DTYPE, STATUS_DTYPE, _int_pointer, _rows_pointer, _solutions_pointer
+    from gantrytau.kinematics.c_backend import default
 
     function, made = default().library.gt_ik_batch, {}
 

@@ -8,8 +8,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from gantrytau import abi
-from gantrytau.c_backend import C_SOURCES, GENERATED_C, STRUCTURES
+from gantrytau.core import abi
+from gantrytau.kinematics.c_backend import C_SOURCES, GENERATED_C, STRUCTURES
 
 NODE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"\\]+)\\n[^"]*?\\n(\d+) bytes')
 EDGE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')

@@ -5,28 +5,24 @@ default machine's four FMUs into DIR (the compiler is $CC, which CMake sets to i
 from __future__ import annotations
 
 import sys
-import tempfile
 from pathlib import Path
-
-from import_root import make_import_root
 
 TREE = Path(__file__).resolve().parent.parent
 
 
 def main(argv: list[str]) -> int:
-    with tempfile.TemporaryDirectory(prefix="gantrytau-import-root-") as folder:
-        sys.path.insert(0, str(make_import_root(TREE, Path(folder))))
-        if argv == ["identity"]:
-            from gantrytau.c_backend import library_identity
+    sys.path.insert(0, str(TREE))  # the package's import path is its file path: the tree is importable
+    if argv == ["identity"]:
+        from gantrytau.kinematics.c_backend import library_identity
 
-            print(library_identity(), end="")
-            return 0
-        if len(argv) == 2 and argv[0] == "fmus":
-            from gantrytau.fmu.build import build_all
+        print(library_identity(), end="")
+        return 0
+    if len(argv) == 2 and argv[0] == "fmus":
+        from gantrytau.fmu.build import build_all
 
-            for path in build_all(Path(argv[1])):
-                print(f"built {path.name}")
-            return 0
+        for path in build_all(Path(argv[1])):
+            print(f"built {path.name}")
+        return 0
     print("usage: prebuild.py identity | fmus DIR", file=sys.stderr)
     return 2
 

@@ -14,8 +14,8 @@ settings.register_profile("long", max_examples=20000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
-from gantrytau.api import Kinematics
-from gantrytau.geometry import LINK_NAMES, load_geometry
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.model.geometry import LINK_NAMES, load_geometry
 
 HOME = (0.6542, 0.7964, 1.0886, 0.0, 0.0)
 

@@ -2,7 +2,6 @@
 binding: the compiler's layouts and values equal the binding's, and a capacity changed in the
 table alone, then regenerated, leaves every test green."""
 import ctypes
-import importlib.util
 import os
 import shutil
 import subprocess
@@ -11,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from gantrytau import abi
-from gantrytau.c_backend import GENERATED_C, STRUCTURES
+from gantrytau.core import abi
+from gantrytau.kinematics.c_backend import GENERATED_C, STRUCTURES
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -64,7 +63,7 @@ def test_capacities_and_enumerators_equal_the_table(tmp_path):
 
 
 def test_status_and_link_names_come_from_the_table(c_kinematics):
-    from gantrytau.c_backend import default
+    from gantrytau.kinematics.c_backend import default
 
     library = default().library
     assert [library.gt_status_name(code).decode() for code in range(len(abi.STATUS_NAMES))] == list(abi.STATUS_NAMES)
@@ -88,15 +87,11 @@ def test_a_capacity_changed_in_the_table_alone_leaves_every_test_green(tmp_path)
         target = tree / name
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, target)
-    table = tree / "gantrytau" / "abi.py"
+    table = tree / "gantrytau" / "core" / "abi.py"
     text = table.read_text()
     assert text.count("PATH_MAX_POINTS = 256 ") == 1
     table.write_text(text.replace("PATH_MAX_POINTS = 256 ", "PATH_MAX_POINTS = 512 "))
-    spec = importlib.util.spec_from_file_location("import_root", ROOT / "packaging" / "import_root.py")
-    import_root = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(import_root)
-    import_root.make_import_root(tree, tmp_path / "importroot")
-    # a venv of its own whose path is the import root and then the dependencies: the editable
+    # a venv of its own whose path is the copied tree (its import path is its file path) and then the dependencies: the editable
     # install's import hook (a .pth file of this venv) would serve this checkout instead
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
@@ -104,16 +99,16 @@ def test_a_capacity_changed_in_the_table_alone_leaves_every_test_green(tmp_path)
     purelib = subprocess.run([*python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                              capture_output=True, text=True, check=True).stdout.strip()
     site_packages = [p for p in sys.path if p.endswith("site-packages")]
-    Path(purelib, "gantrytau_copy.pth").write_text("\n".join([str(tmp_path / "importroot"), *site_packages]) + "\n")
+    Path(purelib, "gantrytau_copy.pth").write_text("\n".join([str(tree), *site_packages]) + "\n")
     # the tests' other tools (fmutool) and shared libraries (tbb for ecospy): none imports gantrytau
     for kind in ("bin", "lib"):
         for item in (Path(sys.prefix) / kind).iterdir():
             if not (venv / kind / item.name).exists():
                 (venv / kind / item.name).symlink_to(item)
-    # run from a folder without a gantrytau/ of its own, so only the import root provides it
+    # run from a folder without a gantrytau/ of its own, so only the copied tree provides it
     env = dict(os.environ, GANTRYTAU_CAPACITY_COPY="1", GANTRYTAU_CACHE=str(tmp_path / "cache"))
     env.pop("PYTHONPATH", None)
-    probe = subprocess.run([*python, "-c", "import gantrytau.derive.kernels as k, gantrytau.abi as a; "
+    probe = subprocess.run([*python, "-c", "import gantrytau.derive.kernel_expressions as k, gantrytau.core.abi as a; "
                             "print(k.__file__, a.__file__, a.PATH_MAX_POINTS)"],
                            cwd=tmp_path, env=env, capture_output=True, text=True, check=True).stdout.split()
     assert all(str(tmp_path) in name for name in probe[:2]) and probe[2] == "512", probe

@@ -9,12 +9,12 @@ import math
 
 import pytest
 
-from gantrytau.animation import CSV_COLUMNS, MAX_FRAMES, animate, animation_frames, frame_times, register
-from gantrytau.api import Kinematics
-from gantrytau.errors import UserError
-from gantrytau.geometry import LINK_NAMES
-from gantrytau.path_program import PATHS, load_path_program
-from gantrytau.planner import make_trajectory
+from gantrytau.viz.animation import CSV_COLUMNS, MAX_FRAMES, animate, animation_frames, frame_times, register
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.core.errors import UserError
+from gantrytau.model.geometry import LINK_NAMES
+from gantrytau.path.program import PATHS, load_path_program
+from gantrytau.path.planner import make_trajectory
 
 from conftest import HOME
 
@@ -231,7 +231,7 @@ def test_a_failure_while_writing_leaves_nothing(tmp_path, monkeypatch):
 
 
 def test_mp4_without_ffmpeg_is_refused_clearly(tmp_path, monkeypatch):
-    import gantrytau.animation as animation
+    import gantrytau.viz.animation as animation
 
     monkeypatch.setattr(animation, "_ffmpeg", lambda: None)
     with pytest.raises(UserError, match=r"\.mp4 needs ffmpeg.*write a \.gif"):

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from gantrytau import abi
-from gantrytau.api import Kinematics
-from gantrytau.errors import UserError
+from gantrytau.core import abi
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.core.errors import UserError
 
 OK = abi.STATUS["ok"]
 
@@ -163,7 +163,7 @@ def test_a_bad_thread_count_is_a_user_error(c, threads):
 
 def test_the_c_batch_functions_refuse_bad_arguments_and_write_nothing(c):
     library = c.machine.c_library().library
-    from gantrytau.c_backend import STRUCTURES
+    from gantrytau.kinematics.c_backend import STRUCTURES
 
     status = (ctypes.c_int * 2)(99, 99)
     rows = ((ctypes.c_double * 5) * 2)()
@@ -201,7 +201,7 @@ def test_the_principal_fast_path_equals_the_full_search(tmp_path):
     assert all(int(counts[name]) > 10000 for name in ("ok", "unreachable", "no_solution_for_mode")), counts
 
 
-@pytest.mark.skipif(__import__("gantrytau.cpus").cpus.available_cpus() < 2, reason="a pool needs 2 CPUs")
+@pytest.mark.skipif(__import__("gantrytau.core.cpus").core.cpus.available_cpus() < 2, reason="a pool needs 2 CPUs")
 def test_a_pool_is_kept_per_thread_count_and_gives_the_same_arrays(c):
     """Threaded batches run on the library's gt_pool (workers kept between calls), made once per
     thread count; its answers are those of one thread, batch after batch."""

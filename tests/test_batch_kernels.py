@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from gantrytau.generated.python import kernels
+from gantrytau.machine import default_kernels as kernels
 
 # kernel -> sizes of its arguments
 KERNELS = {

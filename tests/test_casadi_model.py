@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gantrytau.derive.casadi_model import casadi_functions
-from gantrytau.geometry import LINK_NAMES, load_geometry
+from gantrytau.model.geometry import LINK_NAMES, load_geometry
 
 HOME = np.array([0.6542, 0.7964, 1.0886, 0.0, 0.0])
 RIGHT_HAND = np.array([-1.0, -1.0, -1.0])

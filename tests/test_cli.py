@@ -8,9 +8,9 @@ import sys
 import pytest
 
 from conftest import HOME
-from gantrytau import cli
-from gantrytau.errors import UserError
-from gantrytau.path_program import PATHS
+from gantrytau.cli import commands as cli
+from gantrytau.core.errors import UserError
+from gantrytau.path.program import PATHS
 
 
 def run(*args, check=True):
@@ -134,7 +134,7 @@ def test_an_internal_error_is_not_reported_as_a_usage_error(monkeypatch, capsys,
     def broken_planner(*args, **kwargs):
         raise bug
 
-    monkeypatch.setattr("gantrytau.planner.make_trajectory", broken_planner)
+    monkeypatch.setattr("gantrytau.path.planner.make_trajectory", broken_planner)
     with pytest.raises(type(bug), match="a bug"):
         cli.main(["plan", str(PATHS / "short_path.toml")])
     assert "gantrytau plan:" not in capsys.readouterr().err
@@ -206,8 +206,8 @@ def test_version():
 
 
 def test_a_missing_compiler_is_a_user_error_that_says_what_to_install(tmp_path, monkeypatch):
-    from gantrytau import c_backend
-    from gantrytau.compiler import CompilerMissing
+    from gantrytau.kinematics import c_backend
+    from gantrytau.core.compiler import CompilerMissing
 
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
     with pytest.raises(CompilerMissing, match="needs a C99 compiler.*install gcc.*--backend python"):
@@ -216,8 +216,8 @@ def test_a_missing_compiler_is_a_user_error_that_says_what_to_install(tmp_path, 
 
 
 def test_a_cache_that_cannot_be_written_is_a_user_error_naming_it(tmp_path, monkeypatch):
-    from gantrytau import c_backend
-    from gantrytau.errors import UserError
+    from gantrytau.kinematics import c_backend
+    from gantrytau.core.errors import UserError
 
     blocked = tmp_path / "not-a-folder"
     blocked.write_text("")

@@ -6,7 +6,7 @@ import math
 import mpmath
 import numpy as np
 
-from gantrytau.solver import _cos_sin
+from gantrytau.kinematics.python_twin import _cos_sin
 
 QUARTER_TURN = 0.25 * math.pi
 

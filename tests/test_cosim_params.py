@@ -2,8 +2,8 @@
 before the run."""
 import pytest
 
-from gantrytau.cli import main
-from gantrytau.errors import UserError
+from gantrytau.cli.commands import main
+from gantrytau.core.errors import UserError
 from gantrytau.fmu.build import fmus_for
 from gantrytau.fmu.master import cosimulate
 

@@ -11,10 +11,10 @@ import re
 
 import pytest
 
-from gantrytau.cli import SEED_POSES
-from gantrytau.drawing import CART_LENGTH, TRACK_MARGIN, draw, machine_segments, register
-from gantrytau.errors import UserError
-from gantrytau.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
+from gantrytau.cli.commands import SEED_POSES
+from gantrytau.viz.drawing import CART_LENGTH, TRACK_MARGIN, draw, machine_segments, register
+from gantrytau.core.errors import UserError
+from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
 
 from conftest import HOME
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gantrytau import solver
+from gantrytau.kinematics import python_twin as solver
 
 ROOT = Path(__file__).resolve().parent.parent
 

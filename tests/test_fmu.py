@@ -278,7 +278,7 @@ def test_ecospy_equals_fmpy(fmus, fmi):
 
 
 def test_resources_hold_the_path_programs_in_one_form(fmus):
-    from gantrytau.path_program import PATHS, load_path_program
+    from gantrytau.path.program import PATHS, load_path_program
 
     with zipfile.ZipFile(fmu_path("GantryTauController", 2, fmus)) as archive:
         resources = {name: archive.read(name).decode() for name in archive.namelist() if name.startswith("resources/")}
@@ -288,8 +288,8 @@ def test_resources_hold_the_path_programs_in_one_form(fmus):
 
 @pytest.mark.parametrize("step", [0.01, 0.001])
 def test_seed_compatible_path_takes_the_step_as_tstep(fmus, tmp_path, step):
-    from gantrytau.c_backend import CTrajectory
-    from gantrytau.path_program import PATHS, load_path_program
+    from gantrytau.kinematics.c_backend import CTrajectory
+    from gantrytau.path.program import PATHS, load_path_program
 
     # the SHORT PATH with tzone = 1.2045 s: a 10 ms sample falls where the blend, one Tstep late,
     # has started for Tstep = 1 ms but not for 10 ms; and no sample falls on one of Appendix C's
@@ -312,7 +312,7 @@ def test_seed_compatible_path_takes_the_step_as_tstep(fmus, tmp_path, step):
     ({"feedforward": 3}, "feedforward must be 0, 1 or 2, got 3"),
 ])
 def test_bad_master_arguments_are_user_errors(fmus, arguments, message):
-    from gantrytau.errors import UserError
+    from gantrytau.core.errors import UserError
 
     with pytest.raises(UserError, match=message):
         cosimulate(folder=fmus, **arguments)

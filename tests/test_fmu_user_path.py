@@ -8,8 +8,8 @@ import zipfile
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from gantrytau.cli import main
-from gantrytau.path_program import PATHS
+from gantrytau.cli.commands import main
+from gantrytau.path.program import PATHS
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def test_a_user_path_for_another_geometry_file(tmp_path):
     shutil.copy(PATHS / "short_path.toml", program)
     geometry = PATHS.parent / "geometry" / "gantry_tau_default.toml"
     if not geometry.exists():  # an installed package keeps the geometry elsewhere
-        from gantrytau.geometry import DEFAULT_GEOMETRY_FILE as geometry
+        from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE as geometry
     assert main(["fmu", "--path", str(program), "--geometry", str(geometry), "--out", str(tmp_path / "out")]) == 0
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
         "GantryTau.ssp", "GantryTauController-fmi2.fmu", "GantryTauController-fmi3.fmu",

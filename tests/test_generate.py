@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from gantrytau.derive import kernels as sympy_kernels
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
+from gantrytau.derive import kernel_expressions as sympy_kernels
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
 
 from conftest import ReferenceModel
 
@@ -124,7 +124,7 @@ def test_the_folder_holds_four_fmus_that_start_at_its_home_pose(machine):
     """q_start (plant) and q_meas (controller) start at this geometry's home IK, not the default's."""
     from fmpy import read_model_description
 
-    from gantrytau.api import Kinematics
+    from gantrytau.kinematics.api import Kinematics
 
     home = Kinematics("python", machine=machine["out"]).ik(HOME).solutions[0].q
     default_home = Kinematics("python").ik(HOME).solutions[0].q
@@ -171,8 +171,8 @@ ROOT_PATHS = Path(__file__).resolve().parent.parent / "paths"
 
 @pytest.mark.parametrize("change", ["edit a source", "edit the geometry", "delete the library", "add a file"])
 def test_a_folder_that_does_not_match_its_manifest_is_refused_naming_the_file(machine, tmp_path, change):
-    from gantrytau.api import Kinematics
-    from gantrytau.machine import MachineFolderError
+    from gantrytau.kinematics.api import Kinematics
+    from gantrytau.machine.machine import MachineFolderError
 
     out = tmp_path / "machine"
     shutil.copytree(machine["out"], out)
@@ -194,8 +194,8 @@ def test_a_folder_that_does_not_match_its_manifest_is_refused_naming_the_file(ma
 def test_a_folder_of_an_older_format_is_refused_with_what_to_do(machine, tmp_path):
     """A format-1 folder's arm-3 kernels take links D and E at q3 = 0, which this solver would
     misread (q3 off by X): it is refused, naming both formats and the command to run."""
-    from gantrytau.api import Kinematics
-    from gantrytau.machine import MachineFolderError
+    from gantrytau.kinematics.api import Kinematics
+    from gantrytau.machine.machine import MachineFolderError
 
     out = tmp_path / "machine"
     shutil.copytree(machine["out"], out)
@@ -221,7 +221,7 @@ def test_a_missing_or_foreign_folder_is_refused_with_what_to_do(tmp_path):
 def test_the_folder_library_solves_batches_as_its_single_poses(machine):
     import numpy as np
 
-    from gantrytau.api import Kinematics
+    from gantrytau.kinematics.api import Kinematics
 
     kinematics = Kinematics("c", machine=machine["out"])
     poses = np.array([HOME, (0.9, 0.8, 1.0, 0.1, -0.1), (1.2, 0.75, 0.9, 0.0, 0.2)])
@@ -235,8 +235,8 @@ def test_the_folder_library_solves_batches_as_its_single_poses(machine):
 def test_a_folder_generated_again_in_place_serves_its_new_library_in_the_same_process(tmp_path):
     """The dynamic loader keeps a path it has loaded: the folder's library is loaded through a
     link named by its content, so the second geometry's answers are the second geometry's."""
-    from gantrytau.api import Kinematics
-    from gantrytau.machine_folder import generate_machine
+    from gantrytau.kinematics.api import Kinematics
+    from gantrytau.machine.generate import generate_machine
 
     out, answers = tmp_path / "machine", []
     for length in ("1.26", "1.27"):

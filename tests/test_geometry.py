@@ -5,7 +5,7 @@ from fractions import Fraction
 
 import pytest
 
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, load_geometry
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, load_geometry
 
 
 def test_default_geometry_is_exact(geometry):
@@ -53,7 +53,7 @@ def test_malformed_geometry_names_the_field(tmp_path, old, new, message):
 def test_missing_joint():
     import tomllib
 
-    from gantrytau.geometry import geometry_from_dict
+    from gantrytau.model.geometry import geometry_from_dict
 
     data = tomllib.loads(DEFAULT_GEOMETRY_FILE.read_text())
     del data["links"]["E"]
@@ -126,7 +126,7 @@ def test_out_of_range_value_names_the_field(tmp_path, old, new, message):
 def test_range_bounds_are_inclusive(tmp_path):
     import math
 
-    from gantrytau.geometry import HOME_ANGLE_LIMIT, LINK_LENGTH_MAX, LINK_LENGTH_MIN, OFFSET_LIMIT
+    from gantrytau.model.geometry import HOME_ANGLE_LIMIT, LINK_LENGTH_MAX, LINK_LENGTH_MIN, OFFSET_LIMIT
 
     assert (OFFSET_LIMIT, LINK_LENGTH_MIN, LINK_LENGTH_MAX) == (10, Fraction(1, 100), 20)
     assert float(HOME_ANGLE_LIMIT) == math.pi
@@ -142,7 +142,7 @@ def test_range_bounds_are_inclusive(tmp_path):
 def test_non_string_keys_are_named(geometry):
     import tomllib
 
-    from gantrytau.geometry import geometry_from_dict
+    from gantrytau.model.geometry import geometry_from_dict
 
     data = tomllib.loads(DEFAULT_GEOMETRY_FILE.read_text())
     data["links"]["A"][3] = "x"

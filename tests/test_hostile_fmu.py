@@ -29,7 +29,7 @@ from hypothesis import strategies as st
 from hypothesis import given
 
 from conftest import proxy_fmi2_logger, restore_fmpy_logging
-from gantrytau.machine import default_machine
+from gantrytau.machine.machine import default_machine
 from gantrytau.fmu.build import build_all, fmi_headers, fmu_path, models, render_fmu
 
 ROOT = Path(__file__).resolve().parent.parent

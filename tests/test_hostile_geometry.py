@@ -23,10 +23,10 @@ from hypothesis import strategies as st
 
 from gantrytau.codegen.printers import NonFiniteLiteral, float_literal
 from gantrytau.codegen.render import regenerate, render_all
-from gantrytau.geometry import (DEFAULT_GEOMETRY_FILE, HOME_ANGLE_LIMIT, HOME_POSITION_LIMIT, LINK_LENGTH_MAX,
+from gantrytau.model.geometry import (DEFAULT_GEOMETRY_FILE, HOME_ANGLE_LIMIT, HOME_POSITION_LIMIT, LINK_LENGTH_MAX,
                                 LINK_LENGTH_MIN, LINK_NAMES, OFFSET_LIMIT, GeometryError, geometry_from_dict,
                                 load_geometry)
-from gantrytau.geometry_check import (CHECK_ARM3, CHECK_BASE_JOINTS, CHECK_CONDITION, CHECK_HOME,
+from gantrytau.derive.geometry_check import (CHECK_ARM3, CHECK_BASE_JOINTS, CHECK_CONDITION, CHECK_HOME,
                                       CHECK_HOME_LENGTHS, CHECK_HOME_LIMITS, CHECK_PLATFORM_JOINTS, CHECK_REACH, CHECKS,
                                       MAX_HOME_CONDITION, ModelCheckError, check_geometry_model, platform_radius)
 

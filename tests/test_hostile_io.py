@@ -24,15 +24,15 @@ import pytest
 from hypothesis import event, given
 from hypothesis import strategies as st
 
-from gantrytau import cli
-from gantrytau.api import STATUS_NAMES, Kinematics
-from gantrytau.errors import UserError
-from gantrytau.files import STALE_TEMPORARY_SECONDS, remove_stale_temporaries, temporary_pattern, write_atomically
-from gantrytau.path_program import (BOUNDS, COLUMNS, MAX_POINTS, PATHS, PathProgramError, load_path_program,
+from gantrytau.cli import commands as cli
+from gantrytau.kinematics.api import STATUS_NAMES, Kinematics
+from gantrytau.core.errors import UserError
+from gantrytau.core.files import STALE_TEMPORARY_SECONDS, remove_stale_temporaries, temporary_pattern, write_atomically
+from gantrytau.path.program import (BOUNDS, COLUMNS, MAX_POINTS, PATHS, PathProgramError, load_path_program,
                                     path_program_from_dict)
-from gantrytau.planner import make_trajectory
-from gantrytau.preflight import MAX_SAMPLES, sample_count
-from gantrytau.toml_files import read_toml
+from gantrytau.path.planner import make_trajectory
+from gantrytau.path.preflight import MAX_SAMPLES, sample_count
+from gantrytau.core.toml_files import read_toml
 
 HEADER = b"X,Y,Z,alpha,gamma\n"
 GOOD = b"0.6542,0.7964,1.0886,0,0"
@@ -103,7 +103,7 @@ def test_reading_200k_lines_grows_no_memory(tmp_path):
     script = (
         "import resource, sys\n"
         "from collections import deque\n"
-        "from gantrytau.cli import read_poses\n"
+        "from gantrytau.cli.commands import read_poses\n"
         "peak = lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"  # KiB on Linux
         "rows = read_poses(sys.argv[1])\n"
         "deque((next(rows) for _ in range(1000)), maxlen=1)\n"

@@ -19,11 +19,12 @@ import pytest
 from hypothesis import assume, given, note
 from hypothesis import strategies as st
 
-from gantrytau import abi
-from gantrytau import c_backend, solver
-from gantrytau.api import Kinematics
-from gantrytau.path_program import PathProgram, PathProgramError
-from gantrytau.planner import SeedTrajectory, make_trajectory, plan
+from gantrytau.core import abi
+from gantrytau.kinematics import c_backend
+from gantrytau.kinematics import python_twin as solver
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.path.program import PathProgram, PathProgramError
+from gantrytau.path.planner import SeedTrajectory, make_trajectory, plan
 
 from conftest import HOME
 

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from gantrytau.derive import model, w_polynomial
-from gantrytau.derive.kernels import TRIG_POSE
+from gantrytau.derive import symbolic_model as model
+from gantrytau.derive import w_polynomial
+from gantrytau.derive.kernel_expressions import TRIG_POSE
 
 from conftest import HOME
 

@@ -8,10 +8,10 @@ import tomllib
 
 import pytest
 
-from gantrytau.errors import UserError
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, geometry_from_dict, load_geometry
-from gantrytau.info import cmd_info, machine_info, register
-from gantrytau.mobility import MobilityError, configurations, mobility, telescopic_joints
+from gantrytau.core.errors import UserError
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, geometry_from_dict, load_geometry
+from gantrytau.studies.info import cmd_info, machine_info, register
+from gantrytau.model.mobility import MobilityError, configurations, mobility, telescopic_joints
 
 DEFAULT = tomllib.loads(DEFAULT_GEOMETRY_FILE.read_text())
 

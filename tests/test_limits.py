@@ -14,11 +14,11 @@ import sys
 import numpy as np
 import pytest
 
-from gantrytau import abi
-from gantrytau.api import Kinematics
-from gantrytau.drawing import _rotation, joint_positions
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, geometry_from_dict, load_geometry
-from gantrytau.toml_files import read_toml
+from gantrytau.core import abi
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.viz.drawing import _rotation, joint_positions
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, geometry_from_dict, load_geometry
+from gantrytau.core.toml_files import read_toml
 
 HOME = (0.6542, 0.7964, 1.0886, 0.0, 0.0)
 LABEL = {label: code for code, label in abi.LIMIT_LABELS.items() if label}
@@ -175,7 +175,7 @@ def test_the_pre_tests_never_call_touching_segments_apart():
     says apart, the segments (measured by search) must be farther apart than the reach.
     Near-parallel pairs, as the links of one arm, are what segment_line_apart is for; all are also
     asked of pairs closer than the reach (they must say no)."""
-    from gantrytau.limit_check import extents_apart, lines_apart, segment_line_apart
+    from gantrytau.kinematics.limit_margins import extents_apart, lines_apart, segment_line_apart
 
     rng = np.random.default_rng(14)
     said_apart = {"extents": 0, "lines": 0, "segment-line": 0}
@@ -233,10 +233,10 @@ def test_cli_names_the_limit(tmp_path):
 
 
 def test_preflight_names_time_move_and_limit(tmp_path):
-    from gantrytau.drive_train import load_drive_train
-    from gantrytau.path_program import load_path_program
-    from gantrytau.planner import make_trajectory
-    from gantrytau.preflight import preflight
+    from gantrytau.model.drive_train import load_drive_train
+    from gantrytau.path.program import load_path_program
+    from gantrytau.path.planner import make_trajectory
+    from gantrytau.path.preflight import preflight
 
     path = tmp_path / "off_the_track.toml"
     path.write_text(
@@ -290,7 +290,7 @@ def test_a_geometry_without_limits_has_none_and_keeps_its_hash():
 
 
 def test_regenerate_refuses_a_home_outside_the_limits():
-    from gantrytau.geometry_check import CHECK_HOME_LIMITS, ModelCheckError, check_geometry_model
+    from gantrytau.derive.geometry_check import CHECK_HOME_LIMITS, ModelCheckError, check_geometry_model
 
     for change, message in [
         (lambda d: d["limits"]["actuators"].update(q1=[0.0, 1.65]), r"q1 = -0\.154774 m at the home pose"),
@@ -309,8 +309,8 @@ def test_regenerate_refuses_a_home_outside_the_limits():
 @pytest.fixture(scope="module")
 def thick_links(tmp_path_factory):
     """A machine whose links are 50 mm thick (and its hub 5 mm): pairs overlap inside the box."""
-    from gantrytau.drive_train import DEFAULT_DRIVE_TRAIN_FILE
-    from gantrytau.machine_folder import generate_machine
+    from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE
+    from gantrytau.machine.generate import generate_machine
 
     text = _limits_text()
     text = re.sub(r"link_radius = \{[^}]*\}", "link_radius = { A = 0.05, B = 0.05, C = 0.05, D = 0.05, E = 0.05, "
@@ -340,7 +340,7 @@ def test_a_collision_of_two_links_is_found_and_not_at_home(thick_links, backend)
 def test_the_controller_fmu_stops_at_the_limit(tmp_path):
     from fmpy import simulate_fmu
 
-    from gantrytau.cli import main
+    from gantrytau.cli.commands import main
 
     path = tmp_path / "off_track.toml"
     path.write_text("moves = [\n  [0.6542, 0.7964, 1.0886, 0.0, 0.0, 200, 0],\n"

@@ -5,9 +5,9 @@ from fractions import Fraction
 
 import pytest
 
-from gantrytau import machine
-from gantrytau.generated.python import kernels
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
+from gantrytau.machine import machine
+from gantrytau.machine import default_kernels as kernels
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
 
 
 def test_generated_code_and_its_geometry_copy_record_the_default_geometry():
@@ -20,7 +20,7 @@ def test_generated_code_and_its_geometry_copy_record_the_default_geometry():
 
 
 def test_the_c_library_reports_the_geometry_compiled_in(c_kinematics):
-    from gantrytau.c_backend import default
+    from gantrytau.kinematics.c_backend import default
 
     assert default().library.gt_geometry_hash().decode() == kernels.GEOMETRY_HASH
 

@@ -12,10 +12,10 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, set before MuJoCo is first imported
 mujoco = pytest.importorskip("mujoco")
 
-from gantrytau.cli import SEED_POSES, main  # noqa: E402
-from gantrytau.errors import UserError  # noqa: E402
-from gantrytau.mjcf import assembly, mjcf_text, rotation  # noqa: E402
-from gantrytau.mujoco_check import Figures, MuJoCoMachine, angle_between, check_poses, verify  # noqa: E402
+from gantrytau.cli.commands import SEED_POSES, main  # noqa: E402
+from gantrytau.core.errors import UserError  # noqa: E402
+from gantrytau.viz.mjcf import assembly, mjcf_text, rotation  # noqa: E402
+from gantrytau.viz.mujoco_verify import Figures, MuJoCoMachine, angle_between, check_poses, verify  # noqa: E402
 
 SIMULATION_2 = [1.2, 0.8, 1.0, 0.2, 0.6]
 
@@ -108,7 +108,7 @@ def test_verify_mujoco_cli_json(capsys):
 
 
 def test_render_writes_a_png(tmp_path):
-    from gantrytau.mujoco_check import render
+    from gantrytau.viz.mujoco_verify import render
 
     try:
         out = render(tmp_path / "robot.png", width=320, height=240)

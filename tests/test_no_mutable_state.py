@@ -7,7 +7,7 @@ import zipfile
 
 import pytest
 
-from gantrytau.c_backend import build_library
+from gantrytau.kinematics.c_backend import build_library
 from gantrytau.fmu.build import BINARY_DIR, CFLAGS, build_all, fmu_path
 
 MODELS = ("GantryTauController", "GantryTauPlant")

@@ -5,12 +5,12 @@ import sys
 
 import pytest
 
-from gantrytau.api import Kinematics
-from gantrytau.cli import plan_and_check
-from gantrytau.drive_train import load_drive_train
-from gantrytau.path_program import PATHS, path_program_from_dict
-from gantrytau.planner import plan
-from gantrytau.preflight import CSV_COLUMNS, preflight
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.cli.commands import plan_and_check
+from gantrytau.model.drive_train import load_drive_train
+from gantrytau.path.program import PATHS, path_program_from_dict
+from gantrytau.path.planner import plan
+from gantrytau.path.preflight import CSV_COLUMNS, preflight
 
 
 def run(*args):
@@ -110,10 +110,10 @@ def test_unwritable_output_is_a_user_error_and_nothing_written(tmp_path, option)
 
 # --- hostile path programs (the planner's own refusals are tested in test_planner.py) ---------
 
-from gantrytau.api import IKResult
-from gantrytau.errors import UserError
-from gantrytau.path_program import BOUNDS, MAX_POINTS, PathProgramError, load_path_program
-from gantrytau.preflight import MAX_SAMPLES, sample_count
+from gantrytau.kinematics.api import IKResult
+from gantrytau.core.errors import UserError
+from gantrytau.path.program import BOUNDS, MAX_POINTS, PathProgramError, load_path_program
+from gantrytau.path.preflight import MAX_SAMPLES, sample_count
 
 HOME_MOVE = [0.6542, 0.7964, 1.0886, 0.0, 0.0, 0, 0]
 

@@ -7,8 +7,8 @@ import pytest
 import sympy as sp
 
 from gantrytau.derive import w_polynomial
-from gantrytau.derive.kernels import TRIG_POSE
-from gantrytau import solver
+from gantrytau.derive.kernel_expressions import TRIG_POSE
+from gantrytau.kinematics import python_twin as solver
 
 
 def _poly_from_roots(real_roots, complex_pairs=(), scale=1.0):

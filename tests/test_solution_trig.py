@@ -14,7 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from gantrytau import abi, c_backend
+from gantrytau.core import abi
+from gantrytau.kinematics import c_backend
 
 _Solution = c_backend.STRUCTURES["gt_solution"]
 POSES = [(1.2, 0.8, 1.0, 0.2, 0.25), (0.6542, 0.7964, 1.0886, 0.0, 0.0), (1.5, 0.75, 0.9, -0.2, 0.15)]

@@ -7,11 +7,11 @@ import types
 
 import pytest
 
-import gantrytau.generated.python.kernels as default_kernels
-from gantrytau import solver
+import gantrytau.machine.default_kernels as default_kernels
+from gantrytau.kinematics import python_twin as solver
 from gantrytau.codegen.render import render_all
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
-from gantrytau.solver import OK, PythonSolver
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
+from gantrytau.kinematics.python_twin import OK, PythonSolver
 
 from conftest import HOME, ReferenceModel
 

@@ -8,10 +8,10 @@ import tomllib
 
 import pytest
 
-from gantrytau.cli import main
-from gantrytau.errors import UserError
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, geometry_from_dict, load_geometry
-from gantrytau.sweep import (RESULT_COLUMNS, design_points, load_sweep, parse_key_path, run_sweep,
+from gantrytau.cli.commands import main
+from gantrytau.core.errors import UserError
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, geometry_from_dict, load_geometry
+from gantrytau.studies.sweep import (RESULT_COLUMNS, design_points, load_sweep, parse_key_path, run_sweep,
                              toml_text)
 
 # two designs that work and one whose link A cannot reach the home pose; the box is given, so

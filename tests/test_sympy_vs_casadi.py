@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from gantrytau.derive import kernels as sympy_kernels
+from gantrytau.derive import kernel_expressions as sympy_kernels
 from gantrytau.derive.casadi_model import casadi_functions
 
 

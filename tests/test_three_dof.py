@@ -10,10 +10,11 @@ import types
 import numpy as np
 import pytest
 
-from gantrytau.cli import main
-from gantrytau.errors import UserError
-from gantrytau.generated.python import kernels, kernels_3dof
-from gantrytau.three_dof import General3DoF, SimplifiedParameters, simplified_ik
+from gantrytau.cli.commands import main
+from gantrytau.core.errors import UserError
+from gantrytau.machine import default_kernels as kernels
+from gantrytau.machine import default_kernels_3dof as kernels_3dof
+from gantrytau.kinematics.three_dof import General3DoF, SimplifiedParameters, simplified_ik
 
 MODES = [f"{m:03b}" for m in range(8)]
 

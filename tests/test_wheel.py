@@ -20,8 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 RESOURCES = {  # folder in the repository -> where the wheel holds it
     "geometry": "gantrytau/resources/geometry", "paths": "gantrytau/resources/paths",
     "templates": "gantrytau/resources/templates", "runtime": "gantrytau/resources/runtime",
-    "generated": "gantrytau/generated", "fmu": "gantrytau/fmu", "derive": "gantrytau/derive",
-    "codegen": "gantrytau/codegen", "gantrytau": "gantrytau",
+    "generated": "gantrytau/resources/generated", "fmu": "gantrytau/resources/fmu", "gantrytau": "gantrytau",
 }
 FMUS = [f"gantrytau/prebuilt/fmu/GantryTau{model}-fmi{fmi}.fmu" for model in ("Controller", "Plant") for fmi in (2, 3)]
 
@@ -49,7 +48,7 @@ def test_the_wheel_is_for_this_platform_and_any_python_3(dist):
 
 
 def test_the_wheel_holds_every_resource_and_the_prebuilt_default_machine(dist):
-    from gantrytau.c_backend import library_identity
+    from gantrytau.kinematics.c_backend import library_identity
 
     _, wheel = dist
     names = set(zipfile.ZipFile(wheel).namelist())
@@ -63,7 +62,7 @@ def test_the_wheel_holds_every_resource_and_the_prebuilt_default_machine(dist):
 
 def test_the_wheel_holds_nothing_else(dist):
     """No tests, build trees, byte code or copies: the package, its metadata and what CMake built."""
-    from gantrytau.c_backend import library_identity
+    from gantrytau.kinematics.c_backend import library_identity
 
     _, wheel = dist
     expected = {f"{RESOURCES[name.partition('/')[0]]}/{name.partition('/')[2]}" for name in _tracked()

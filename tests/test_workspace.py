@@ -14,13 +14,13 @@ import types
 import numpy as np
 import pytest
 
-from gantrytau import abi
-from gantrytau.api import Kinematics
-from gantrytau.cli import main
-from gantrytau.errors import UserError
-from gantrytau.geometry import DEFAULT_GEOMETRY_FILE, geometry_from_dict
-from gantrytau.sweep import toml_text
-from gantrytau.workspace import (checked_bounds, default_bounds, evaluate_workspace, margins_in_metres,
+from gantrytau.core import abi
+from gantrytau.kinematics.api import Kinematics
+from gantrytau.cli.commands import main
+from gantrytau.core.errors import UserError
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, geometry_from_dict
+from gantrytau.studies.sweep import toml_text
+from gantrytau.studies.workspace import (checked_bounds, default_bounds, evaluate_workspace, margins_in_metres,
                                  orientation_values)
 
 # The provisional limits of the default geometry (written 2026-12-15), copied so the tests stay put.
@@ -60,7 +60,7 @@ def geometry_data(with_limits: bool = True) -> dict:
 
 @pytest.fixture(scope="module")
 def kinematics(tmp_path_factory):
-    from gantrytau.machine_folder import generate_machine
+    from gantrytau.machine.generate import generate_machine
 
     folder = tmp_path_factory.mktemp("limited")
     (folder / "limited.toml").write_text(toml_text(geometry_data()), encoding="utf-8")

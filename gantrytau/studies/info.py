@@ -1,0 +1,213 @@
+"""`gantrytau info [--json]`: what the machine is, from its geometry.
+
+The mobility of the 5-DoF and the 3-DoF configuration with the parts of the count (seed eq. 2.1,
+`gantrytau.mobility`), the links, the joint table, the carts and what moves them, the home pose,
+and the source note of every value. The geometry gives no track lengths and no telescopic
+strokes, so `info` says so and shows what it has instead: the carts, their axis and their links.
+
+`machine_info(geometry)` is the plain function; `register(subparsers)` adds the subcommand, whose
+`cmd_info(args)` reads the geometry of `args.machine` (a machine folder, or None for the default).
+"""
+from __future__ import annotations
+
+import json
+import math
+
+from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, Geometry
+from gantrytau.model.mobility import SPATIAL, configurations, telescopic_joints
+
+POSE_NAMES = ("X", "Y", "Z", "alpha", "gamma")
+CART_AXIS = [1.0, 0.0, 0.0]  # every cart moves along the global X axis (NOTES.md)
+LIMITED = ("the geometry's [limits] table: cart strokes (track ends) for q1..q3 and telescopic ranges for "
+           "q4, q5, a cone at every joint, links as capsules and the platform's hub as a sphere; the IK refuses "
+           "a solution past any of them (joint_limit, collision)")
+NO_STROKES = ("the geometry gives no track lengths and no telescopic strokes: the carts move along X and "
+              "the telescopic links C and F change length without limits in the model")
+
+
+def _floats(values) -> list[float]:
+    return [float(v) for v in values]
+
+
+def _joints_of_link(geometry: Geometry, link: str) -> list[str]:
+    """The joints that touch a body of the link (the link, or one of its halves, `C_cart_half`)."""
+    return [j.name for j in geometry.joints or ()
+            if any(body == link or body.startswith(link + "_") for body in j.bodies)]
+
+
+def machine_info(geometry: Geometry) -> dict:
+    """The machine's description as plain JSON-ready values (floats, strings, lists, dicts)."""
+    if geometry.joints is None:
+        mobility = None
+    else:
+        counts = configurations(geometry)
+        mobility = {
+            "5dof": counts["5dof"].mobility,
+            "3dof": counts["3dof"].mobility,
+            "formula": "l = d (n - 1 - j) + sum f_i (seed eq. 2.1): n bodies including the ground, "
+                       "j joints, f_i the freedoms of joint i",
+            "d": SPATIAL,
+            "locked_in_3dof": list(telescopic_joints(geometry)),
+            "parts": {name: count.as_dict() for name, count in counts.items()},
+        }
+    links = {}
+    for link in geometry.links:
+        links[link.name] = {
+            "cart": link.cart,
+            "telescopic": link.telescopic,
+            "actuator": f"q{TELESCOPIC_LINKS[link.name]}" if link.telescopic else None,
+            "length": None if link.length is None else float(link.length),
+            "locked_length": None if link.locked_length is None else float(link.locked_length),
+            "platform_offset": _floats(link.platform_offset),
+            "base_offset": _floats(link.base_offset),
+            "joints": _joints_of_link(geometry, link.name),
+        }
+    joints = None if geometry.joints is None else [
+        {"name": j.name, "kind": j.kind, "freedoms": j.freedoms, "bodies": list(j.bodies), "actuator": j.actuator}
+        for j in geometry.joints]
+    carts = {}
+    for cart in sorted(set(CART_OF_LINK.values())):
+        carts[str(cart)] = {"actuator": f"q{cart}", "axis": CART_AXIS,
+                            "links": [name for name in LINK_NAMES if CART_OF_LINK[name] == cart]}
+    sources = {
+        "links": {link.name: dict(link.sources) for link in geometry.links},
+        "joints": None if geometry.joints is None else {j.name: dict(j.sources) for j in geometry.joints},
+        "home": geometry.home_source,
+    }
+    return {
+        "geometry": {"file": geometry.source_file, "hash": geometry.content_hash()},
+        "mobility": mobility,
+        "links": links,
+        "joints": joints,
+        "carts": carts,
+        "tracks": None,
+        "strokes": _strokes(geometry),
+        "strokes_note": NO_STROKES if geometry.limits is None else LIMITED,
+        "limits": _limits(geometry),
+        "home": {"pose": _floats(geometry.home_pose), "names": list(POSE_NAMES), "source": geometry.home_source},
+        "sources": sources,
+    }
+
+
+def _strokes(geometry: Geometry) -> dict | None:
+    """The actuator ranges of the [limits] table, {"q1": [lowest, highest], ...} m, or None."""
+    if geometry.limits is None:
+        return None
+    return {f"q{i + 1}": [float(lo), float(hi)] for i, (lo, hi) in enumerate(geometry.limits.actuators)}
+
+
+def _limits(geometry: Geometry) -> dict | None:
+    limits = geometry.limits
+    if limits is None:
+        return None
+    return {"actuators": _strokes(geometry),
+            "cones": {c.joint: {"axis": _floats(c.axis), "max_angle": float(c.max_angle), "source": c.source}
+                      for c in limits.cones},
+            "link_radius": dict(zip(LINK_NAMES, _floats(limits.link_radius))),
+            "platform_radius": float(limits.platform_radius),
+            "collision_exempt": list(limits.collision_exempt),
+            "sources": dict(limits.sources)}
+
+
+def models(machine) -> dict:
+    """The 3-DoF models beside the 5-DoF one: the simplified model's parameters (with the seed
+    value each comes from) and the op count of every generated kernel of both configurations."""
+    from gantrytau.kinematics.three_dof import SimplifiedParameters
+
+    return {"simplified_3dof": SimplifiedParameters.from_geometry(machine.geometry).as_dict(),
+            "kernel_ops": {"5dof": dict(machine.kernels.OP_COUNTS),
+                           "3dof": dict(machine.general_3dof.kernels.OP_COUNTS)}}
+
+
+def _vector(values) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in values) + ")"
+
+
+def format_info(info: dict) -> str:
+    """The readable summary `gantrytau info` prints."""
+    lines = [f"geometry {info['geometry']['file']} (hash {info['geometry']['hash']})"]
+    mobility = info["mobility"]
+    if mobility is None:
+        lines.append("mobility: unknown (the geometry has no joint table)")
+    else:
+        lines.append("mobility (Chebychev-Grubler-Kutzbach, seed eq. 2.1): l = 6 (n - 1 - j) + sum f_i")
+        five, three = mobility["parts"]["5dof"], mobility["parts"]["3dof"]
+        lines.append(f"  5-DoF: {five['formula']}   (n = {five['bodies']} bodies with the ground, "
+                     f"j = {five['joints']} joints, {five['freedoms']} freedoms; L = {five['legs']} legs)")
+        lines.append(f"  3-DoF, {' and '.join(three['locked'])} locked: {three['formula']}")
+    if info["joints"] is not None:
+        kinds: dict[str, list[int]] = {}
+        for joint in info["joints"]:
+            kinds.setdefault(joint["kind"], []).append(joint["freedoms"])
+        summary = " + ".join(f"{len(f)} {kind} x {f[0]}" for kind, f in kinds.items())
+        total = sum(sum(f) for f in kinds.values())
+        lines.append(f"joints: {len(info['joints'])} ({summary} = {total} freedoms)")
+        width = max(len(j["name"]) for j in info["joints"])
+        for joint in info["joints"]:
+            driven = f"  {joint['actuator']}" if joint["actuator"] else ""
+            lines.append(f"  {joint['name']:<{width}}  {joint['kind']:<9}  {joint['freedoms']} DoF  "
+                         f"{joint['bodies'][0]} - {joint['bodies'][1]}{driven}")
+    lines.append("links:")
+    for name, link in info["links"].items():
+        if link["telescopic"]:
+            size = f"telescopic, length {link['actuator']} (locked {link['locked_length']:g} m)"
+        else:
+            size = f"length {link['length']:g} m"
+        lines.append(f"  {name}  cart {link['cart']}  {size}  platform offset {_vector(link['platform_offset'])}  "
+                     f"base offset {_vector(link['base_offset'])}")
+    carts = ", ".join(f"cart {n} ({c['actuator']}: {' '.join(c['links'])})" for n, c in info["carts"].items())
+    lines.append(f"carts, along X: {carts}")
+    lines.append(f"tracks and strokes: {info['strokes_note']}")
+    limits = info.get("limits")
+    if limits is not None:
+        ranges = ", ".join(f"{name} [{lo:g}, {hi:g}]" for name, (lo, hi) in limits["actuators"].items())
+        lines.append(f"  actuator ranges (m): {ranges}")
+        cones = ", ".join(f"{name} {math.degrees(c['max_angle']):.0f}" for name, c in limits["cones"].items())
+        lines.append(f"  joint cones (deg): {cones}")
+        radii = sorted(set(limits["link_radius"].values()))
+        exempt = ", ".join(limits["collision_exempt"]) or "none"
+        lines.append(f"  collisions: links of radius {', '.join(f'{1e3 * r:g}' for r in radii)} mm, the platform's "
+                     f"hub {1e3 * limits['platform_radius']:g} mm about the TCP; exempt pairs: {exempt}")
+    home = info["home"]
+    pose = ", ".join(f"{n} = {v:g}" for n, v in zip(home["names"], home["pose"]))
+    lines.append(f"home: {pose} ({home['source']})")
+    sources = info["sources"]
+    counts: dict[str, int] = {}
+    for table in list(sources["links"].values()) + list((sources["joints"] or {}).values()):
+        for note in table.values():
+            counts[note] = counts.get(note, 0) + 1
+    if "kernel_ops" in info:
+        ops = info["kernel_ops"]
+        lines.append("generated kernels, operations after CSE (5-DoF | 3-DoF, C and F locked):")
+        for name in sorted(set(ops["5dof"]) | set(ops["3dof"])):
+            five, three = ops["5dof"].get(name, "-"), ops["3dof"].get(name, "-")
+            lines.append(f"  {name:<22} {five:>5} | {three:>5}")
+    if "simplified_3dof" in info:
+        simple = info["simplified_3dof"]
+        parts = ", ".join(f"{n} = {v['length']:g} m (link {v['link']}, base Y {v['base_y']:g}, Z {v['base_z']:g})"
+                          for n, v in simple["links"].items())
+        lines.append(f"simplified 3-DoF model (seed 2.2.1): {parts}, y_offset {simple['y_offset']:g} m")
+    lines.append("sources (values per note; --json lists each):")
+    lines += [f"  {n:>3}  {note}" for note, n in sorted(counts.items())]
+    return "\n".join(lines)
+
+
+def cmd_info(args) -> int:
+    from gantrytau.machine.machine import resolve
+
+    machine = resolve(getattr(args, "machine", None))
+    info = machine_info(machine.geometry)
+    info.update(models(machine))
+    if getattr(args, "json", False):
+        print(json.dumps(info, allow_nan=False))
+    else:
+        print(format_info(info))
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add `info [--json]` to a parser's subparsers (run=cmd_info)."""
+    parser = subparsers.add_parser("info", help="the machine: mobility (5-DoF and 3-DoF), links, joints, carts, "
+                                                "home pose and the source of every value")
+    parser.add_argument("--json", action="store_true")
+    parser.set_defaults(run=cmd_info)

@@ -1,0 +1,355 @@
+"""A drawing of the machine at one pose: tracks, carts, the six links, the platform and the TCP
+(the seed's Figs 2.13 and 2.15), as coordinates (`machine_segments`) and as a PNG (`draw`).
+
+Everything comes from the IK of the pose and the machine's geometry (NOTES.md frames):
+base joint k is `Kb = base_offset + [q_cart, 0, 0]`, platform joint k is
+`Kp = Rx(alpha) Rz(gamma) Ry(beta) * platform_offset + TCP`.
+
+The segments, each {"name", "kind", "start", "end"} with coordinates as plain floats (m):
+
+- "link A" .. "link F" (kind "link"): base joint to platform joint, with "cart", "telescopic"
+  and "length" (the fixed link length, or q4 / q5 for the telescopic C / F).
+- "track 1" .. "track 3" (kind "track"): the line along X through the centroid, in (y, z), of
+  the cart's base joints (track 1: y = 0, z = 1.6; track 2: y = 0.3, z = 1.4; track 3: y = 0.125,
+  z = 0.188 with the default geometry). The drawn extent is the same for all three tracks: from
+  the smallest to the largest X of the global origin (the right end of track 3), the carts and
+  every joint, widened by TRACK_MARGIN on each side. The real tracks' length is not in the seed.
+- "cart 1" .. "cart 3" (kind "cart"): a CART_LENGTH long bar on its track centred at
+  x = q_cart (plus the mean X base offset of its joints, 0 in the default geometry), with
+  "q" and "position" (the bar's centre); and "cart k - link X" (kind "cart"): the cart's
+  crossbar from that centre to each of its base joints.
+- "platform X-Y" (kind "platform"): the platform's outline, the triangle of the upper joints
+  A-B-C and the triangle of the lower joints D-E-F, and its spokes "platform TCP-X" from the
+  tool point to each joint (the platform is one rigid body with the TCP at its origin).
+- "TCP" (kind "point"): the tool point, start = end.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from gantrytau.core.errors import UserError
+from gantrytau.model.geometry import LINK_NAMES, TELESCOPIC_LINKS
+
+TRACK_MARGIN = 0.25     # m beyond the outermost cart, joint or origin on each end of the drawn tracks
+CART_LENGTH = 0.15      # m, the drawn length of a cart along its track
+VIEWS = ("3d", "front", "side", "top")
+# a view's two axes (indices into x, y, z) and title; the 3D view is set apart
+_PLANES = {"front": (0, 2, "front (XZ plane, looking along +Y)"),
+           "side": (1, 2, "side (YZ plane, looking along -X)"),
+           "top": (0, 1, "top (XY plane, looking down -Z)")}
+_UPPER_OUTLINE = (("A", "B"), ("B", "C"), ("C", "A"))
+_LOWER_OUTLINE = (("D", "E"), ("E", "F"), ("F", "D"))
+_ARM_COLOURS = {1: "tab:blue", 2: "tab:orange", 3: "tab:green"}
+
+
+def _rotation(alpha: float, beta: float, gamma: float) -> list[list[float]]:
+    """R = Rx(alpha) Rz(gamma) Ry(beta)."""
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    cb, sb = math.cos(beta), math.sin(beta)
+    cg, sg = math.cos(gamma), math.sin(gamma)
+    rx = ((1.0, 0.0, 0.0), (0.0, ca, -sa), (0.0, sa, ca))
+    rz = ((cg, -sg, 0.0), (sg, cg, 0.0), (0.0, 0.0, 1.0))
+    ry = ((cb, 0.0, sb), (0.0, 1.0, 0.0), (-sb, 0.0, cb))
+
+    def times(a, b):
+        return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+    return times(times(rx, rz), ry)
+
+
+def _point(values) -> list[float]:
+    return [float(v) for v in values]
+
+
+def _segment(name: str, kind: str, start, end, **extra) -> dict:
+    return {"name": name, "kind": kind, "start": _point(start), "end": _point(end), **extra}
+
+
+def unsolved(result) -> str:
+    """Why an IK result has no solution: "pose (1, 0.8, 5, 0, 0) is unreachable (link D/E)"."""
+    message = f"pose ({', '.join(f'{v:.6g}' for v in result.pose)}) is {result.status}"
+    return message + (f" (link {result.link})" if result.link else "")
+
+
+def joint_positions(geometry, pose5, beta: float, q) -> tuple[dict, dict]:
+    """Every base joint (on its cart at q) and platform joint (R p + TCP, R = Rx Rz Ry) in world
+    coordinates at an IK solution: ({link: [x, y, z]}, {link: [x, y, z]})."""
+    x, y, z, alpha, gamma = (float(v) for v in pose5)
+    r = _rotation(alpha, float(beta), gamma)
+    base, platform = {}, {}
+    for name in LINK_NAMES:
+        link = geometry.link(name)
+        offset = [float(v) for v in link.base_offset]
+        base[name] = [offset[0] + float(q[link.cart - 1]), offset[1], offset[2]]
+        p = [float(v) for v in link.platform_offset]
+        platform[name] = [r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + (x, y, z)[i] for i in range(3)]
+    return base, platform
+
+
+def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c", near_beta: float | None = None) -> dict:
+    """The machine at `pose5` = (X, Y, Z, alpha, gamma) in assembly `mode`, as segments (see the
+    module docstring): {"pose", "mode", "beta", "q", "tcp", "segments"}. A pose the IK cannot
+    solve is a UserError with the IK's status and link. `machine`: a machine folder (default:
+    the package's own machine); `near_beta`: the branch nearest this beta (tracking), else the
+    principal one."""
+    from gantrytau.kinematics.api import Kinematics
+
+    kinematics = Kinematics(backend, machine=machine)
+    result = kinematics.ik(pose5, mode, near_beta)
+    if result.status != "ok":
+        raise UserError(unsolved(result) + ": nothing to draw")
+    solution = result.solutions[0]
+    geometry = kinematics.machine.geometry
+    x, y, z = result.pose[:3]
+    beta, q = float(solution.beta), [float(v) for v in solution.q]
+    tcp = [float(x), float(y), float(z)]
+    base, platform = joint_positions(geometry, result.pose, beta, q)
+    carts = {1: [], 2: [], 3: []}
+    for name in LINK_NAMES:
+        carts[geometry.link(name).cart].append(name)
+
+    links = []
+    for name in LINK_NAMES:
+        link = geometry.link(name)
+        length = q[TELESCOPIC_LINKS[name] - 1] if link.telescopic else float(link.length)
+        links.append(_segment(f"link {name}", "link", base[name], platform[name], link=name, cart=link.cart,
+                              telescopic=link.telescopic, length=length))
+
+    # the tracks: one X extent for all three (the module docstring)
+    xs = [0.0, *q[:3], *(p[0] for p in base.values()), *(p[0] for p in platform.values()), tcp[0]]
+    low, high = min(xs) - TRACK_MARGIN, max(xs) + TRACK_MARGIN
+    tracks, cart_segments = [], []
+    for cart, names in carts.items():
+        # the centroid of the joints' offsets, exact (the geometry's rationals), then as floats
+        mean_x_offset, ty, tz = (float(sum(geometry.link(n).base_offset[axis] for n in names) / len(names))
+                                 for axis in range(3))
+        tracks.append(_segment(f"track {cart}", "track", (low, ty, tz), (high, ty, tz), cart=cart))
+        centre = [q[cart - 1] + mean_x_offset, ty, tz]
+        cart_segments.append(_segment(f"cart {cart}", "cart", (centre[0] - CART_LENGTH / 2, ty, tz),
+                                      (centre[0] + CART_LENGTH / 2, ty, tz), cart=cart, q=q[cart - 1],
+                                      position=_point(centre)))
+        for n in names:
+            cart_segments.append(_segment(f"cart {cart} - link {n}", "cart", centre, base[n], cart=cart, link=n))
+
+    outline = [_segment(f"platform {a}-{b}", "platform", platform[a], platform[b])
+               for a, b in (*_UPPER_OUTLINE, *_LOWER_OUTLINE)]
+    spokes = [_segment(f"platform TCP-{n}", "platform", tcp, platform[n]) for n in LINK_NAMES]
+    return {
+        "pose": [float(v) for v in result.pose],
+        "mode": solution.mode,
+        "beta": beta,
+        "q": q,
+        "tcp": tcp,
+        "segments": [*links, *tracks, *cart_segments, *outline, *spokes, _segment("TCP", "point", tcp, tcp)],
+    }
+
+
+def locked_scene(scene: dict) -> dict:
+    """The scene in the 3-DoF configuration (C and F locked; alpha = gamma = 0): "dof": 3, q of
+    q1..q3, "locked": the lengths of C and F, and their link segments marked "locked"."""
+    pose = scene["pose"]
+    if pose[3] != 0.0 or pose[4] != 0.0:
+        raise UserError(f"the 3-DoF configuration keeps alpha = gamma = 0 (C and F locked), got alpha = {pose[3]:g}, "
+                        f"gamma = {pose[4]:g}")
+    q = scene["q"]
+    segments = [{**s, "locked": True} if s["kind"] == "link" and s.get("telescopic") else s for s in scene["segments"]]
+    return {**scene, "dof": 3, "q": q[:3], "locked": {"C": q[3], "F": q[4]}, "segments": segments}
+
+
+def _layout(count: int) -> tuple[int, int]:
+    return {1: (1, 1), 2: (1, 2), 3: (1, 3)}.get(count, (2, (count + 1) // 2))
+
+
+def _check_views(views) -> tuple[str, ...]:
+    if isinstance(views, str):
+        views = tuple(v.strip() for v in views.split(",") if v.strip())
+    views = tuple(views)
+    unknown = [v for v in views if v not in VIEWS]
+    if not views or unknown or len(set(views)) != len(views):
+        raise UserError(f"views must be distinct names among {', '.join(VIEWS)}, got {', '.join(map(str, views)) or 'none'}")
+    return views
+
+
+def _draw_view(ax, scene: dict, plane=None) -> None:
+    """The segments on one axes: `plane` (i, j) for a 2D projection, None for the 3D axes."""
+    def coords(segment):
+        start, end = segment["start"], segment["end"]
+        if plane is None:
+            return [start[0], end[0]], [start[1], end[1]], [start[2], end[2]]
+        i, j = plane
+        return [start[i], end[i]], [start[j], end[j]]
+
+    def place(point):
+        return point if plane is None else [point[plane[0]], point[plane[1]]]
+
+    end_on = plane is not None and 0 not in plane  # X, the tracks' direction, is the line of sight
+    for segment in scene["segments"]:
+        kind = segment["kind"]
+        if kind == "track":
+            if end_on:  # a track seen end on (the side view): its cross-section
+                ax.plot(*place(segment["start"]), marker="s", markersize=11, color="0.55", alpha=0.6, zorder=1)
+                ax.text(*place(segment["start"]), f"   track {segment['cart']}", color="0.35", fontsize=8,
+                        va="top")
+            else:
+                ax.plot(*coords(segment), color="0.55", linewidth=5, solid_capstyle="butt", alpha=0.6, zorder=1)
+                ax.text(*place(segment["start"]), f" track {segment['cart']}", color="0.35", fontsize=7,
+                        va="bottom")
+        elif kind == "cart":
+            if "link" in segment:
+                ax.plot(*coords(segment), color="black", linewidth=1.5)
+            elif end_on:
+                ax.plot(*place(segment["position"]), marker="s", markersize=6, color="black", zorder=3)
+            else:
+                ax.plot(*coords(segment), color="black", linewidth=8, solid_capstyle="butt", zorder=3)
+                label = f"  cart {segment['cart']}"
+                if plane == (0, 2):  # the front view, where the carts stand apart: their q too
+                    label += f"\n  q{segment['cart']}={segment['q']:+.4f} m"
+                ax.text(*place(segment["end"]), label, fontsize=7, va="center")
+        elif kind == "link":
+            telescopic = segment["telescopic"] and not segment.get("locked")
+            ax.plot(*coords(segment), color="tab:red" if telescopic else _ARM_COLOURS[segment["cart"]],
+                    linewidth=2.2, linestyle="--" if telescopic else "-", zorder=4)
+            # labels apart along the link: B || C and D || F share a line in some views
+            share = 0.4 if telescopic else 0.6
+            middle = [a + share * (b - a) for a, b in zip(segment["start"], segment["end"])]
+            ax.text(*place(middle), f" {segment['link']}", fontsize=9, fontweight="bold",
+                    color="tab:red" if telescopic else _ARM_COLOURS[segment["cart"]])
+            ax.plot(*([[c] for c in place(segment["start"])]), marker="o", markersize=3.5, color="black")
+            ax.plot(*([[c] for c in place(segment["end"])]), marker="o", markersize=3.5, color="black")
+        elif kind == "platform":
+            spoke = "TCP-" in segment["name"]
+            ax.plot(*coords(segment), color="darkmagenta", linewidth=0.8 if spoke else 2.0,
+                    linestyle=":" if spoke else "-", zorder=5)
+        elif kind == "point":
+            ax.plot(*([[c] for c in place(segment["start"])]), marker="*", markersize=12, color="red", zorder=6)
+
+
+def _bounds(scene: dict) -> list[tuple[float, float]]:
+    points = [p for s in scene["segments"] for p in (s["start"], s["end"])]
+    return [(min(p[i] for p in points), max(p[i] for p in points)) for i in range(3)]
+
+
+def _figure(scene: dict, views: tuple[str, ...]):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    rows, columns = _layout(len(views))
+    figure = Figure(figsize=(7.0 * columns, 6.0 * rows))
+    bounds = _bounds(scene)
+    names = "XYZ"
+    for index, view in enumerate(views, start=1):
+        if view == "3d":
+            ax = figure.add_subplot(rows, columns, index, projection="3d")
+            _draw_view(ax, scene)
+            ax.set(xlabel="X (m)", ylabel="Y (m)", zlabel="Z (m)", title="3D view")
+            centre = [(lo + hi) / 2 for lo, hi in bounds]
+            spans = []
+            for i, (lo, hi) in enumerate(bounds):
+                h = max((hi - lo) / 2 * 1.05, 0.1)
+                spans.append(2 * h)
+                getattr(ax, f"set_{'xyz'[i]}lim")(centre[i] - h, centre[i] + h)
+            ax.set_box_aspect(spans, zoom=1.15)
+            ax.view_init(elev=20, azim=-60)
+        else:
+            i, j, title = _PLANES[view]
+            ax = figure.add_subplot(rows, columns, index)
+            _draw_view(ax, scene, (i, j))
+            ax.set(xlabel=f"{names[i]} (m)", ylabel=f"{names[j]} (m)", title=title)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.grid(True, alpha=0.3)
+    q = scene["q"]
+    pose = scene["pose"]
+    if scene.get("dof") == 3:
+        locked = scene["locked"]
+        heading = (f"Gantry-Tau, 3 DoF (C, F locked at {locked['C']:.4f}, {locked['F']:.4f} m), at X={pose[0]:.4f} "
+                   f"Y={pose[1]:.4f} Z={pose[2]:.4f} m, mode {scene['mode']}")
+        actuators = f"q1={q[0]:+.5f}  q2={q[1]:+.5f}  q3={q[2]:+.5f} m"
+    else:
+        heading = (f"Gantry-Tau at X={pose[0]:.4f} Y={pose[1]:.4f} Z={pose[2]:.4f} m, alpha={pose[3]:.4f} "
+                   f"gamma={pose[4]:.4f} rad, mode {scene['mode']}")
+        actuators = f"q1={q[0]:+.5f}  q2={q[1]:+.5f}  q3={q[2]:+.5f}  q4={q[3]:.5f}  q5={q[4]:.5f} m"
+    figure.suptitle(f"{heading}\nbeta={scene['beta']:+.5f} rad   {actuators}", fontsize=12)
+    legend = [Line2D([], [], color=_ARM_COLOURS[1], lw=2.2, label="arm 1: link A (fixed)"),
+              Line2D([], [], color=_ARM_COLOURS[2], lw=2.2, label="arm 2: link B (fixed)"),
+              Line2D([], [], color=_ARM_COLOURS[3], lw=2.2, label="arm 3: links D, E (fixed)"),
+              Line2D([], [], color="tab:red", lw=2.2, ls="--", label="telescopic: C = q4, F = q5")
+              if scene.get("dof") != 3 else Line2D([], [], color="0.3", lw=2.2, label="C, F locked (3 DoF)"),
+              Line2D([], [], color="0.55", lw=5, alpha=0.6, label="tracks 1-3 (along X)"),
+              Line2D([], [], color="black", lw=6, label="carts at q1, q2, q3"),
+              Line2D([], [], color="darkmagenta", lw=2, label="platform"),
+              Line2D([], [], color="red", marker="*", ls="", markersize=12, label="TCP")]
+    figure.legend(handles=legend, loc="lower center", ncol=4, fontsize=9, frameon=False)
+    figure.tight_layout(rect=(0, 0.05, 1, 0.95))
+    return figure
+
+
+def draw(pose5, mode: str = "000", machine=None, out: str | Path = "robot.png", views=VIEWS,
+         backend: str = "c", scene: dict | None = None) -> dict:
+    """Draw the machine at `pose5` (as `machine_segments`) to the PNG `out`, one panel per view
+    of `views` (among "3d", "front", "side", "top"; default all four, a 2x2 grid), with the
+    actuator values q1..q5 and beta; written all or nothing (a pose that cannot be solved, or
+    a file that cannot be written, is a UserError and leaves no file). The scene drawn, as
+    `machine_segments` gives it (or `scene`, if given, already computed for this pose)."""
+    views = _check_views(views)
+    out = Path(out)
+    folder = out.parent if str(out.parent) else Path(".")
+    if out.is_dir():
+        raise UserError(f"{out}: cannot write (it is a folder)")
+    if not folder.is_dir():
+        raise UserError(f"{out}: cannot write (no folder {folder})")
+    if scene is None:
+        scene = machine_segments(pose5, mode, machine, backend)
+    figure = _figure(scene, views)
+    from gantrytau.core.files import write_atomically
+
+    write_atomically(out, lambda handle: figure.savefig(handle, format="png", dpi=90), text=False)
+    return scene
+
+
+def cmd_draw(args) -> int:
+    """`gantrytau draw`: the PNG (--out), the segments as JSON on stdout (--json), or both."""
+    from gantrytau.cli.commands import UsageError, _dump
+
+    values = list(args.values)
+    if args.dof == 3 and len(values) == 3:
+        values += [0.0, 0.0]
+    if len(values) != 5:
+        raise UsageError("draw takes X Y Z ALPHA GAMMA (m, rad)" + (" or, with --dof 3, X Y Z" if args.dof == 3 else ""))
+    if not args.out and not args.json:
+        raise UsageError("draw needs --out FILE.png, --json, or both")
+    machine = getattr(args, "machine", None)
+    views = _check_views(args.views)
+    scene = machine_segments(values, args.mode, machine, args.backend)
+    if args.dof == 3:
+        scene = locked_scene(scene)
+    if args.out:
+        draw(values, args.mode, machine, args.out, views, args.backend, scene=scene)
+    if args.json:
+        print(_dump(scene))
+    else:
+        print(f"wrote {args.out}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add the `draw` subcommand to `subparsers` (an argparse add_subparsers())."""
+    from gantrytau.cli.commands import _NEGATIVE_NUMBER, _number_argument
+
+    parser = subparsers.add_parser("draw", help="draw the machine at a pose (PNG; segments as JSON)")
+    parser.add_argument("values", nargs="*", type=_number_argument, metavar="X Y Z ALPHA GAMMA")
+    parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
+    parser.add_argument("--dof", type=int, choices=(5, 3), default=5,
+                        help="3: the 3-DoF configuration (C and F locked, alpha = gamma = 0; X Y Z suffice)")
+    parser.add_argument("--out", metavar="OUT.png", default=None, help="write the drawing here (PNG)")
+    parser.add_argument("--views", default=",".join(VIEWS),
+                        help=f"comma-separated panels among {','.join(VIEWS)} (default all four, a 2x2 grid)")
+    parser.add_argument("--json", action="store_true",
+                        help="print the segments (links A..F, tracks, carts, platform, TCP) as JSON")
+    parser.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
+    # as build_parser does for its own subcommands: "-0.2" and "-2e-1" are values, not options
+    parser._negative_number_matcher = _NEGATIVE_NUMBER
+    parser.set_defaults(run=cmd_draw)

@@ -1,0 +1,207 @@
+"""An MJCF model of the machine for MuJoCo (issue 12), from the geometry and this project's IK.
+
+No URDF can hold the closed chain; MJCF can: carts on slide joints q1..q3, links on ball joints
+at their base joints, C and F as two bodies with a slide joint q4, q5 along the link, the platform
+a free body with a site "tcp", the loops closed by connect constraints at the six platform
+joints, position actuators on q1..q5 (templates/mujoco/gantry_tau.xml.jinja). The model is
+assembled at a pose: every body is placed where our IK puts it, so MuJoCo's initial state (qpos0,
+and the keyframe "assembled" with its actuator targets) is that configuration.
+
+`gantrytau mjcf [--pose X Y Z ALPHA GAMMA] [--mode 000] --out robot.xml`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from gantrytau.core.errors import UserError
+from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
+
+TEMPLATE = "mujoco/gantry_tau.xml.jinja"
+TRACK_MARGIN = 0.25  # m beyond the outermost joint on each end of the drawn tracks (as gantrytau draw)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The simulation settings the checks use (gantrytau/mujoco_check.py says why these)."""
+    timestep: float = 0.002
+    iterations: int = 100
+    tolerance: float = 1e-12
+    joint_damping: float = 2.0
+    armature: float = 0.01
+    solref: str = "0.004 1"             # constraint time constant 4 ms, critically damped
+    solimp: str = "0.9999 0.9999 0.001"  # impedance near 1: the connect constraints are nearly hard
+    kp: float = 20000.0                 # position actuators, N/m
+    kv: float = 400.0
+    cart_mass: float = 2.0
+    link_mass: float = 0.5
+    platform_mass: float = 2.0
+
+
+def _number(value: float) -> str:
+    return repr(float(value)) if value != 0.0 else "0"
+
+
+def _vector(values) -> str:
+    return " ".join(_number(v) for v in values)
+
+
+def quat_z_to(u) -> list[float]:
+    """The unit quaternion (w, x, y, z) turning +Z onto the unit vector u."""
+    ux, uy, uz = u
+    # half-angle form: q = (1 + z.u, z x u) normalised; z x u = (-uy, ux, 0)
+    w = 1.0 + uz
+    if w < 1e-12:  # u = -Z: half a turn about X
+        return [0.0, 1.0, 0.0, 0.0]
+    norm = math.sqrt(w * w + uy * uy + ux * ux)
+    return [w / norm, -uy / norm, ux / norm, 0.0]
+
+
+def quat_of_matrix(r) -> list[float]:
+    """The unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
+    trace = r[0][0] + r[1][1] + r[2][2]
+    if trace > 0.0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = [0.25 * s, (r[2][1] - r[1][2]) / s, (r[0][2] - r[2][0]) / s, (r[1][0] - r[0][1]) / s]
+    elif r[0][0] > r[1][1] and r[0][0] > r[2][2]:
+        s = 2.0 * math.sqrt(1.0 + r[0][0] - r[1][1] - r[2][2])
+        q = [(r[2][1] - r[1][2]) / s, 0.25 * s, (r[0][1] + r[1][0]) / s, (r[0][2] + r[2][0]) / s]
+    elif r[1][1] > r[2][2]:
+        s = 2.0 * math.sqrt(1.0 + r[1][1] - r[0][0] - r[2][2])
+        q = [(r[0][2] - r[2][0]) / s, (r[0][1] + r[1][0]) / s, 0.25 * s, (r[1][2] + r[2][1]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + r[2][2] - r[0][0] - r[1][1])
+        q = [(r[1][0] - r[0][1]) / s, (r[0][2] + r[2][0]) / s, (r[1][2] + r[2][1]) / s, 0.25 * s]
+    return q if q[0] >= 0.0 else [-v for v in q]
+
+
+def _camera(target, offset) -> dict:
+    """A camera at target + offset looking at target, Z up (MuJoCo looks along the camera's -Z)."""
+    forward = [-v / math.sqrt(sum(o * o for o in offset)) for v in offset]
+    right = [forward[1], -forward[0], 0.0]  # forward x Z
+    norm = math.sqrt(right[0] ** 2 + right[1] ** 2)
+    right = [v / norm for v in right]
+    up = [right[1] * forward[2] - right[2] * forward[1], right[2] * forward[0] - right[0] * forward[2],
+          right[0] * forward[1] - right[1] * forward[0]]
+    return {"pos": _vector([t + o for t, o in zip(target, offset)]), "xyaxes": _vector(right + up)}
+
+
+def rotation(alpha: float, beta: float, gamma: float) -> list[list[float]]:
+    from gantrytau.viz.drawing import _rotation
+
+    return _rotation(alpha, beta, gamma)
+
+
+def assembly(pose5, mode: str = "000", machine=None, solution=None) -> dict:
+    """Where each body is at `pose5` on the IK's solution in `mode` (or the given `solution`, an
+    api.Solution of that pose): the joints in world coordinates, beta, q."""
+    from gantrytau.kinematics.api import Kinematics
+
+    kinematics = Kinematics("c", machine=machine)
+    if solution is None:
+        result = kinematics.ik(pose5, mode)
+        if result.status != "ok":
+            from gantrytau.viz.drawing import unsolved
+
+            raise UserError(unsolved(result) + ": no MuJoCo model to assemble there")
+        solution = result.solutions[0]
+    from gantrytau.viz.drawing import joint_positions
+
+    geometry = kinematics.machine.geometry
+    pose = [float(v) for v in pose5]
+    beta, q = float(solution.beta), [float(v) for v in solution.q]
+    base, platform = joint_positions(geometry, pose, beta, q)  # as `gantrytau draw` places them
+    return {"geometry": geometry, "pose": pose, "beta": beta, "q": q, "mode": solution.mode,
+            "rotation": rotation(pose[3], beta, pose[4]), "base": base, "platform": platform}
+
+
+_LINK_COLOURS = {1: "0.12 0.47 0.71 1", 2: "1.0 0.5 0.05 1", 3: "0.17 0.63 0.17 1"}
+
+
+def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
+    geometry, q = placed["geometry"], placed["q"]
+    carts, keyframe = [], []
+    everything_x = [0.0]
+    for cart in (1, 2, 3):
+        names = [n for n in LINK_NAMES if CART_OF_LINK[n] == cart]
+        mean = [sum(float(geometry.link(n).base_offset[axis]) for n in names) / len(names) for axis in range(3)]
+        links = []
+        keyframe.append(q[cart - 1])
+        for name in names:
+            link = geometry.link(name)
+            start, end = placed["base"][name], placed["platform"][name]
+            vector = [e - s for s, e in zip(start, end)]
+            length = math.sqrt(sum(v * v for v in vector))
+            fixed = None if link.telescopic else float(link.length)
+            modelled = length if fixed is None else fixed
+            inertia = max(settings.link_mass * modelled ** 2 / 12.0, 1e-4)
+            links.append({"name": name, "base": _vector(start), "quat": _vector(quat_z_to([v / length for v in vector])),
+                          "length": _number(modelled), "half": _number(modelled / 2.0), "telescopic": link.telescopic,
+                          "actuator": TELESCOPIC_LINKS.get(name), "rgba": _LINK_COLOURS[cart],
+                          "inertia": _vector([inertia, inertia, 1e-4])})
+            keyframe += [1.0, 0.0, 0.0, 0.0] + ([modelled] if link.telescopic else [])
+            everything_x += [start[0], end[0]]
+        carts.append({"number": cart, "q": _number(q[cart - 1]), "links": links,
+                      "centre": _vector([q[cart - 1] + mean[0], mean[1], mean[2]]), "track_yz": mean[1:]})
+    low, high = min(everything_x) - TRACK_MARGIN, max(everything_x) + TRACK_MARGIN
+    tracks = [{"cart": c["number"], "fromto": _vector([low, *c["track_yz"], high, *c["track_yz"]])} for c in carts]
+    pose = placed["pose"]
+    platform_quat = quat_of_matrix(placed["rotation"])
+    keyframe += [*pose[:3], *platform_quat]
+    joints = [{"name": name, "offset": _vector([float(v) for v in geometry.link(name).platform_offset])}
+              for name in LINK_NAMES]
+    middle = (low + high) / 2.0
+    return {
+        "geometry_file": geometry.source_file, "geometry_hash": geometry.content_hash(),
+        "pose": [_number(v) for v in pose], "beta": _number(placed["beta"]), "mode": placed["mode"],
+        "timestep": _number(settings.timestep), "iterations": settings.iterations,
+        "tolerance": _number(settings.tolerance), "joint_damping": _number(settings.joint_damping),
+        "armature": _number(settings.armature), "solref": settings.solref, "solimp": settings.solimp,
+        "kp": _number(settings.kp), "kv": _number(settings.kv), "cart_mass": _number(settings.cart_mass),
+        "link_mass": _number(settings.link_mass), "platform_mass": _number(settings.platform_mass),
+        "light": _vector([middle, 0.4, 4.0]),
+        "camera": _camera([middle, 0.45, 0.9], [1.3, -2.7, 0.9]),
+        "tracks": tracks, "carts": carts,
+        "platform": {"pos": _vector(pose[:3]), "quat": _vector(platform_quat), "joints": joints},
+        "actuators": [{"joint": f"q{k}"} for k in range(1, 6)],
+        "keyframe_qpos": _vector(keyframe), "keyframe_ctrl": _vector(q),
+    }
+
+
+def mjcf_text(pose5=None, mode: str = "000", machine=None, settings: Settings = Settings(), solution=None) -> str:
+    """The MJCF of the machine assembled at pose5 (default: the geometry's home pose)."""
+    from gantrytau.codegen.templating import environment
+
+    if pose5 is None:
+        from gantrytau.machine.machine import resolve
+
+        pose5 = [float(v) for v in resolve(machine).geometry.home_pose]
+    return environment().get_template(TEMPLATE).render(**mjcf_context(assembly(pose5, mode, machine, solution), settings))
+
+
+def cmd_mjcf(args) -> int:
+    from gantrytau.core.files import write_atomically
+
+    out = Path(args.out)
+    if out.is_dir():
+        raise UserError(f"{out}: cannot write (it is a folder)")
+    if not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise UserError(f"{out}: cannot write (no folder {out.parent})")
+    text = mjcf_text(args.pose, args.mode, getattr(args, "machine", None))
+    write_atomically(out, text)
+    print(f"wrote {out}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add `mjcf` to a parser's subparsers (run=cmd_mjcf)."""
+    from gantrytau.cli.commands import _NEGATIVE_NUMBER, _number_argument
+
+    parser = subparsers.add_parser("mjcf", help="an MJCF model of the machine for MuJoCo, assembled at a pose")
+    parser.add_argument("--pose", nargs=5, type=_number_argument, default=None, metavar=("X", "Y", "Z", "ALPHA", "GAMMA"),
+                        help="assemble it here (default: the home pose)")
+    parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3' (default 000)")
+    parser.add_argument("--out", metavar="robot.xml", required=True)
+    parser._negative_number_matcher = _NEGATIVE_NUMBER
+    parser.set_defaults(run=cmd_mjcf)
