@@ -22,7 +22,7 @@ demo: $(STAMP)
 
 ## the controller and plant FMUs, FMI 2.0 and 3.0: build/fmu/GantryTau{Controller,Plant}-fmi{2,3}.fmu, and build/fmu/GantryTau.ssp
 fmu: $(STAMP)
-	$(BIN)/python -m gantrytau.fmu.build
+	$(BIN)/python -m gantrytau.fmu
 
 ## fmi-sim (Rust) for the tests, where cargo can build it (optional: its tests skip without it)
 fmi-sim: $(STAMP)

@@ -46,7 +46,7 @@ MOVED = {
     "gantrytau.sweep": "gantrytau.studies.sweep",
     "gantrytau.three_dof": "gantrytau.kinematics.three_dof",
     "gantrytau.toml_files": "gantrytau.core.toml_files",
-    "gantrytau.velocities": "gantrytau.studies.velocities",
+    "gantrytau.velocities": "gantrytau.cli.studies",
     "gantrytau.workspace": "gantrytau.studies.workspace",
 }
 # packages that exist only as old paths (their modules moved elsewhere)
@@ -72,5 +72,7 @@ class _OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
 
 def install() -> None:
+    # first: the wheel's data folder gantrytau/resources/ would otherwise be found as a namespace
+    # package under the old name gantrytau.resources (it asks only for the names in its table)
     if not any(isinstance(finder, _OldPaths) for finder in sys.meta_path):
-        sys.meta_path.append(_OldPaths())
+        sys.meta_path.insert(0, _OldPaths())

@@ -9,7 +9,8 @@ import math
 
 import pytest
 
-from gantrytau.viz.animation import CSV_COLUMNS, MAX_FRAMES, animate, animation_frames, frame_times, register
+from gantrytau.cli.pictures import register_animate as register
+from gantrytau.viz.animation import CSV_COLUMNS, MAX_FRAMES, animate, animation_frames, frame_times
 from gantrytau.kinematics.api import Kinematics
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import LINK_NAMES

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from gantrytau.kinematics.backends import c_library
 from gantrytau.core import abi
 from gantrytau.kinematics.api import Kinematics
 from gantrytau.core.errors import UserError
@@ -162,7 +163,7 @@ def test_a_bad_thread_count_is_a_user_error(c, threads):
 
 
 def test_the_c_batch_functions_refuse_bad_arguments_and_write_nothing(c):
-    library = c.machine.c_library().library
+    library = c_library(c.machine).library
     from gantrytau.kinematics.c_backend import STRUCTURES
 
     status = (ctypes.c_int * 2)(99, 99)
@@ -205,7 +206,7 @@ def test_the_principal_fast_path_equals_the_full_search(tmp_path):
 def test_a_pool_is_kept_per_thread_count_and_gives_the_same_arrays(c):
     """Threaded batches run on the library's gt_pool (workers kept between calls), made once per
     thread count; its answers are those of one thread, batch after batch."""
-    library = c.machine.c_library(c.limits)
+    library = c_library(c.machine, c.limits)
     poses = _poses(301)
     one = c.ik_batch(poses, threads=1)
     first = c.ik_batch(poses, threads=2)

@@ -8,7 +8,8 @@ import sys
 import pytest
 
 from conftest import HOME
-from gantrytau.cli import commands as cli
+from gantrytau import cli
+from gantrytau.cli.common import EXIT_NOT_SOLVED, UsageError
 from gantrytau.core.errors import UserError
 from gantrytau.path.program import PATHS
 
@@ -125,7 +126,7 @@ def test_bad_geometry_file_is_a_user_error_and_nothing_written(tmp_path, content
 
 
 def test_usage_errors_are_user_errors():
-    assert issubclass(cli.UsageError, UserError)
+    assert issubclass(UsageError, UserError)
     assert cli.main(["fk", "1", "2"]) == 2
 
 
@@ -134,7 +135,7 @@ def test_an_internal_error_is_not_reported_as_a_usage_error(monkeypatch, capsys,
     def broken_planner(*args, **kwargs):
         raise bug
 
-    monkeypatch.setattr("gantrytau.path.planner.make_trajectory", broken_planner)
+    monkeypatch.setattr("gantrytau.path.check.make_trajectory", broken_planner)
     with pytest.raises(type(bug), match="a bug"):
         cli.main(["plan", str(PATHS / "short_path.toml")])
     assert "gantrytau plan:" not in capsys.readouterr().err
@@ -156,7 +157,7 @@ def test_cosim_bad_step_is_a_user_error():
 def test_a_single_pose_without_a_solution_exits_3_with_its_result():
     # 1 is a path refused by its pre-flight, 2 a user error: 3 is "this one pose has no solution"
     result = run("ik", 0.6, 3.0, 1.0, 0, 0, "--json", check=False)
-    assert result.returncode == cli.EXIT_NOT_SOLVED == 3 and result.stderr == ""
+    assert result.returncode == EXIT_NOT_SOLVED == 3 and result.stderr == ""
     assert json.loads(result.stdout)["status"] == "unreachable"
     text = run("ik", 0.6, 3.0, 1.0, 0, 0, check=False)
     assert text.returncode == 3 and text.stdout == "pose (0.6, 3, 1, 0, 0): unreachable (link D/E)\n"

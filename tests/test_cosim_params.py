@@ -2,7 +2,7 @@
 before the run."""
 import pytest
 
-from gantrytau.cli.commands import main
+from gantrytau.cli import main
 from gantrytau.core.errors import UserError
 from gantrytau.fmu.build import fmus_for
 from gantrytau.fmu.master import cosimulate

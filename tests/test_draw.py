@@ -11,8 +11,9 @@ import re
 
 import pytest
 
-from gantrytau.cli.commands import SEED_POSES
-from gantrytau.viz.drawing import CART_LENGTH, TRACK_MARGIN, draw, machine_segments, register
+from gantrytau.cli.pictures import register_draw as register
+from gantrytau.kinematics.seed_poses import SEED_POSES
+from gantrytau.viz.drawing import CART_LENGTH, TRACK_MARGIN, draw, machine_segments
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
 

@@ -8,7 +8,7 @@ import zipfile
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from gantrytau.cli.commands import main
+from gantrytau.cli import main
 from gantrytau.path.program import PATHS
 
 

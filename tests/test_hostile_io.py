@@ -24,7 +24,10 @@ import pytest
 from hypothesis import event, given
 from hypothesis import strategies as st
 
-from gantrytau.cli import commands as cli
+from gantrytau.cli.common import dump
+from gantrytau.core.numbers import NUMBER
+from gantrytau.kinematics import pose_csv
+from gantrytau.path.check import plan_and_check
 from gantrytau.kinematics.api import STATUS_NAMES, Kinematics
 from gantrytau.core.errors import UserError
 from gantrytau.core.files import STALE_TEMPORARY_SECONDS, remove_stale_temporaries, temporary_pattern, write_atomically
@@ -44,7 +47,7 @@ def run(*args):
 
 
 def rows_of(data: bytes):
-    return list(cli.read_poses(io.BytesIO(data)))
+    return list(pose_csv.read_poses(io.BytesIO(data)))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -67,12 +70,12 @@ class EndlessCsv(io.RawIOBase):
 
 
 def test_the_reader_is_a_generator_that_yields_the_first_row_before_reading_the_rest():
-    assert inspect.isgeneratorfunction(cli.read_poses)
+    assert inspect.isgeneratorfunction(pose_csv.read_poses)
     source = EndlessCsv()
-    rows = cli.read_poses(io.BufferedReader(source))
+    rows = pose_csv.read_poses(io.BufferedReader(source))
     assert source.served == 0  # nothing read before the first row is asked for
     first = next(rows)
-    assert first == cli.PoseRow(2, (0.6542, 0.7964, 1.0886, 0.0, 0.0)) and source.served <= 3
+    assert first == pose_csv.PoseRow(2, (0.6542, 0.7964, 1.0886, 0.0, 0.0)) and source.served <= 3
     assert [row.line for row in itertools.islice(rows, 1000)] == list(range(3, 1003))
     assert source.served <= 1003  # it never reads ahead more than a line or so
 
@@ -89,7 +92,7 @@ def test_reading_takes_constant_memory(tmp_path):
     _write_lines(path, 20_000)
     tracemalloc.start()  # it slows every allocation down about 15 times: 20,000 lines here, 200,000 below
     try:
-        tail = deque(cli.read_poses(path), maxlen=1)
+        tail = deque(pose_csv.read_poses(path), maxlen=1)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -103,7 +106,7 @@ def test_reading_200k_lines_grows_no_memory(tmp_path):
     script = (
         "import resource, sys\n"
         "from collections import deque\n"
-        "from gantrytau.cli.commands import read_poses\n"
+        "from gantrytau.kinematics.pose_csv import read_poses\n"
         "peak = lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"  # KiB on Linux
         "rows = read_poses(sys.argv[1])\n"
         "deque((next(rows) for _ in range(1000)), maxlen=1)\n"
@@ -121,7 +124,7 @@ def test_solving_a_csv_takes_constant_memory(tmp_path):
     path.write_bytes(HEADER + b"".join(b"%.5f,0.8,1.0,0.1,0.1\n" % (0.6 + 1e-5 * i) for i in range(5_000)))
     tracemalloc.start()
     try:
-        last = deque(cli.ik_rows(path, KINEMATICS), maxlen=1)
+        last = deque(pose_csv.ik_rows(path, KINEMATICS), maxlen=1)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -136,7 +139,7 @@ def test_a_huge_field_is_that_lines_error(size):
     assert bad.line == 2 and bad.pose is None
     assert bad.error == (f"column 2 (Y): {size} bytes, too long to be a number "
                          "(at most 100 characters with the spaces around it)")
-    assert good == cli.PoseRow(3, (0.6542, 0.7964, 1.0886, 0.0, 0.0))
+    assert good == pose_csv.PoseRow(3, (0.6542, 0.7964, 1.0886, 0.0, 0.0))
 
 
 def test_a_huge_line_without_an_end_and_a_line_of_a_million_commas():
@@ -198,7 +201,7 @@ GOOD_LINES = [
 @pytest.mark.parametrize("line, pose", GOOD_LINES)
 def test_numbers_that_are_allowed(line, pose):
     (row,) = rows_of(HEADER + line + b"\n")
-    assert row == cli.PoseRow(2, pose)
+    assert row == pose_csv.PoseRow(2, pose)
 
 
 def test_a_utf8_byte_order_mark_is_accepted_and_crlf_and_no_final_newline_too():
@@ -265,7 +268,7 @@ def expected(line: bytes):
         return "error", None
     values = []
     for index, field in enumerate(fields):
-        column = f"column {index + 1} ({cli.CSV_HEADER[index]})"
+        column = f"column {index + 1} ({pose_csv.CSV_HEADER[index]})"
         try:
             text = field.decode("utf-8").strip(" \t\r")
         except UnicodeDecodeError:
@@ -289,7 +292,7 @@ number_texts = st.one_of(
     st.floats(-3.0, 3.0).map(lambda v: f"{v:.6f}"),
     st.floats(allow_nan=False, allow_infinity=False).map(lambda v: f"{v:.3E}"),
     st.integers(-10 ** 30, 10 ** 30).map(str),
-    st.from_regex(cli._NUMBER, fullmatch=True),
+    st.from_regex(NUMBER, fullmatch=True),
 )
 good_lines = st.lists(st.tuples(blanks, number_texts, blanks).map("".join), min_size=5, max_size=5).map(
     lambda fields: ",".join(fields).encode())
@@ -351,7 +354,7 @@ def test_property_every_csv_line_is_read_as_its_pose_or_named_as_bad(case):
 def test_property_every_good_csv_line_is_solved_and_every_record_is_json(case):
     data, lines = case
     count = 0
-    for row, result in cli.ik_rows(io.BytesIO(data), KINEMATICS):
+    for row, result in pose_csv.ik_rows(io.BytesIO(data), KINEMATICS):
         count += 1
         if row.error is None:
             assert result is not None and result.pose == row.pose and result.status in STATUS_NAMES
@@ -359,7 +362,7 @@ def test_property_every_good_csv_line_is_solved_and_every_record_is_json(case):
         else:
             assert result is None
             record = {"line": row.line, "status": "invalid_input", "error": row.error}
-        assert json.loads(cli._dump(record))["line"] == row.line
+        assert json.loads(dump(record))["line"] == row.line
     assert count == len(lines)
 
 
@@ -571,8 +574,8 @@ def test_a_plan_killed_while_writing_leaves_a_named_temporary_that_a_later_write
         process.wait()
     (stray,) = strays
     assert not out.exists() and stray.name.startswith(".out.csv.")
-    cli.plan_and_check(PATHS / "short_path.toml", dt=0.5, csv=out)   # a fresh temporary may be a write under way
+    plan_and_check(PATHS / "short_path.toml", dt=0.5, csv=out)   # a fresh temporary may be a write under way
     assert stray.exists() and out.exists()
     _age(stray, STALE_TEMPORARY_SECONDS + 1)
-    cli.plan_and_check(PATHS / "short_path.toml", dt=0.5, csv=out)
+    plan_and_check(PATHS / "short_path.toml", dt=0.5, csv=out)
     assert sorted(tmp_path.iterdir()) == [out]

@@ -10,7 +10,9 @@ import pytest
 
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, geometry_from_dict, load_geometry
-from gantrytau.studies.info import cmd_info, machine_info, register
+from gantrytau.cli.studies import cmd_info
+from gantrytau.cli.studies import register_info as register
+from gantrytau.studies.info import machine_info
 from gantrytau.model.mobility import MobilityError, configurations, mobility, telescopic_joints
 
 DEFAULT = tomllib.loads(DEFAULT_GEOMETRY_FILE.read_text())

@@ -340,7 +340,7 @@ def test_a_collision_of_two_links_is_found_and_not_at_home(thick_links, backend)
 def test_the_controller_fmu_stops_at_the_limit(tmp_path):
     from fmpy import simulate_fmu
 
-    from gantrytau.cli.commands import main
+    from gantrytau.cli import main
 
     path = tmp_path / "off_track.toml"
     path.write_text("moves = [\n  [0.6542, 0.7964, 1.0886, 0.0, 0.0, 200, 0],\n"

@@ -12,7 +12,8 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, set before MuJoCo is first imported
 mujoco = pytest.importorskip("mujoco")
 
-from gantrytau.cli.commands import SEED_POSES, main  # noqa: E402
+from gantrytau.cli import main  # noqa: E402
+from gantrytau.kinematics.seed_poses import SEED_POSES  # noqa: E402
 from gantrytau.core.errors import UserError  # noqa: E402
 from gantrytau.viz.mjcf import assembly, mjcf_text, rotation  # noqa: E402
 from gantrytau.viz.mujoco_verify import Figures, MuJoCoMachine, angle_between, check_poses, verify  # noqa: E402

@@ -6,7 +6,7 @@ import sys
 import pytest
 
 from gantrytau.kinematics.api import Kinematics
-from gantrytau.cli.commands import plan_and_check
+from gantrytau.path.check import plan_and_check
 from gantrytau.model.drive_train import load_drive_train
 from gantrytau.path.program import PATHS, path_program_from_dict
 from gantrytau.path.planner import plan

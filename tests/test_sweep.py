@@ -8,7 +8,7 @@ import tomllib
 
 import pytest
 
-from gantrytau.cli.commands import main
+from gantrytau.cli import main
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, geometry_from_dict, load_geometry
 from gantrytau.studies.sweep import (RESULT_COLUMNS, design_points, load_sweep, parse_key_path, run_sweep,

@@ -10,7 +10,7 @@ import types
 import numpy as np
 import pytest
 
-from gantrytau.cli.commands import main
+from gantrytau.cli import main
 from gantrytau.core.errors import UserError
 from gantrytau.machine import default_kernels as kernels
 from gantrytau.machine import default_kernels_3dof as kernels_3dof

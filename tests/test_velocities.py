@@ -167,7 +167,7 @@ def test_invalid_input_through_the_api(backend, c_kinematics, py_kinematics):
     assert result.status == "invalid_input"
     assert result.beta_dot == 0.0 and not any(result.q_dot) and not any(result.length_rate)
     assert not np.any(result.angular_velocity) and not np.any(result.platform_joint_velocity)
-    from gantrytau.cli.commands import _dump
+    from gantrytau.cli.common import dump as _dump
     assert json.loads(_dump(result.as_dict()))["rates"][1] is None   # the NaN given, echoed as null
 
 
@@ -208,7 +208,7 @@ def test_c_outputs_may_be_null(c_kinematics):
 
 
 def _run_cli(argv):
-    from gantrytau.studies.velocities import register
+    from gantrytau.cli.studies import register_velocities as register
 
     parser = argparse.ArgumentParser(prog="gantrytau")
     register(parser.add_subparsers())
@@ -242,7 +242,7 @@ def test_cli_text_and_failures():
     code, text = _run_cli(["velocities", "0.6542", "3", "1.0886", "0", "0", "--rates", "0.1", "0", "0", "0", "0",
                            "--json"])
     assert code != 0 and json.loads(text)["status"] != "ok"
-    from gantrytau.cli.commands import UsageError
+    from gantrytau.cli.common import UsageError
     with pytest.raises(UsageError):
         _run_cli(["velocities", "0.6542", "0.7964", "1.0886", "0", "0"])
     with pytest.raises(UsageError):

@@ -16,7 +16,7 @@ import pytest
 
 from gantrytau.core import abi
 from gantrytau.kinematics.api import Kinematics
-from gantrytau.cli.commands import main
+from gantrytau.cli import main
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, geometry_from_dict
 from gantrytau.studies.sweep import toml_text

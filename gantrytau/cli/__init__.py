@@ -1,4 +1,62 @@
-"""The `gantrytau` command line: a thin layer over the package that nothing else imports."""
-from gantrytau.cli.commands import main
+"""The `gantrytau` command: IK, Jacobians, FK, regeneration and the demo.
 
-__all__ = ["main"]
+Each command is a thin wrapper over a plain function of the package (`gantrytau.path.check.plan_and_check`,
+`gantrytau.fmu.master.cosimulate_path`, `gantrytau.kinematics.api.Kinematics`) that Python code calls
+too; nothing in the package imports the command line. One module per family of commands:
+kinematics (ik, jacobian, fk), pipeline (regenerate, generate, fmu), paths (plan, cosim, demo),
+studies (velocities, info, workspace, sweep), pictures (draw, animate, mjcf, verify-mujoco).
+
+Exit status: 0 when the command ran, 1 when a path fails its check or the FMUs end in error,
+2 for a user error (`gantrytau.core.errors.UserError`: a bad argument, an unreadable or malformed
+input file, an output file that cannot be written), 3 when the one pose of `ik`, `jacobian` or
+`fk` has no solution (unreachable, singular, ...: the result is printed as usual, with its
+status). `ik --input` reports each row's status (and each bad row's error) and exits 0. Any
+other exception is a bug and shows its traceback.
+
+Numbers are read as gantrytau.core.numbers defines them; a CSV of poses as
+gantrytau.kinematics.pose_csv does.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from gantrytau import __version__
+from gantrytau.cli import kinematics, paths, pictures, pipeline, studies
+from gantrytau.cli.common import NEGATIVE_NUMBER
+from gantrytau.core.errors import UserError
+from gantrytau.kinematics.api import mode_to_int
+
+# the subcommands in the order `gantrytau --help` lists them
+REGISTER = (kinematics.register_ik, kinematics.register_jacobian, kinematics.register_fk,
+            pipeline.register_regenerate, pipeline.register_generate, paths.register_plan, paths.register_cosim,
+            pipeline.register_fmu, paths.register_demo, studies.register_velocities, studies.register_info,
+            pictures.register_draw, pictures.register_animate, pictures.register_mjcf,
+            pictures.register_verify_mujoco, studies.register_workspace, studies.register_sweep)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="gantrytau", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"gantrytau {__version__}")
+    parser.add_argument("--machine", metavar="DIR", default=None,
+                        help="run the command on the machine folder DIR written by `gantrytau generate` "
+                             "(default: the packaged default machine)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for register in REGISTER:
+        register(sub)
+    # argparse takes "-2e-1" for an option (its test for a negative number knows no exponent);
+    # no option of ours looks like a number, so every negative number is a value
+    for each in (parser, *sub.choices.values()):
+        each._negative_number_matcher = NEGATIVE_NUMBER
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if getattr(args, "mode", None) is not None:
+            mode_to_int(args.mode)  # a bad mode is refused before any work is done
+        return args.run(args)
+    except UserError as error:  # only the user's errors: anything else is a bug and shows its traceback
+        print(f"gantrytau {args.command}: {error}", file=sys.stderr)
+        return 2

@@ -1,6 +1,6 @@
 """`python -m gantrytau.cli`: the same as the `gantrytau` command."""
 import sys
 
-from gantrytau.cli.commands import main
+from gantrytau.cli import main
 
 sys.exit(main())

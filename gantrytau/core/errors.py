@@ -9,3 +9,7 @@ from __future__ import annotations
 
 class UserError(ValueError):
     """Input that cannot be used; the message names the file, field or argument and why."""
+
+
+class UsageError(UserError):
+    """A command line the command cannot run: wrong number of values, conflicting options."""

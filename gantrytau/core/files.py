@@ -8,6 +8,8 @@ Only regular files of exactly that name pattern, owned by the user writing, are 
 """
 from __future__ import annotations
 
+import csv
+
 import os
 import re
 import stat
@@ -91,3 +93,14 @@ def write_atomically(target: str | Path, write: Callable[[IO], None] | str | byt
         if os.path.exists(temporary):
             os.unlink(temporary)
     return target
+
+
+def write_number_csv(rows, columns, output) -> None:
+    """A CSV of numbers (each as repr, so it reads back exactly), all or nothing; a file that
+    cannot be written is the user's to fix, not a bug."""
+    def write_rows(handle) -> None:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        writer.writerows([repr(float(v)) for v in row] for row in rows)
+
+    write_atomically(output, write_rows)

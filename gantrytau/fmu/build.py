@@ -249,6 +249,7 @@ RESOURCE_NAME = re.compile(r"[A-Za-z0-9_-]{1,64}")
 def user_path(file: str | Path, machine: Machine | None = None) -> UserPath:
     """The path program in `file`, planned on the machine's C library to find its length; its
     resource name is the file's stem (letters, digits, _ and - only)."""
+    from gantrytau.kinematics.backends import c_library
     from gantrytau.kinematics.c_backend import CTrajectory
 
     name = Path(file).stem
@@ -256,7 +257,7 @@ def user_path(file: str | Path, machine: Machine | None = None) -> UserPath:
         raise UserError(f"{file}: the FMU names a path program by its file's stem, which may hold only letters, "
                         f"digits, _ and - (at most 64): rename the file")
     program = load_path_program(file)
-    library = None if machine is None else machine.c_library()
+    library = None if machine is None else c_library(machine)
     return UserPath(name, program, CTrajectory(program, tstep=0.001, library=library).total_time)
 
 
@@ -321,21 +322,3 @@ def fmus_for(machine: Machine | None = None, versions=(2, 3)) -> Path:
     build_all(cache, versions, only_if_stale=True, machine=machine)
     return cache
 
-
-if __name__ == "__main__":
-    import argparse
-
-    parser = argparse.ArgumentParser(description="build the default machine's FMUs")
-    parser.add_argument("versions", nargs="*", type=int, help="FMI versions, 2 and/or 3 (default both)")
-    parser.add_argument("--out", type=Path, default=BUILD, help="folder for the FMUs (default build/fmu)")
-    arguments = parser.parse_args()
-    # checked here: this Python's argparse tests an empty list against choices
-    arguments.versions = tuple(arguments.versions or (2, 3))
-    if not set(arguments.versions) <= {2, 3}:
-        parser.error(f"FMI versions are 2 and 3, got {' '.join(map(str, arguments.versions))}")
-    for path in build_all(arguments.out, versions=arguments.versions):
-        print(f"wrote {path}")
-    if 2 in arguments.versions:  # the system of the FMI 2 pair (fmu/ssp.py)
-        from gantrytau.fmu.ssp import build_ssp
-
-        print(f"wrote {build_ssp(arguments.out)}")

@@ -22,12 +22,14 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
+from gantrytau.kinematics.backends import c_library
 from gantrytau.kinematics.c_backend import CTrajectory
 from gantrytau.core.errors import UserError
-from gantrytau.machine.machine import resolve
+from gantrytau.core.files import write_number_csv
+from gantrytau.machine.folder import resolve
 from gantrytau.path.program import PATHS, PathProgram, load_path_program
 
-from gantrytau.fmu.build import BUILD, fmu_path
+from gantrytau.fmu.build import BUILD, fmu_path, fmus_for
 from gantrytau.fmu.variables import KV_RANGE
 
 COLUMNS = (["t"] + [f"tcp_ref_{c}" for c in ("X", "Y", "Z", "alpha", "gamma")] + ["beta_ref"]
@@ -159,7 +161,7 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
     program: PathProgram = load_path_program(path or PATHS / "short_path.toml")
     # the controller plans a seed_compatible path with the communication step as Tstep
     if stop_time is None:
-        library = None if machine is None else resolve(machine).c_library()
+        library = None if machine is None else c_library(resolve(machine))
         stop_time = CTrajectory(program, tstep=step, library=library).total_time
     total = stop_time
     n_steps = int(math.ceil(total / step - 1e-9))
@@ -229,3 +231,22 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
     return CosimResult(list(COLUMNS), data, stop_time, wall, program.name, fmi, feedforward, step, statuses)
+
+
+def cosimulate_path(pathfile: str | Path | None = None, *, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
+                    csv: str | Path | None = None, plot: str | Path | None = None, machine=None,
+                    params: dict[str, str] | None = None) -> CosimResult:
+    """Co-simulate the controller and plant FMUs (FMI `fmi`) of `machine` (a machine folder;
+    default the package's own, its FMUs rebuilt first if out of date) on the path program in
+    `pathfile` (default the seed's SHORT PATH); the result, also written to `csv` and plotted
+    to `plot`."""
+    machine = resolve(machine)
+    result = cosimulate(pathfile, step=step, fmi=fmi, feedforward=feedforward, folder=fmus_for(machine, (fmi,)),
+                        machine=machine, params=params)
+    if csv:
+        write_number_csv(result.data, result.columns, csv)
+    if plot:
+        from gantrytau.viz.plots import plot_cosim
+
+        plot_cosim(result, plot)
+    return result

@@ -19,6 +19,8 @@ import numpy as np
 from gantrytau.core import abi
 from gantrytau.core.cpus import available_cpus
 from gantrytau.core.errors import UserError
+from gantrytau.kinematics import backends
+from gantrytau.machine.folder import resolve
 
 STATUS_NAMES = abi.STATUS_NAMES   # status code -> name
 LINK_NAMES = abi.LINK_LABELS      # link code -> "A".."F", "D/E", or None
@@ -181,14 +183,12 @@ class Kinematics:
     def __init__(self, backend: str = "c", machine=None, limits: bool = True):
         if backend not in BACKENDS:
             raise UserError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
-        from gantrytau.machine.machine import resolve
-
         self.backend = backend
         self.machine = resolve(machine)
         # limits=False: the mechanism's kinematics alone, nothing refused past the geometry's
         # [limits] (design and workspace studies; their margins are still measured)
         self.limits = bool(limits)
-        self._impl = self.machine.backend(backend, self.limits)
+        self._impl = backends.backend(self.machine, backend, self.limits)
 
     @staticmethod
     def _solution(raw, mark=(-1, 0.0)) -> Solution:
@@ -273,11 +273,11 @@ class Kinematics:
 
     def _batch_backend(self):
         if self.backend == "c":
-            return self.machine.c_library(self.limits)
+            return backends.c_library(self.machine, self.limits)
         from gantrytau.kinematics.batch import PythonBatch
         from gantrytau.kinematics.c_backend import SOLUTION_DTYPE
 
-        return PythonBatch(self.machine.python_solver(self.limits), SOLUTION_DTYPE)
+        return PythonBatch(backends.python_solver(self.machine, self.limits), SOLUTION_DTYPE)
 
     def ik_batch(self, poses, mode: str = "000", near_beta: float | None = None, threads: int | None = None,
                  all_solutions: bool = False):

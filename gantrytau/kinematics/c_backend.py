@@ -29,23 +29,11 @@ from gantrytau.core.cpus import available_cpus
 from gantrytau.core.errors import UserError
 from gantrytau.kinematics.limit_margins import Marked, Refused
 from gantrytau.machine import default_kernels as kernels
-from gantrytau.machine.machine import check_same_geometry
-from gantrytau.path.program import PathProgram, PathProgramError
+from gantrytau.machine.machine import DEFAULT_C_HEADERS, DEFAULT_C_SOURCES, GENERATED_C, RUNTIME_C, check_same_geometry  # noqa: F401 (GENERATED_C, RUNTIME_C: the places the tests and benchmarks build from)
+from gantrytau.path.program import PathProgramError
 
-SOURCES = ("runtime/c/gantrytau.c", "runtime/c/gantrytau_path.c", "runtime/c/gantrytau_batch.c")  # resource folders
-HEADERS = ("generated/c/gantrytau.h", "generated/c/gantrytau_path.h", "generated/c/gantrytau_batch.h",
-           "generated/c/gantrytau_kernels.h")
-
-
-def _resource(relative: str) -> Path:
-    kind, rest = relative.split("/", 1)
-    return resources.folder(kind) / rest
-
-
-RUNTIME_C = resources.folder("runtime") / "c"
-GENERATED_C = resources.folder("generated") / "c"
-C_SOURCES = tuple(_resource(name) for name in SOURCES)
-C_HEADERS = tuple(_resource(name) for name in HEADERS)
+# the default machine's C (one list, the machine's): the library's name hashes every file of it
+C_SOURCES, C_HEADERS = DEFAULT_C_SOURCES, DEFAULT_C_HEADERS
 
 
 class CBackendError(RuntimeError):

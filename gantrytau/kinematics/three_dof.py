@@ -14,14 +14,19 @@ Results have the 5-DoF shapes (api.IKResult and friends) with q of length 3 (q1,
 """
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from gantrytau.core import abi
 from gantrytau.kinematics.api import IKResult, Solution, mode_to_int, mode_to_str
 from gantrytau.core.errors import UserError
+from gantrytau.machine import default_kernels_3dof
+from gantrytau.machine.folder import import_kernels
+from gantrytau.machine.machine import FOLDER_LAYOUT, Machine, check_same_geometry
 from gantrytau.model.geometry import Geometry
 from gantrytau.kinematics.python_twin import (FK_MAX_ITERATIONS, FK_MAX_STEP, FK_RESIDUAL_TOLERANCE, MAX_LENGTH, SINGULAR_DETERMINANT,
                      SINGULAR_PIVOT, PythonSolver, _trig_pose, wrap_angle)
@@ -134,7 +139,7 @@ class General3DoF:
 
     def __init__(self, kernels=None, limits: bool = True):
         if kernels is None:
-            from gantrytau.machine import default_kernels_3dof as kernels
+            kernels = default_kernels_3dof
         self.kernels = kernels
         # limits=False: the mechanism alone, nothing refused past the geometry's [limits]
         self.solver = PythonSolver(kernels, limits=limits)
@@ -221,3 +226,16 @@ class General3DoF:
             if not np.all(np.isfinite(x)):
                 break
         return FK3Result("not_converged", (0.0, 0.0, 0.0), 0.0, FK_MAX_ITERATIONS)
+
+
+@lru_cache(maxsize=None)
+def general_3dof(machine: Machine) -> General3DoF:
+    """The machine in its 3-DoF configuration, over its generated 3-DoF kernels (their geometry
+    checked as the 5-DoF kernels'); one per machine."""
+    if machine.folder is None:
+        module, where = default_kernels_3dof, "generated/python/kernels_3dof.py"
+    else:
+        path = machine.folder / FOLDER_LAYOUT["kernels_3dof"]
+        module, where = import_kernels(path, hashlib.sha256(path.read_bytes()).hexdigest()[:16]), str(path)
+    check_same_geometry(module.GEOMETRY_HASH, where, machine.kernels.GEOMETRY_HASH, machine.kernels_where)
+    return General3DoF(module)

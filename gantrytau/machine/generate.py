@@ -32,7 +32,8 @@ from gantrytau.core.compiler import LIBRARY_CFLAGS, c_compiler, run_compiler
 from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE, load_drive_train
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import load_geometry
-from gantrytau.machine.machine import FOLDER_LAYOUT, FORMAT, MANIFEST, file_hashes, folder_machine
+from gantrytau.machine.folder import file_hashes, folder_machine
+from gantrytau.machine.machine import FOLDER_LAYOUT, FORMAT, MANIFEST
 
 LIBRARY = FOLDER_LAYOUT["library"]
 # generated/ file -> place in the machine folder

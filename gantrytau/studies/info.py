@@ -10,7 +10,6 @@ strokes, so `info` says so and shows what it has instead: the carts, their axis 
 """
 from __future__ import annotations
 
-import json
 import math
 
 from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, Geometry
@@ -112,11 +111,11 @@ def _limits(geometry: Geometry) -> dict | None:
 def models(machine) -> dict:
     """The 3-DoF models beside the 5-DoF one: the simplified model's parameters (with the seed
     value each comes from) and the op count of every generated kernel of both configurations."""
-    from gantrytau.kinematics.three_dof import SimplifiedParameters
+    from gantrytau.kinematics.three_dof import SimplifiedParameters, general_3dof
 
     return {"simplified_3dof": SimplifiedParameters.from_geometry(machine.geometry).as_dict(),
             "kernel_ops": {"5dof": dict(machine.kernels.OP_COUNTS),
-                           "3dof": dict(machine.general_3dof.kernels.OP_COUNTS)}}
+                           "3dof": dict(general_3dof(machine).kernels.OP_COUNTS)}}
 
 
 def _vector(values) -> str:
@@ -192,22 +191,3 @@ def format_info(info: dict) -> str:
     return "\n".join(lines)
 
 
-def cmd_info(args) -> int:
-    from gantrytau.machine.machine import resolve
-
-    machine = resolve(getattr(args, "machine", None))
-    info = machine_info(machine.geometry)
-    info.update(models(machine))
-    if getattr(args, "json", False):
-        print(json.dumps(info, allow_nan=False))
-    else:
-        print(format_info(info))
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add `info [--json]` to a parser's subparsers (run=cmd_info)."""
-    parser = subparsers.add_parser("info", help="the machine: mobility (5-DoF and 3-DoF), links, joints, carts, "
-                                                "home pose and the source of every value")
-    parser.add_argument("--json", action="store_true")
-    parser.set_defaults(run=cmd_info)

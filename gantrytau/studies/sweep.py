@@ -520,32 +520,3 @@ def _series(rows: list[dict], parameter_columns: list[str]):
 # ---------------------------------------------------------------- the command
 
 
-def cmd_sweep(args) -> int:
-    if args.workers is not None and args.workers < 1:
-        raise UserError("--workers must be at least 1")
-    if args.in_process and args.scheduler:
-        raise UserError("--in-process runs without Dask; --scheduler names a Dask cluster: give one, not both")
-    sweep = load_sweep(args.sweepfile)
-    rows = run_sweep(sweep, args.out, scheduler=args.scheduler, in_process=args.in_process, workers=args.workers,
-                     threads=args.threads, keep_machines=args.keep_machines, quiet=args.quiet)
-    failed = sum(r["status"] != "ok" for r in rows)
-    print(f"sweep: {len(rows)} designs, {len(rows) - failed} evaluated, {failed} failed; wrote {args.out}/results.csv")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add `sweep` to a parser's subparsers (run=cmd_sweep)."""
-    parser = subparsers.add_parser("sweep", help="a design study: geometries from a sweep file, each generated, "
-                                                 "compiled and its workspace measured, on Dask")
-    parser.add_argument("sweepfile", metavar="SWEEP.toml", help="the study (examples/sweep_example.toml)")
-    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a running Dask scheduler "
-                        "(default: a local cluster)")
-    parser.add_argument("--in-process", action="store_true", help="no Dask: the designs one after the other here")
-    parser.add_argument("--workers", type=int, default=None, help="local cluster's worker processes (default: cores)")
-    parser.add_argument("--threads", type=int, default=None,
-                        help="threads of each design's workspace evaluation (default: cores / workers)")
-    parser.add_argument("--keep-machines", action="store_true",
-                        help="keep each design's machine folder in DIR/machines (by default they are removed)")
-    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    parser.add_argument("--out", required=True, metavar="DIR", help="results.csv, results.parquet, sweep.png")
-    parser.set_defaults(run=cmd_sweep)

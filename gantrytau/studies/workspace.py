@@ -39,7 +39,6 @@ jacobian_batch and limit_margins_batch.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -74,7 +73,7 @@ NO_LIMIT = -1
 
 def orientation_values(text: str, name: str) -> tuple[float, ...]:
     """`--alpha`/`--gamma`: one value (rad), or `MIN:MAX[:K]`, K values from MIN to MAX (default 3)."""
-    from gantrytau.cli.commands import parse_number
+    from gantrytau.core.numbers import parse_number
 
     parts = str(text).split(":")
     if len(parts) > 3:
@@ -404,7 +403,7 @@ def shipped_path_positions() -> dict[str, np.ndarray]:
     return positions
 
 
-def _slice_index(values: np.ndarray, at: float, axis: str) -> int:
+def slice_index(values: np.ndarray, at: float, axis: str) -> int:
     index = int(np.argmin(np.abs(values - at)))
     if abs(values[index] - at) > (values[1] - values[0] if len(values) > 1 else 0.0) / 2 + 1e-9:
         raise UserError(f"--slice-{axis.lower()} {at}: outside the grid's {axis} from {values[0]:.4f} to "
@@ -428,7 +427,7 @@ def plot_workspace(result: WorkspaceMap, output, slice_x: float, slice_y: float,
 
     from gantrytau.viz.plots import _save
 
-    iy, ix = _slice_index(result.y, slice_y, "Y"), _slice_index(result.x, slice_x, "X")
+    iy, ix = slice_index(result.y, slice_y, "Y"), slice_index(result.x, slice_x, "X")
     paths = shipped_path_positions() if paths is None else paths
     slices = (("XZ", f"Y = {result.y[iy]:.3f} m", result.x, (0, 2), lambda a: a[:, iy, :]),
               ("YZ", f"X = {result.x[ix]:.3f} m", result.y, (1, 2), lambda a: a[ix, :, :]))
@@ -482,29 +481,6 @@ def _angles(values) -> str:
 # ---------------------------------------------------------------- the command
 
 
-def cmd_workspace(args) -> int:
-    from gantrytau.kinematics.api import Kinematics
-
-    alphas, gammas = orientation_values(args.alpha, "alpha"), orientation_values(args.gamma, "gamma")
-    bounds = None if args.bounds is None else checked_bounds(args.bounds)
-    kinematics = Kinematics("c", machine=getattr(args, "machine", None))
-    geometry = kinematics.machine.geometry
-    home = [float(v) for v in geometry.home_pose]
-    slice_x = home[0] if args.slice_x is None else args.slice_x
-    slice_y = home[1] if args.slice_y is None else args.slice_y
-    x, y, _ = grid_axes(geometry, args.resolution, bounds)
-    _slice_index(x, slice_x, "X"), _slice_index(y, slice_y, "Y")   # refused before the work
-    result = evaluate_workspace(kinematics, alphas, gammas, args.resolution, bounds, args.mode, args.threads,
-                                quiet=args.quiet)
-    plot_workspace(result, args.out, slice_x, slice_y)
-    summary = result.summary()
-    if args.json:
-        print(json.dumps(summary, allow_nan=False))
-    else:
-        print(format_summary(summary, args.out))
-    return 0
-
-
 def format_summary(summary: dict, out) -> str:
     bounds = summary["bounds"]
     where = ("nowhere" if bounds is None else
@@ -517,44 +493,3 @@ def format_summary(summary: dict, out) -> str:
             f"{'-' if margin is None else f'{1000 * margin:.1f} mm'}; {summary['seconds']:.1f} s; wrote {out}")
 
 
-def _positive_int(text: str) -> int:
-    import argparse
-
-    if not text.isdigit() or int(text) < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
-    return int(text)
-
-
-def _number(text: str) -> float:
-    """A number on the command line, strict as every command's (gantrytau.cli.parse_number)."""
-    import argparse
-
-    from gantrytau.cli.commands import parse_number
-
-    try:
-        return parse_number(text)
-    except ValueError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
-
-
-def register(subparsers) -> None:
-    """Add `workspace` to a parser's subparsers (run=cmd_workspace)."""
-    parser = subparsers.add_parser(
-        "workspace", help="the workspace on a grid: volume, bounds, condition number and limit margins; "
-                          "slices drawn to a PNG")
-    parser.add_argument("--alpha", default="0", help="rad: a value or MIN:MAX[:K] (K values, default 3); the "
-                        "workspace is then where every orientation is reachable. Negative: --alpha=-0.2:0.2")
-    parser.add_argument("--gamma", default="0", help="rad: as --alpha")
-    parser.add_argument("--resolution", type=_number, default=DEFAULT_RESOLUTION,
-                        help=f"grid spacing, m (default {DEFAULT_RESOLUTION})")
-    parser.add_argument("--bounds", nargs=6, type=_number, metavar=("XMIN", "XMAX", "YMIN", "YMAX", "ZMIN", "ZMAX"),
-                        help="the box, m (default: what the links can reach within the geometry's limits; "
-                             "required for a geometry without limits)")
-    parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3' (default 000)")
-    parser.add_argument("--slice-x", type=_number, default=None, help="X of the YZ slice, m (default home X)")
-    parser.add_argument("--slice-y", type=_number, default=None, help="Y of the XZ slice, m (default home Y)")
-    parser.add_argument("--threads", type=_positive_int, default=None, help="threads (default: every core)")
-    parser.add_argument("--out", required=True, metavar="MAP.png", help="the slices, PNG")
-    parser.add_argument("--json", action="store_true", help="the figures as JSON on stdout")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    parser.set_defaults(run=cmd_workspace)

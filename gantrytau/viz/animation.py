@@ -122,7 +122,7 @@ class _Solver:
 
     def __init__(self, machine, backend: str, mode: str):
         from gantrytau.kinematics.api import Kinematics
-        from gantrytau.machine.machine import resolve
+        from gantrytau.machine.folder import resolve
 
         self.machine = resolve(machine)  # resolved (and its manifest checked) once, not per frame
         self.kinematics = Kinematics(backend, machine=self.machine)
@@ -384,32 +384,3 @@ def animate(source, out, fps: float = DEFAULT_FPS, duration: float | None = None
             "time_span": [frames[0].time, frames[-1].time], "render_seconds": time.perf_counter() - start}
 
 
-def cmd_animate(args) -> int:
-    """`gantrytau animate`: render, then one line on stdout saying what was written."""
-    summary = animate(args.source, args.out, fps=args.fps, duration=args.duration, view=args.view,
-                      machine=getattr(args, "machine", None), backend=args.backend, mode=args.mode)
-    start, end = summary["time_span"]
-    print(f"wrote {summary['out']}: {summary['frames']} frames at {summary['fps']:g} fps "
-          f"({summary['duration']:g} s) for t = {start:g} .. {end:g} s, in {summary['render_seconds']:.1f} s")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add the `animate` subcommand to `subparsers` (an argparse add_subparsers())."""
-    from gantrytau.cli.commands import _NEGATIVE_NUMBER, _number_argument
-
-    parser = subparsers.add_parser("animate", help="animate the machine along a path program or a cosim CSV (GIF)")
-    parser.add_argument("source", metavar="PATH.toml|RUN.csv",
-                        help="a path program, or a CSV written by `gantrytau cosim --csv`")
-    parser.add_argument("--out", required=True, metavar="OUT.gif",
-                        help="the animation: .gif, or .mp4 where ffmpeg is installed")
-    parser.add_argument("--fps", type=_number_argument, default=DEFAULT_FPS,
-                        help=f"frames per second (default {DEFAULT_FPS:g}, at most {MAX_FPS:g})")
-    parser.add_argument("--duration", type=_number_argument, default=None, metavar="S",
-                        help="playing time, s: the whole path is shown, faster or slower (default: real time, "
-                             f"at most {DEFAULT_MAX_DURATION:g} s); at most {MAX_FRAMES} frames in all")
-    parser.add_argument("--view", choices=VIEWS, default="3d", help="the panel (default 3d)")
-    parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
-    parser.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
-    parser._negative_number_matcher = _NEGATIVE_NUMBER
-    parser.set_defaults(run=cmd_animate)

@@ -161,7 +161,7 @@ def _layout(count: int) -> tuple[int, int]:
     return {1: (1, 1), 2: (1, 2), 3: (1, 3)}.get(count, (2, (count + 1) // 2))
 
 
-def _check_views(views) -> tuple[str, ...]:
+def check_views(views) -> tuple[str, ...]:
     if isinstance(views, str):
         views = tuple(v.strip() for v in views.split(",") if v.strip())
     views = tuple(views)
@@ -294,7 +294,7 @@ def draw(pose5, mode: str = "000", machine=None, out: str | Path = "robot.png", 
     actuator values q1..q5 and beta; written all or nothing (a pose that cannot be solved, or
     a file that cannot be written, is a UserError and leaves no file). The scene drawn, as
     `machine_segments` gives it (or `scene`, if given, already computed for this pose)."""
-    views = _check_views(views)
+    views = check_views(views)
     out = Path(out)
     folder = out.parent if str(out.parent) else Path(".")
     if out.is_dir():
@@ -310,46 +310,3 @@ def draw(pose5, mode: str = "000", machine=None, out: str | Path = "robot.png", 
     return scene
 
 
-def cmd_draw(args) -> int:
-    """`gantrytau draw`: the PNG (--out), the segments as JSON on stdout (--json), or both."""
-    from gantrytau.cli.commands import UsageError, _dump
-
-    values = list(args.values)
-    if args.dof == 3 and len(values) == 3:
-        values += [0.0, 0.0]
-    if len(values) != 5:
-        raise UsageError("draw takes X Y Z ALPHA GAMMA (m, rad)" + (" or, with --dof 3, X Y Z" if args.dof == 3 else ""))
-    if not args.out and not args.json:
-        raise UsageError("draw needs --out FILE.png, --json, or both")
-    machine = getattr(args, "machine", None)
-    views = _check_views(args.views)
-    scene = machine_segments(values, args.mode, machine, args.backend)
-    if args.dof == 3:
-        scene = locked_scene(scene)
-    if args.out:
-        draw(values, args.mode, machine, args.out, views, args.backend, scene=scene)
-    if args.json:
-        print(_dump(scene))
-    else:
-        print(f"wrote {args.out}")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add the `draw` subcommand to `subparsers` (an argparse add_subparsers())."""
-    from gantrytau.cli.commands import _NEGATIVE_NUMBER, _number_argument
-
-    parser = subparsers.add_parser("draw", help="draw the machine at a pose (PNG; segments as JSON)")
-    parser.add_argument("values", nargs="*", type=_number_argument, metavar="X Y Z ALPHA GAMMA")
-    parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
-    parser.add_argument("--dof", type=int, choices=(5, 3), default=5,
-                        help="3: the 3-DoF configuration (C and F locked, alpha = gamma = 0; X Y Z suffice)")
-    parser.add_argument("--out", metavar="OUT.png", default=None, help="write the drawing here (PNG)")
-    parser.add_argument("--views", default=",".join(VIEWS),
-                        help=f"comma-separated panels among {','.join(VIEWS)} (default all four, a 2x2 grid)")
-    parser.add_argument("--json", action="store_true",
-                        help="print the segments (links A..F, tracks, carts, platform, TCP) as JSON")
-    parser.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
-    # as build_parser does for its own subcommands: "-0.2" and "-2e-1" are values, not options
-    parser._negative_number_matcher = _NEGATIVE_NUMBER
-    parser.set_defaults(run=cmd_draw)

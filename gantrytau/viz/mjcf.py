@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
@@ -174,34 +173,9 @@ def mjcf_text(pose5=None, mode: str = "000", machine=None, settings: Settings = 
     from gantrytau.codegen.templating import environment
 
     if pose5 is None:
-        from gantrytau.machine.machine import resolve
+        from gantrytau.machine.folder import resolve
 
         pose5 = [float(v) for v in resolve(machine).geometry.home_pose]
     return environment().get_template(TEMPLATE).render(**mjcf_context(assembly(pose5, mode, machine, solution), settings))
 
 
-def cmd_mjcf(args) -> int:
-    from gantrytau.core.files import write_atomically
-
-    out = Path(args.out)
-    if out.is_dir():
-        raise UserError(f"{out}: cannot write (it is a folder)")
-    if not (out.parent if str(out.parent) else Path(".")).is_dir():
-        raise UserError(f"{out}: cannot write (no folder {out.parent})")
-    text = mjcf_text(args.pose, args.mode, getattr(args, "machine", None))
-    write_atomically(out, text)
-    print(f"wrote {out}")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add `mjcf` to a parser's subparsers (run=cmd_mjcf)."""
-    from gantrytau.cli.commands import _NEGATIVE_NUMBER, _number_argument
-
-    parser = subparsers.add_parser("mjcf", help="an MJCF model of the machine for MuJoCo, assembled at a pose")
-    parser.add_argument("--pose", nargs=5, type=_number_argument, default=None, metavar=("X", "Y", "Z", "ALPHA", "GAMMA"),
-                        help="assemble it here (default: the home pose)")
-    parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3' (default 000)")
-    parser.add_argument("--out", metavar="robot.xml", required=True)
-    parser._negative_number_matcher = _NEGATIVE_NUMBER
-    parser.set_defaults(run=cmd_mjcf)

@@ -78,7 +78,7 @@ class MuJoCoMachine:
 
     def __init__(self, machine=None, settings: Settings = Settings()):
         from gantrytau.kinematics.api import Kinematics
-        from gantrytau.machine.machine import resolve
+        from gantrytau.machine.folder import resolve
 
         mujoco = self.mujoco = _mujoco()
         self.machine = resolve(machine)
@@ -297,7 +297,7 @@ def plant_samples(path, dt: float, stop: float | None, machine=None):
 def verify(poses: int = 1000, path=None, dt: float = 0.01, path_stop: float | None = None, mode_poses: int = 20,
            machine=None) -> dict:
     """Every check; the figures as JSON-ready values."""
-    from gantrytau.cli.commands import SEED_POSES
+    from gantrytau.kinematics.seed_poses import SEED_POSES
     from gantrytau.path.program import PATHS
 
     started = time.perf_counter()
@@ -356,38 +356,3 @@ def render(out, pose5=None, machine=None, width: int = 1280, height: int = 960) 
     return out
 
 
-def cmd_verify_mujoco(args) -> int:
-    import json
-
-    figures = verify(args.poses, args.path, args.dt, args.path_stop, args.mode_poses, getattr(args, "machine", None))
-    if args.json:
-        print(json.dumps(figures, allow_nan=False))
-        return 0
-    for group in ("ik", "fk"):
-        for name, f in figures[group].items():
-            print(f"{group} {name}: {f['count']} configurations, position error {f['max_position_error_m']:.3g} m, "
-                  f"angle error {f['max_angle_error_rad']:.3g} rad")
-    m = figures["modes"]
-    print(f"assembly modes: {m['held']} of {m['solutions']} settle back within {HOLDS:g}, {len(m['returning'])} "
-          f"creep back (near singular), {len(m['failures'])} do not")
-    p = figures["plant"]
-    print(f"plant FMU q along the path: {p['count']} samples, TCP error {p['max_position_error_m']:.3g} m, "
-          f"{p['max_angle_error_rad']:.3g} rad")
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add `verify-mujoco` to a parser's subparsers (run=cmd_verify_mujoco)."""
-    from gantrytau.cli.commands import _number_argument
-
-    parser = subparsers.add_parser("verify-mujoco", help="check the IK, FK, assembly modes and the plant FMU "
-                                                         "against MuJoCo's multibody model of the machine")
-    parser.add_argument("--poses", type=int, default=1000, help="random reachable poses (default 1000)")
-    parser.add_argument("--path", default=None, metavar="PATHFILE", help="path program (default the SHORT PATH)")
-    parser.add_argument("--dt", type=_number_argument, default=0.01, help="path sampling step, s (default 0.01)")
-    parser.add_argument("--path-stop", type=_number_argument, default=None, metavar="SECONDS",
-                        help="follow the path only this far (default: to its end)")
-    parser.add_argument("--mode-poses", type=int, default=20,
-                        help="poses whose every assembly mode is checked (the seed's three first; default 20)")
-    parser.add_argument("--json", action="store_true")
-    parser.set_defaults(run=cmd_verify_mujoco)

@@ -1,0 +1,95 @@
+"""`gantrytau regenerate`, `generate` and `fmu`: the pipeline run for the package's own machine,
+for a machine folder of your own, and for the FMUs with your path program built in."""
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from gantrytau.cli.common import UsageError
+from gantrytau.core import resources
+from gantrytau.machine.folder import load_machine, resolve
+from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE
+from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
+
+# the derivation (SymPy) and the builds are imported by the commands that use them: `gantrytau
+# ik` need not load a CAS
+
+
+def cmd_regenerate(args) -> int:
+    from gantrytau.codegen.render import GENERATED, regenerate
+
+    if args.machine is not None:
+        raise UsageError("regenerate rewrites the package's own generated/; for a machine folder run "
+                         "`gantrytau generate --geometry FILE --out DIR` again")
+    if args.output is None and not resources.is_checkout():
+        raise UsageError("without --output, regenerate rewrites generated/ of a source checkout, and this "
+                         f"gantrytau is installed ({GENERATED}): give --output DIR, or make a folder for your own "
+                         "machine with `gantrytau generate --geometry FILE --out DIR`")
+    destination = Path(args.output) if args.output else GENERATED
+    if destination.exists() and not destination.is_dir():  # before the derivation, which takes seconds
+        raise UsageError(f"--output {destination}: not a folder")
+    geometry = load_geometry(args.geometry or DEFAULT_GEOMETRY_FILE)
+    for path in regenerate(geometry, destination):
+        print(f"wrote {path}")
+    return 0
+
+def cmd_fmu(args) -> int:
+    """`gantrytau fmu --path FILE [--geometry FILE] --out DIR`: the four FMUs and the SSP with a
+    user's path program, which the controller runs by default and whose length is their default
+    experiment; --geometry builds them for that geometry (through a machine folder made for it)."""
+    from gantrytau.fmu.build import build_all, user_path
+    from gantrytau.fmu.ssp import build_ssp
+    from gantrytau.machine.generate import generate_machine
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: not a folder")
+    with tempfile.TemporaryDirectory(prefix="gantrytau-fmu-") as work:
+        if args.geometry is not None:
+            folder = Path(work) / "machine"
+            generate_machine(args.geometry, folder, DEFAULT_DRIVE_TRAIN_FILE)
+            machine = load_machine(folder)
+        else:
+            machine = resolve(args.machine)
+        program = user_path(args.path, machine)
+        out.mkdir(parents=True, exist_ok=True)
+        written = build_all(out, machine=machine, program=program)
+        written.append(build_ssp(out, stop_time=program.total_time))
+    for path in written:
+        print(f"wrote {path}")
+    print(f"path {program.name!r} ({program.total_time:.3f} s) is the controller's default; the shipped "
+          "short_path and long_path are there too")
+    return 0
+
+def cmd_generate(args) -> int:
+    from gantrytau.machine.generate import generate_machine
+
+    manifest = generate_machine(args.geometry, args.out, args.drive_train or DEFAULT_DRIVE_TRAIN_FILE)
+    print(f"wrote {args.out}: geometry {manifest['geometry_file']} ({manifest['geometry_hash']}), "
+          f"{len(manifest['files'])} files, built with {manifest['toolchain']}")
+    return 0
+
+
+def register_regenerate(sub) -> None:
+    regen = sub.add_parser("regenerate", help="derive and emit generated/ from a geometry file")
+    regen.add_argument("--geometry", metavar="FILE", help="geometry TOML (default geometry/gantry_tau_default.toml)")
+    regen.add_argument("--output", metavar="DIR", help="write here instead of generated/")
+    regen.set_defaults(run=cmd_regenerate)
+
+
+def register_generate(sub) -> None:
+    generate = sub.add_parser("generate", help="a self-contained folder for your own machine: C sources, CMake "
+                                               "package, pkg-config file, compiled library, manifest")
+    generate.add_argument("--geometry", metavar="FILE", required=True, help="geometry TOML")
+    generate.add_argument("--drive-train", metavar="FILE", help="drive train TOML (default geometry/drive_train.toml)")
+    generate.add_argument("--out", metavar="DIR", required=True, help="the machine folder (new, empty or a previous one)")
+    generate.set_defaults(run=cmd_generate)
+
+
+def register_fmu(sub) -> None:
+    fmu = sub.add_parser("fmu", help="the controller and plant FMUs (FMI 2 and 3) and GantryTau.ssp with your path "
+                                     "program built in")
+    fmu.add_argument("--path", required=True, metavar="PATH.toml", help="path program; its file's stem names it")
+    fmu.add_argument("--geometry", metavar="FILE", help="build for this geometry (default: the machine's)")
+    fmu.add_argument("--out", required=True, metavar="DIR")
+    fmu.set_defaults(run=cmd_fmu)
