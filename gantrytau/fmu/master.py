@@ -144,12 +144,7 @@ def _apply(settings) -> None:
             (model.slave.setInt32 if integer else model.slave.setFloat64)([variable.valueReference], [value])
 
 
-def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
-               kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None, machine=None,
-               params: dict[str, str] | None = None) -> CosimResult:
-    """Co-simulate `path` (default the SHORT PATH) to its end, or to stop_time, with the FMUs in
-    `folder`; `machine` (default the package's) plans the reference with its C library. `params`:
-    NAME=VALUE of any parameter of either FMU (parameter_settings), set after feedforward and Kv."""
+def _check_arguments(step: float, fmi: int, feedforward: int, kv: float) -> None:
     if not (step > 0.0 and math.isfinite(step)):
         raise UserError(f"the communication step must be a positive number of seconds, got {step}")
     if fmi not in (2, 3):
@@ -158,13 +153,81 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         raise UserError(f"feedforward must be 0, 1 or 2, got {feedforward}")
     if not KV_RANGE[0] <= kv <= KV_RANGE[1]:  # the FMU refuses it too; say so before building anything
         raise UserError(f"Kv must be within [{KV_RANGE[0]:g}, {KV_RANGE[1]:g}] 1/s, got {kv}")
+
+
+def _initialise(controller: _Model, plant: _Model, fmi: int, stop_time: float, resource: str, feedforward: int,
+                kv: float, settings) -> None:
+    """Both FMUs instantiated and through initialisation: the controller given its path resource,
+    feed-forward and Kv, then every --param setting."""
+    for model in (controller, plant):
+        model.slave.instantiate()
+        if fmi == 2:
+            model.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
+            model.slave.enterInitializationMode()
+        else:
+            model.slave.enterInitializationMode(startTime=0.0, stopTime=stop_time)
+    c = controller.slave
+    if fmi == 2:
+        c.setString([controller.vr["path"]], [resource])
+        c.setInteger([controller.vr["feedforward"]], [feedforward])
+        c.setReal([controller.vr["Kv"]], [kv])
+    else:
+        c.setString([controller.vr["path"]], [resource])
+        c.setInt32([controller.vr["feedforward"]], [feedforward])
+        c.setFloat64([controller.vr["Kv"]], [kv])
+    _apply(settings)
+    for model in (controller, plant):
+        model.slave.exitInitializationMode()
+
+
+def _run(controller: _Model, plant: _Model, n_steps: int, step: float) -> tuple[np.ndarray, float]:
+    """The loop: each step's outputs into a row of COLUMNS, each FMU's inputs from the other's
+    outputs (through views into the same buffers), then both step; the rows and the wall time."""
+    c_out = controller.references(_names("tcp_ref", 5) + ["beta_ref"] + _names("q_ref", 5) + _names("w_cmd", 5))
+    p_out = plant.references(_names("tcp", 6) + _names("q", 5))
+    c_in = controller.references(_names("q_meas", 5))
+    p_in = plant.references(_names("w_cmd", 5))
+    data = np.empty((n_steps + 1, len(COLUMNS)))
+    cv_array, pv_array = np.ctypeslib.as_array(c_out[1]), np.ctypeslib.as_array(p_out[1])
+    command = (ctypes.c_double * 5).from_buffer(c_out[1], 11 * 8)   # w_cmd, a view into c_out
+    measured = (ctypes.c_double * 5).from_buffer(p_out[1], 6 * 8)   # q, a view into p_out
+    start = clock.perf_counter()
+    for k in range(n_steps + 1):
+        controller.get(c_out)
+        plant.get(p_out)
+        row = data[k]
+        row[1:7] = cv_array[0:6]      # tcp_ref, beta_ref
+        row[7:13] = pv_array[0:6]     # tcp
+        row[13:18] = cv_array[6:11]   # q_ref
+        row[18:23] = pv_array[6:11]   # q
+        row[23:28] = cv_array[11:16]  # w_cmd
+        if k == n_steps:
+            break
+        t = k * step
+        plant.set(p_in, command)
+        controller.set(c_in, measured)
+        controller.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+        plant.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
+    wall = clock.perf_counter() - start
+    data[:, 0] = np.arange(n_steps + 1) * step
+    data[:, 28] = np.linalg.norm(data[:, 7:10] - data[:, 1:4], axis=1)
+    data[:, 29:34] = data[:, 13:18] - data[:, 18:23]  # actuator following errors q_ref - q
+    return data, wall
+
+
+def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2, feedforward: int = 1,
+               kv: float = 50.0, folder: Path = BUILD, stop_time: float | None = None, machine=None,
+               params: dict[str, str] | None = None) -> CosimResult:
+    """Co-simulate `path` (default the SHORT PATH) to its end, or to stop_time, with the FMUs in
+    `folder`; `machine` (default the package's) plans the reference with its C library. `params`:
+    NAME=VALUE of any parameter of either FMU (parameter_settings), set after feedforward and Kv."""
+    _check_arguments(step, fmi, feedforward, kv)
     program: PathProgram = load_path_program(path or PATHS / "short_path.toml")
     # the controller plans a seed_compatible path with the communication step as Tstep
     if stop_time is None:
         library = None if machine is None else c_library(resolve(machine))
         stop_time = CTrajectory(program, tstep=step, library=library).total_time
-    total = stop_time
-    n_steps = int(math.ceil(total / step - 1e-9))
+    n_steps = int(math.ceil(stop_time / step - 1e-9))
     stop_time = n_steps * step
     workdir = Path(tempfile.mkdtemp(prefix="gantrytau-cosim-"))
     try:
@@ -173,58 +236,10 @@ def cosimulate(path: str | Path | None = None, step: float = 0.001, fmi: int = 2
         resource = "cosim_path"
         Path(controller.unzipdir, "resources", f"{resource}.path").write_text(program.resource_text())
         settings = parameter_settings(controller, plant, params or {})
-        for model in (controller, plant):
-            model.slave.instantiate()
-            if fmi == 2:
-                model.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
-                model.slave.enterInitializationMode()
-            else:
-                model.slave.enterInitializationMode(startTime=0.0, stopTime=stop_time)
-        c = controller.slave
-        if fmi == 2:
-            c.setString([controller.vr["path"]], [resource])
-            c.setInteger([controller.vr["feedforward"]], [feedforward])
-            c.setReal([controller.vr["Kv"]], [kv])
-        else:
-            c.setString([controller.vr["path"]], [resource])
-            c.setInt32([controller.vr["feedforward"]], [feedforward])
-            c.setFloat64([controller.vr["Kv"]], [kv])
-        _apply(settings)
-        for model in (controller, plant):
-            model.slave.exitInitializationMode()
-
-        c_out = controller.references(_names("tcp_ref", 5) + ["beta_ref"] + _names("q_ref", 5) + _names("w_cmd", 5))
-        p_out = plant.references(_names("tcp", 6) + _names("q", 5))
-        c_in = controller.references(_names("q_meas", 5))
-        p_in = plant.references(_names("w_cmd", 5))
-        status_refs = ([controller.vr["status"]], [plant.vr["status"]])
-        data = np.empty((n_steps + 1, len(COLUMNS)))
-        cv_array, pv_array = np.ctypeslib.as_array(c_out[1]), np.ctypeslib.as_array(p_out[1])
-        command = (ctypes.c_double * 5).from_buffer(c_out[1], 11 * 8)   # w_cmd, a view into c_out
-        measured = (ctypes.c_double * 5).from_buffer(p_out[1], 6 * 8)   # q, a view into p_out
-        start = clock.perf_counter()
-        for k in range(n_steps + 1):
-            controller.get(c_out)
-            plant.get(p_out)
-            row = data[k]
-            row[1:7] = cv_array[0:6]      # tcp_ref, beta_ref
-            row[7:13] = pv_array[0:6]     # tcp
-            row[13:18] = cv_array[6:11]   # q_ref
-            row[18:23] = pv_array[6:11]   # q
-            row[23:28] = cv_array[11:16]  # w_cmd
-            if k == n_steps:
-                break
-            t = k * step
-            plant.set(p_in, command)
-            controller.set(c_in, measured)
-            controller.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-            plant.slave.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-        wall = clock.perf_counter() - start
-        data[:, 0] = np.arange(n_steps + 1) * step
-        data[:, 28] = np.linalg.norm(data[:, 7:10] - data[:, 1:4], axis=1)
-        data[:, 29:34] = data[:, 13:18] - data[:, 18:23]  # actuator following errors q_ref - q
+        _initialise(controller, plant, fmi, stop_time, resource, feedforward, kv, settings)
+        data, wall = _run(controller, plant, n_steps, step)
         get_integer = "getInteger" if fmi == 2 else "getInt32"
-        statuses = (getattr(c, get_integer)(status_refs[0])[0], getattr(plant.slave, get_integer)(status_refs[1])[0])
+        statuses = tuple(getattr(m.slave, get_integer)([m.vr["status"]])[0] for m in (controller, plant))
         for model in (controller, plant):
             model.slave.terminate()
             model.slave.freeInstance()
