@@ -288,7 +288,7 @@ def test_resources_hold_the_path_programs_in_one_form(fmus):
 
 @pytest.mark.parametrize("step", [0.01, 0.001])
 def test_seed_compatible_path_takes_the_step_as_tstep(fmus, tmp_path, step):
-    from gantrytau.kinematics.c_backend import CTrajectory
+    from gantrytau.path.c_planner import CTrajectory
     from gantrytau.path.program import PATHS, load_path_program
 
     # the SHORT PATH with tzone = 1.2045 s: a 10 ms sample falls where the blend, one Tstep late,

@@ -185,7 +185,7 @@ def test_loops_return_to_the_first_point():
 
 @pytest.mark.parametrize("name,seed", [("short", False), ("short", True), ("long", False)])
 def test_c_planner_equals_python(name, seed):
-    from gantrytau.kinematics.c_backend import CTrajectory
+    from gantrytau.path.c_planner import CTrajectory
 
     program = load_path_program(SHORT if name == "short" else LONG)
     python = SeedTrajectory(program, 0.01) if seed else plan(program)
@@ -203,7 +203,7 @@ def test_c_planner_equals_python(name, seed):
 
 
 def test_c_planner_refuses_what_python_refuses():
-    from gantrytau.kinematics.c_backend import CTrajectory
+    from gantrytau.path.c_planner import CTrajectory
 
     program = load_path_program(LONG)
     with pytest.raises(PathProgramError, match="moves.10. does not move the tool point"):
@@ -215,7 +215,7 @@ def test_c_planner_refuses_what_python_refuses():
 def test_c_planner_equals_python_at_full_capacity():
     """As many points as the planner holds (the capacity of gantrytau/abi.py), every other one a
     corner with a zone: the C's fixed arrays hold them all, and C and Python agree."""
-    from gantrytau.kinematics.c_backend import CTrajectory
+    from gantrytau.path.c_planner import CTrajectory
 
     moves = [[0.6 + 0.001 * i, 0.8 + 0.01 * (i % 2), 1.0, 0.0, 0.0, 50, 2 * (i % 2)] for i in range(MAX_POINTS)]
     program = _program(moves)

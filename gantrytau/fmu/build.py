@@ -250,7 +250,7 @@ def user_path(file: str | Path, machine: Machine | None = None) -> UserPath:
     """The path program in `file`, planned on the machine's C library to find its length; its
     resource name is the file's stem (letters, digits, _ and - only)."""
     from gantrytau.kinematics.backends import c_library
-    from gantrytau.kinematics.c_backend import CTrajectory
+    from gantrytau.path.c_planner import CTrajectory
 
     name = Path(file).stem
     if not RESOURCE_NAME.fullmatch(name):

@@ -23,7 +23,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
 from gantrytau.kinematics.backends import c_library
-from gantrytau.kinematics.c_backend import CTrajectory
+from gantrytau.path.c_planner import CTrajectory
 from gantrytau.core.errors import UserError
 from gantrytau.core.files import write_number_csv
 from gantrytau.machine.folder import resolve

@@ -30,7 +30,6 @@ from gantrytau.core.errors import UserError
 from gantrytau.kinematics.limit_margins import Marked, Refused
 from gantrytau.machine import default_kernels as kernels
 from gantrytau.machine.machine import DEFAULT_C_HEADERS, DEFAULT_C_SOURCES, GENERATED_C, RUNTIME_C, check_same_geometry  # noqa: F401 (GENERATED_C, RUNTIME_C: the places the tests and benchmarks build from)
-from gantrytau.path.program import PathProgramError
 
 # the default machine's C (one list, the machine's): the library's name hashes every file of it
 C_SOURCES, C_HEADERS = DEFAULT_C_SOURCES, DEFAULT_C_HEADERS
@@ -65,7 +64,7 @@ def _structures() -> dict[str, type]:
 
 
 STRUCTURES = _structures()
-_Solution, _PathOptions, _Path = (STRUCTURES[n] for n in ("gt_solution", "gt_path_options", "gt_path"))
+_Solution = STRUCTURES["gt_solution"]
 
 
 _OPAQUES = {o.name for opaques in abi.OPAQUES.values() for o in opaques}
@@ -319,55 +318,6 @@ def unlimited(sources=C_SOURCES, headers=C_HEADERS, geometry_hash=kernels.GEOMET
     so it needs a C compiler): the mechanism's kinematics, for studies beyond the machine's limits."""
     return CLibrary(build_library(defines=UNLIMITED, sources=sources, headers=headers), geometry_hash,
                     "the C library without limits")
-
-
-class CTrajectory:
-    """A path planned by the C planner; evaluate(t) as gantrytau.planner's trajectories."""
-
-    def __init__(self, program, seed_compatible=None, tstep=0.01, library: CLibrary | None = None):
-        self._library = library = (default() if library is None else library).library
-        use_seed = program.seed_compatible if seed_compatible is None else seed_compatible
-        try:
-            if any(len(m) != 7 for m in program.moves):
-                raise ValueError("a move has 7 values")
-            moves = ((ctypes.c_double * 7) * len(program.moves))(*[(ctypes.c_double * 7)(*m) for m in program.moves])
-            options = _PathOptions(program.ori_speed, program.ori_accel, program.max_accel, int(use_seed), tstep)
-            loops = ctypes.c_int(program.loops).value
-            if loops != program.loops:
-                raise ValueError("loops beyond an int")
-        except (TypeError, ValueError, OverflowError):
-            status = abi.STATUS["invalid_input"]   # what C cannot even be given
-        else:
-            self._path = _Path()
-            status = library.gt_path_plan(moves, len(program.moves), loops, ctypes.byref(options),
-                                          ctypes.byref(self._path))
-        if status != 0:
-            # the Python planner checks the same in the same arithmetic, and names the move and field
-            from gantrytau.path.planner import make_trajectory
-            reason = ""
-            try:
-                make_trajectory(program, use_seed, tstep)
-            except PathProgramError as error:
-                reason = ": " + str(error).removeprefix(f"{program.name}: ")
-            raise PathProgramError(f"{program.name}: the C planner refused the path "
-                                   f"({abi.STATUS_NAMES[status]}){reason}")
-        self.total_time = self._path.total_time
-        self.clipped_zones = self._path.clipped_zones
-        self.slowed_moves = self._path.slowed_moves
-        self._pose, self._velocity, self._acceleration = ((ctypes.c_double * 5)() for _ in range(3))
-        self._move = ctypes.c_int()
-
-    def evaluate(self, t):
-        """(pose, velocity, acceleration) at t; a ValueError for a t that is not finite."""
-        status = self._library.gt_path_evaluate(ctypes.byref(self._path), float(t), self._pose, self._velocity,
-                                             self._acceleration, ctypes.byref(self._move))
-        if status != 0:
-            raise ValueError(f"gt_path_evaluate at t = {t!r}: {abi.STATUS_NAMES[status]}")
-        return tuple(self._pose), tuple(self._velocity), tuple(self._acceleration)
-
-    def move_at(self, t):
-        self.evaluate(t)
-        return self._move.value
 
 
 _DOUBLES = {size: ctypes.c_double * size for size in (5, 6)}

@@ -40,7 +40,6 @@ pyarrow is installed), `sweep.png` (volume and worst condition per design), and
 from __future__ import annotations
 
 import copy
-import csv
 import io
 import itertools
 import json
@@ -54,6 +53,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gantrytau.core.errors import UserError
+from gantrytau.studies.sweep_results import write_results
 
 DESIGN_KINDS = ("grid", "random")
 MAX_DESIGNS = 10_000
@@ -428,95 +428,10 @@ def run_sweep(sweep: Sweep, out, *, scheduler: str | None = None, in_process: bo
     results = _in_process(tasks, quiet) if in_process else _on_dask(tasks, scheduler, workers, quiet)
     rows = [{**{path: _cell(v) for path, v in values.items()}, **{c: result.get(c) for c in RESULT_COLUMNS}}
             for values, result in zip(points, results)]
-    write_results(rows, [p.path for p in sweep.parameters], out)
+    write_results(rows, [p.path for p in sweep.parameters], RESULT_COLUMNS, out)
     return rows
 
 
 def _cell(value):
     """A parameter value as a table cell: a number or text as it is, a list or table as JSON."""
     return json.dumps(value) if isinstance(value, (list, dict)) else value
-
-
-# ---------------------------------------------------------------- results
-
-
-def write_results(rows: list[dict], parameter_columns: list[str], out: Path) -> list[Path]:
-    """results.csv, results.parquet (with pyarrow) and sweep.png in out; the paths written."""
-    from gantrytau.core.files import write_atomically
-
-    columns = [*parameter_columns, *RESULT_COLUMNS]
-    text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n")
-    writer.writeheader()
-    writer.writerows({c: ("" if row.get(c) is None else row[c]) for c in columns} for row in rows)
-    written = [write_atomically(out / "results.csv", text.getvalue())]
-    try:
-        import pyarrow
-        import pyarrow.parquet
-    except ImportError:
-        pyarrow = None
-    if pyarrow is not None:
-        table = pyarrow.table({c: _one_type([row.get(c) for row in rows]) for c in columns})
-        written.append(write_atomically(out / "results.parquet",
-                                        lambda handle: pyarrow.parquet.write_table(table, handle), text=False))
-    written.append(out / "sweep.png")
-    plot_sweep(rows, parameter_columns, out / "sweep.png")
-    return written
-
-
-def _one_type(values: list) -> list:
-    """A column as Parquet takes it: of numbers, of text, or (mixed) all as text; None stays null."""
-    kinds = {type(v) for v in values if v is not None}
-    if kinds <= {int, float} or len(kinds) <= 1:
-        return values
-    return [None if v is None else str(v) for v in values]
-
-
-MAX_GROUPS = 8   # a second parameter with at most this many values gets a series per value
-
-
-def plot_sweep(rows: list[dict], parameter_columns: list[str], output) -> None:
-    """Volume and worst condition number per design, against the first parameter where it is a
-    number (else the design index), a series per value of the second parameter where it has few;
-    failed designs marked at zero volume."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from gantrytau.viz.plots import _save
-
-    first = parameter_columns[0]
-    numeric = all(isinstance(r[first], (int, float)) and not isinstance(r[first], bool) for r in rows)
-    across = first if numeric else "design"
-    failed = [r for r in rows if r["status"] != "ok"]
-    figure, (volume, condition) = plt.subplots(1, 2, figsize=(13, 5))
-    figure.suptitle(f"sweep: {len(rows)} designs, {len(failed)} failed")
-    for label, group in _series([r for r in rows if r["status"] == "ok"], parameter_columns):
-        volume.plot([r[across] for r in group], [r["volume_m3"] for r in group], "o-", label=label)
-        conditioned = [r for r in group if r["worst_condition"] is not None]
-        condition.plot([r[across] for r in conditioned], [r["worst_condition"] for r in conditioned], "o-",
-                       label=label)
-    if failed:  # a design that fails has no workspace
-        volume.plot([r[across] for r in failed], [0.0] * len(failed), "x", color="red", label="failed")
-    condition.set_yscale("log")
-    volume.set(xlabel=across, ylabel="m^3", title="workspace volume")
-    condition.set(xlabel=across, title="worst condition number of J5x5 in the workspace")
-    for ax in (volume, condition):
-        ax.legend(fontsize=8)
-    _save(figure, [(volume, condition)], output)
-
-
-def _series(rows: list[dict], parameter_columns: list[str]):
-    """(label, rows) per value of the second parameter when it has at most MAX_GROUPS values, else one."""
-    if len(parameter_columns) > 1:
-        second = parameter_columns[1]
-        values = list(dict.fromkeys(r[second] for r in rows))
-        if len(values) <= MAX_GROUPS:
-            return [(f"{second} = {v}", [r for r in rows if r[second] == v]) for v in values]
-    return [("evaluated", rows)]
-
-
-# ---------------------------------------------------------------- the command
-
-
