@@ -143,7 +143,10 @@ def test_an_internal_error_is_not_reported_as_a_usage_error(monkeypatch, capsys,
 
 def test_the_demo_calls_plain_functions_not_commands():
     # argparse builds the only Namespace objects; the demo calls plan_and_check and cosimulate_path
-    assert "Namespace(" not in inspect.getsource(cli)
+    from gantrytau.cli import common, kinematics, paths, pictures, pipeline, studies
+
+    for module in (cli, common, kinematics, paths, pictures, pipeline, studies):
+        assert "Namespace(" not in inspect.getsource(module), module.__name__
 
 
 def test_cosim_bad_step_is_a_user_error():
@@ -224,3 +227,28 @@ def test_a_cache_that_cannot_be_written_is_a_user_error_naming_it(tmp_path, monk
     blocked.write_text("")
     with pytest.raises(UserError, match="cannot be written.*GANTRYTAU_CACHE"):
         c_backend.build_library(blocked / "lib")
+
+
+def test_a_closed_pipe_ends_the_command_quietly(tmp_path):
+    """`gantrytau ik --input BIG.csv | head -c 10`: the reader leaves after 10 bytes of well over a
+    pipe's buffer; the command stops at once with the status a shell gives a tool SIGPIPE ended
+    (128 + 13), and nothing on stderr (it was a BrokenPipeError traceback)."""
+    poses = tmp_path / "poses.csv"
+    poses.write_text("X,Y,Z,alpha,gamma\n" + "1.2,0.8,1.0,0,0\n" * 4000)
+    command = subprocess.Popen([sys.executable, "-m", "gantrytau.cli", "ik", "--input", str(poses), "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert len(command.stdout.read(10)) == 10
+    command.stdout.close()
+    _, stderr = command.communicate(timeout=120)
+    assert (command.returncode, stderr.decode()) == (cli.EXIT_BROKEN_PIPE, "") == (141, "")
+
+
+def test_the_machine_option_goes_before_or_after_the_subcommand(tmp_path):
+    missing = tmp_path / "no-such-machine"
+    before = run("--machine", missing, "info", check=False)
+    after = run("info", "--machine", missing, check=False)
+    assert before.returncode == after.returncode == 2
+    assert before.stderr == after.stderr and f"--machine {missing}: no such folder" in after.stderr
+    # after the subcommand it wins over the one before it
+    both = run("--machine", HOME[0], "info", "--machine", missing, check=False)
+    assert both.stderr == after.stderr

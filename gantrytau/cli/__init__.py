@@ -19,6 +19,8 @@ gantrytau.kinematics.pose_csv does.
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 
 from gantrytau import __version__
@@ -26,6 +28,10 @@ from gantrytau.cli import kinematics, paths, pictures, pipeline, studies
 from gantrytau.cli.common import NEGATIVE_NUMBER
 from gantrytau.core.errors import UserError
 from gantrytau.kinematics.api import mode_to_int
+
+MACHINE_HELP = ("run the command on the machine folder DIR written by `gantrytau generate` "
+                "(default: the packaged default machine)")
+EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE  # what a shell reports for a tool that a closed pipe ended
 
 # the subcommands in the order `gantrytau --help` lists them
 REGISTER = (kinematics.register_ik, kinematics.register_jacobian, kinematics.register_fk,
@@ -38,12 +44,13 @@ REGISTER = (kinematics.register_ik, kinematics.register_jacobian, kinematics.reg
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="gantrytau", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"gantrytau {__version__}")
-    parser.add_argument("--machine", metavar="DIR", default=None,
-                        help="run the command on the machine folder DIR written by `gantrytau generate` "
-                             "(default: the packaged default machine)")
+    parser.add_argument("--machine", metavar="DIR", default=None, help=MACHINE_HELP)
     sub = parser.add_subparsers(dest="command", required=True)
     for register in REGISTER:
         register(sub)
+    # --machine before or after the subcommand; SUPPRESS: absent after it, the value before it stays
+    for command in sub.choices.values():
+        command.add_argument("--machine", metavar="DIR", default=argparse.SUPPRESS, help=MACHINE_HELP)
     # argparse takes "-2e-1" for an option (its test for a negative number knows no exponent);
     # no option of ours looks like a number, so every negative number is a value
     for each in (parser, *sub.choices.values()):
@@ -56,7 +63,14 @@ def main(argv=None) -> int:
     try:
         if getattr(args, "mode", None) is not None:
             mode_to_int(args.mode)  # a bad mode is refused before any work is done
-        return args.run(args)
+        status = args.run(args)
+        sys.stdout.flush()  # here, so that a closed pipe is met inside the try, not at exit
+        return status
     except UserError as error:  # only the user's errors: anything else is a bug and shows its traceback
         print(f"gantrytau {args.command}: {error}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # the reader went away (`gantrytau info --json | head -c 10`): stop quietly, as any Unix tool;
+        # stdout now points at nothing, so that Python's flush at exit cannot fail again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
