@@ -117,3 +117,15 @@ def test_the_old_import_paths_are_the_new_modules():
     from gantrytau.kinematics.api import Kinematics as moved
 
     assert Kinematics is moved
+
+
+def test_the_public_api_is_importable_from_the_package_root():
+    import importlib
+
+    import gantrytau
+    from gantrytau import Kinematics
+
+    assert Kinematics is importlib.import_module("gantrytau.kinematics.api").Kinematics
+    for name in gantrytau.__all__:
+        assert getattr(gantrytau, name) is getattr(importlib.import_module(gantrytau.PUBLIC[name]), name), name
+    assert set(gantrytau.__all__) <= set(dir(gantrytau))
