@@ -28,9 +28,10 @@ fmu: $(STAMP)
 fmi-sim: $(STAMP)
 	packaging/build_fmi_sim.sh
 
-## the tests (pytest), including the golden check of generated/
+## the tests (pytest), including the golden check of generated/: on every core (pytest-xdist; a
+## file's tests on one worker, so that a module's expensive fixture, the wheel say, is built once)
 test: $(STAMP)
-	$(BIN)/pytest -q
+	$(BIN)/pytest -q -n auto --dist loadfile
 
 ## the Hypothesis property tests, long (the test suite runs them short)
 property: $(STAMP)

@@ -3,6 +3,7 @@ binding: the compiler's layouts and values equal the binding's, and a capacity c
 table alone, then regenerated, leaves every test green."""
 import ctypes
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -78,10 +79,18 @@ def _source_tree() -> list[str]:
     return [name for name in listed if (ROOT / name).is_file()]
 
 
+# the tests a changed path capacity reaches: every struct layout and value against the compiler,
+# the C built strictly, the planner in C and Python and the path validation at its limit, their
+# property test, the ctypes structures of the batches, and the controller FMU (it holds a path)
+CAPACITY_TESTS = ("test_abi.py", "test_generated.py", "test_planner.py", "test_plan_cli.py", "test_hostile_io.py",
+                  "test_hostile_kinematics.py", "test_batch.py", "test_fmu.py", "test_fmu_user_path.py")
+
+
 @pytest.mark.skipif(os.environ.get("GANTRYTAU_CAPACITY_COPY") == "1", reason="runs inside the capacity test")
 def test_a_capacity_changed_in_the_table_alone_leaves_every_test_green(tmp_path):
-    """The planner's point capacity 256 -> 512 in gantrytau/abi.py only, regenerate, then the
-    whole suite in that copy (before the table, this segfaulted in the C-planner test)."""
+    """The planner's point capacity 256 -> 512 in gantrytau/core/abi.py only, regenerate, then
+    the tests it reaches (CAPACITY_TESTS) in that copy (before the table, this segfaulted in the
+    C-planner test)."""
     tree = tmp_path / "tree"
     for name in _source_tree():
         target = tree / name
@@ -115,7 +124,9 @@ def test_a_capacity_changed_in_the_table_alone_leaves_every_test_green(tmp_path)
     subprocess.run([*python, "-m", "gantrytau.cli", "regenerate"], cwd=tmp_path, env=env, check=True,
                    capture_output=True)
     assert "#define GT_PATH_MAX_POINTS 512" in (tree / "generated" / "c" / "gantrytau_path.h").read_text()
-    result = subprocess.run([*python, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", str(tree / "tests")],
+    result = subprocess.run([*python, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                             *(str(tree / "tests" / name) for name in CAPACITY_TESTS)],
                             cwd=tmp_path, env=env, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
-    assert " passed" in result.stdout and " failed" not in result.stdout
+    passed = re.search(r"(\d+) passed", result.stdout)
+    assert passed and int(passed.group(1)) >= 200 and " failed" not in result.stdout, result.stdout[-2000:]

@@ -23,6 +23,7 @@ from gantrytau.core import abi
 from gantrytau.kinematics import c_backend
 from gantrytau.kinematics import python_twin as solver
 from gantrytau.kinematics.api import Kinematics
+from gantrytau.path.c_planner import CTrajectory
 from gantrytau.path.program import PathProgram, PathProgramError
 from gantrytau.path.planner import SeedTrajectory, make_trajectory, plan
 
@@ -122,8 +123,8 @@ def _c_plan(program, seed=None, tstep=0.01):
     """(status, gt_path) straight from gt_path_plan."""
     moves = ((ctypes.c_double * 7) * len(program.moves))(*[(ctypes.c_double * 7)(*m) for m in program.moves])
     use_seed = program.seed_compatible if seed is None else seed
-    options = c_backend._PathOptions(program.ori_speed, program.ori_accel, program.max_accel, int(use_seed), tstep)
-    path = c_backend._Path()
+    options = c_backend.STRUCTURES["gt_path_options"](program.ori_speed, program.ori_accel, program.max_accel, int(use_seed), tstep)
+    path = c_backend.STRUCTURES["gt_path"]()
     status = c_backend.default().library.gt_path_plan(moves, len(program.moves), program.loops, ctypes.byref(options),
                                                ctypes.byref(path))
     return status, path
@@ -153,7 +154,7 @@ def test_planner_refuses_a_move_beyond_range(seed):
     status, (pose, velocity, acceleration) = _c_evaluate(path, 1.0)
     assert status == INVALID and pose == velocity == acceleration == [0.0] * 5
     with pytest.raises(PathProgramError, match=r"refused the path \(invalid_input\): moves\[1\]\.X"):
-        c_backend.CTrajectory(program)
+        CTrajectory(program)
 
 
 # ---------------------------------------------------------------- the range, exactly
@@ -230,7 +231,7 @@ def test_moves_that_divide_by_zero_are_refused_by_both(moves, options, message):
 
 def test_evaluate_refuses_a_non_finite_time():
     program = _program([(0.6, 0.8, 1.0, 0.0, 0.0, 0.0, 0.0), (1.0, 0.8, 1.0, 0.0, 0.0, 50.0, 0.0)])
-    for trajectory in (plan(program), SeedTrajectory(program), c_backend.CTrajectory(program)):
+    for trajectory in (plan(program), SeedTrajectory(program), CTrajectory(program)):
         for t in (math.nan, math.inf, -math.inf):
             with pytest.raises(ValueError):
                 trajectory.evaluate(t)
