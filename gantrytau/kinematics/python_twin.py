@@ -7,40 +7,42 @@ kernels and geometry constants from a generated kernels module: PythonSolver(ker
 machine of any one (another geometry's, from render_all or `gantrytau generate`); the module-level
 functions are those of PythonSolver(gantrytau.generated.python.kernels), this geometry's.
 Pose5 = (X, Y, Z, alpha, gamma); mode = ba1*4 + ba2*2 + ba3.
+
+The C's parts have their own modules, each as the C, step for step: trig.py (the kernels' pose
+argument, cosines and sines), roots.py (real polynomial roots on [-1, 1]), arm3.py (beta and q3
+from links D and E), limit_margins.py (the limits); here are the IK's branches, the Jacobians,
+velocities, constraints and the FK. Their names used by tests and callers are importable here too.
 """
 import math
-from typing import NamedTuple
 
+# the parts' settings and functions are importable from here as from their own modules
 from gantrytau.core.abi import FK_MAX_ITERATIONS, LIMIT_COUNT, LINK, MAX_ANGLE, MAX_BETA_ROOTS, MAX_LENGTH, SETTING, STATUS
-from gantrytau.machine import default_kernels as kernels
+from gantrytau.kinematics.arm3 import (INVERSE_FLOOR, LENGTH_TOLERANCE, POLISH_FINAL_STEP, POLISH_MAX_ITERATIONS,
+                                       POLISH_ROUNDING, ROOT_MERGE, Arm3, Root, arm3_at, arm3_residuals, arm3_side,
+                                       deflate_w_poly, polish_arm3, polish_w_root, q3_estimate)
+from gantrytau.kinematics.arm3 import arm3_roots as _arm3_roots
 from gantrytau.kinematics.limit_margins import Marked, Refused, check_limits, limit_status
-from gantrytau.machine.default_kernels import POSE_CA, POSE_CB, POSE_CG, POSE_SA, POSE_SB, POSE_SG, POSE_X, POSE_Y, POSE_Z
+from gantrytau.kinematics.roots import (DOUBLE_MIN, EPSILON, ROOT_CLUSTER, ROOT_MAX_ITERATIONS, ROOT_TOUCH,
+                                        SUBDIVISION_MAX_STEPS, SUBDIVISION_STACK, unit_interval_roots)
+from gantrytau.kinematics.trig import (COS, POSE_CA, POSE_CB, POSE_CG, POSE_LAYOUT, POSE_SA, POSE_SB, POSE_SG, POSE_X,
+                                       POSE_Y, POSE_Z, SIN, cos_sin, rotate_pair, trig_pose, trig_with_beta,
+                                       wrap_angle)
+from gantrytau.machine import default_kernels as kernels
+
+_cos_sin = cos_sin  # the twin's name for it in the tests
 
 OK, UNREACHABLE, NO_SOLUTION_FOR_MODE, SINGULAR, INVALID_INPUT, NOT_CONVERGED = (
     STATUS[name] for name in ("ok", "unreachable", "no_solution_for_mode", "singular", "invalid_input",
                               "not_converged"))
 LINK_NONE, LINK_A, LINK_B, LINK_C, LINK_F, LINK_ARM3 = (LINK[name] for name in ("none", "a", "b", "c", "f", "arm3"))
 
-ROOT_MAX_ITERATIONS = SETTING["ROOT_MAX_ITERATIONS"]
-POLISH_MAX_ITERATIONS = SETTING["POLISH_MAX_ITERATIONS"]
-LENGTH_TOLERANCE = SETTING["LENGTH_TOLERANCE"]
 TRACK_MAX_JUMP = SETTING["TRACK_MAX_JUMP"]
 SINGULAR_PIVOT = SETTING["SINGULAR_PIVOT"]
 SINGULAR_DETERMINANT = SETTING["SINGULAR_DETERMINANT"]
-ROOT_MERGE = SETTING["ROOT_MERGE"]
 PRINCIPAL_TIE = SETTING["PRINCIPAL_TIE"]
-INVERSE_FLOOR = SETTING["INVERSE_FLOOR"]
 FK_RESIDUAL_TOLERANCE = SETTING["FK_RESIDUAL_TOLERANCE"]
 FK_MAX_STEP = SETTING["FK_MAX_STEP"]
 FK_FINAL_RATE = SETTING["FK_FINAL_RATE"]
-POLISH_FINAL_STEP = SETTING["POLISH_FINAL_STEP"]
-POLISH_ROUNDING = SETTING["POLISH_ROUNDING"]
-ROOT_CLUSTER = SETTING["ROOT_CLUSTER"]
-ROOT_TOUCH = SETTING["ROOT_TOUCH"]
-SUBDIVISION_STACK = SETTING["SUBDIVISION_STACK"]
-SUBDIVISION_MAX_STEPS = SETTING["SUBDIVISION_MAX_STEPS"]
-EPSILON = 2.220446049250313e-16
-DOUBLE_MIN = 2.2250738585072014e-308
 
 
 def _finite(values):
@@ -62,261 +64,6 @@ def _valid_pose6(pose6):
 
 def _valid_q(q):
     return len(q) == 5 and _in_range(q, MAX_LENGTH)
-
-
-def wrap_angle(angle):
-    """Angle into (-pi, pi], as C's gt_wrap_angle."""
-    wrapped = angle
-    if wrapped > math.pi:
-        wrapped -= 2.0 * math.pi
-    elif wrapped <= -math.pi:
-        wrapped += 2.0 * math.pi
-    if -math.pi < wrapped <= math.pi:
-        return wrapped
-    wrapped = math.fmod(angle, 2.0 * math.pi)
-    if wrapped > math.pi:
-        wrapped -= 2.0 * math.pi
-    if wrapped <= -math.pi:
-        wrapped += 2.0 * math.pi
-    return wrapped
-
-
-def _trig_with_beta(pose_trig, cb, sb):
-    """The pose's part of trig with beta's cosine and sine (cb, sb)."""
-    return list(pose_trig[:POSE_CB]) + [cb, sb]
-
-
-SIN = tuple(SETTING[f"SIN_{k}"] for k in range(1, 7))
-COS = tuple(SETTING[f"COS_{k}"] for k in range(1, 7))
-
-
-def _cos_sin(x, _s=SIN, _c=COS, _quarter_turn=0.25 * math.pi):
-    """(cos x, sin x) as C's gt_cos_sin, operation for operation: msun's polynomials on |x| <= pi/4
-    (below 1 ulp), math's elsewhere. (The coefficients bound as defaults: looked up per call, they
-    made this a third slower.)"""
-    if not abs(x) <= _quarter_turn:
-        return math.cos(x), math.sin(x)
-    if abs(x) < 7.450580596923828e-09:  # 2^-27: x^2 / 2 below half an ulp of 1 - 2^-53; sin(-0) = -0
-        return 1.0, x
-    z = x * x
-    w = z * z
-    rs = _s[1] + z * (_s[2] + z * _s[3]) + z * w * (_s[4] + z * _s[5])
-    rc = z * (_c[0] + z * (_c[1] + z * _c[2])) + w * w * (_c[3] + z * (_c[4] + z * _c[5]))
-    half_z = 0.5 * z
-    one_less = 1.0 - half_z
-    return one_less + (((1.0 - one_less) - half_z) + z * rc), x + z * x * (_s[0] + z * rs)
-
-
-def _trig_pose(pose5, beta):
-    return [pose5[0], pose5[1], pose5[2], *_cos_sin(pose5[3]), *_cos_sin(pose5[4]), *_cos_sin(beta)]
-
-
-def _poly_eval(p, degree, x):
-    """p at x by Horner, as C's gt_poly_eval (Halley's steps take _poly_eval2)."""
-    v = p[degree]
-    for k in range(degree - 1, -1, -1):
-        v = v * x + p[k]
-    return v
-
-
-def _poly_eval2(p, degree, x):
-    """(p, p', p''/2) at x: C's gt_poly_eval2, three Horner chains side by side."""
-    v, d, h = p[degree], 0.0, 0.0
-    for k in range(degree - 1, -1, -1):
-        h = h * x + d
-        d = d * x + v
-        v = v * x + p[k]
-    return v, d, h
-
-
-def _bracketed_root(p, degree, a, b, fa, fb, x_start):
-    """The one root of p on [a, b] by Halley's method kept in the bracket, as C's gt_bracketed_root."""
-    x = x_start if a < x_start < b else a - fa * (b - a) / (fb - fa)
-    if not (a < x < b):
-        x = 0.5 * (a + b)
-    for _ in range(ROOT_MAX_ITERATIONS):
-        f, df, h = _poly_eval2(p, degree, x)
-        if f == 0.0:
-            return x
-        if (f < 0.0) == (fa < 0.0):
-            a, fa = x, f
-        else:
-            b = x
-        denominator = df * df - f * h
-        if denominator != 0.0:
-            step = f * df / denominator
-            nxt = x - step
-            if abs(step) <= 1e-7:
-                return a if nxt < a else (b if nxt > b else nxt)
-            if not (a < nxt < b):
-                nxt = 0.5 * (a + b)
-        else:
-            nxt = 0.5 * (a + b)
-        if b - a <= 4.0 * EPSILON * (abs(nxt) + DOUBLE_MIN):
-            return nxt
-        x = nxt
-    return x
-
-
-_BINOMIAL = [[math.comb(n, k) for k in range(n + 1)] for n in range(9)]
-
-
-def _sign_changes(b):
-    changes, last = 0, 0.0
-    for v in b:
-        if v == 0.0:
-            continue
-        if last != 0.0 and (v < 0.0) != (last < 0.0):
-            changes += 1
-        last = v
-    return changes
-
-
-def _control_polygon_zero(x0, x1, b, degree):
-    for k in range(degree):
-        u, v = b[k], b[k + 1]
-        if u != 0.0 and v != 0.0 and (u < 0.0) != (v < 0.0):
-            return x0 + (x1 - x0) / degree * (k + u / (u - v))
-    return 0.5 * (x0 + x1)
-
-
-def unit_interval_roots(p, degree=8):
-    """Real roots of p (ascending) on [-1, 1], sorted: the Bernstein subdivision of the C."""
-    while degree > 0 and p[degree] == 0.0:
-        degree -= 1
-    if degree <= 0:
-        return []
-    bound = sum(abs(c) for c in p[:degree + 1])
-    t = [0.0] * (degree + 1)
-    scale = 1.0
-    for k in range(degree + 1):  # the Taylor shift by -1 as sums, then 2^k / C(n, k), as the C
-        total, sign = 0.0, 1.0
-        for j in range(k, degree + 1):
-            total += sign * _BINOMIAL[j][k] * p[j]
-            sign = -sign
-        t[k] = total * (scale / _BINOMIAL[degree][k])
-        scale *= 2.0
-    b0 = []
-    for i in range(degree + 1):
-        total = 0.0
-        for j in range(i + 1):
-            total += _BINOMIAL[i][j] * t[j]
-        b0.append(total)
-    stack = [(-1.0, 1.0, b0)]
-    roots = []
-    touch_tolerance = ROOT_TOUCH * bound
-    for _ in range(SUBDIVISION_MAX_STEPS):
-        if not stack:
-            break
-        x0, x1, b = stack.pop()
-        changes = _sign_changes(b)
-        touch, touch_x = False, 0.0
-        if changes == 1:
-            fa, fb = _poly_eval(p, degree, x0), _poly_eval(p, degree, x1)
-            if (fa < 0.0) != (fb < 0.0) and fa != 0.0 and fb != 0.0:
-                if len(roots) < 8:
-                    roots.append(_bracketed_root(p, degree, x0, x1, fa, fb, _control_polygon_zero(x0, x1, b, degree)))
-            else:
-                touch, touch_x = True, (x0 if abs(fa) <= abs(fb) else x1)
-        elif changes == 0:
-            smallest = 0
-            for k in range(1, degree + 1):
-                if abs(b[k]) < abs(b[smallest]):
-                    smallest = k
-            touch = abs(b[smallest]) <= touch_tolerance
-            touch_x = x0 + (x1 - x0) * smallest / degree
-        elif x1 - x0 < ROOT_CLUSTER or len(stack) + 2 > SUBDIVISION_STACK:
-            touch, touch_x = True, 0.5 * (x0 + x1)
-        if touch:
-            f = _poly_eval(p, degree, touch_x)
-            if abs(f) <= touch_tolerance and len(roots) < 8:
-                roots.append(touch_x)
-            continue
-        if changes < 2:
-            continue
-        work = list(b)
-        left, right = [0.0] * (degree + 1), [0.0] * (degree + 1)
-        left[0], right[degree] = work[0], work[degree]
-        for i in range(1, degree + 1):
-            for k in range(degree - i + 1):
-                work[k] = 0.5 * (work[k] + work[k + 1])
-            left[i] = work[0]
-            right[degree - i] = work[degree - i]
-        mid = 0.5 * (x0 + x1)
-        stack.append((mid, x1, right))
-        stack.append((x0, mid, left))
-    roots.sort()
-    unique = []
-    for r in roots:
-        if not unique or r - unique[-1] > 1e-12:
-            unique.append(r)
-    return unique
-
-
-class _Root:
-    """A polished root: beta with its cosine and sine, q3, and x of Dp - Db without q3."""
-    __slots__ = ("beta", "cb", "sb", "q3", "x_d")
-
-    def __init__(self, beta, q3):
-        self.beta, self.q3 = beta, q3
-        self.cb = self.sb = self.x_d = 0.0
-
-
-def _rotate_pair(trig, at_cos, at_sin, delta):
-    """(cos, sin) in trig[at_cos], trig[at_sin] turned by delta, as C's gt_rotate_pair (Taylor
-    series below 1e-4 and 1e-2, exact to rounding there)."""
-    d2 = delta * delta
-    if abs(delta) < 1e-4:
-        c, s = 1.0 - 0.5 * d2, delta * (1.0 - d2 * (1.0 / 6.0))
-    elif abs(delta) < 1e-2:
-        c = 1.0 - 0.5 * d2 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)))
-        s = delta * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0))))
-    else:
-        c, s = math.cos(delta), math.sin(delta)
-    c0 = trig[at_cos]
-    trig[at_cos] = c0 * c - trig[at_sin] * s
-    trig[at_sin] = trig[at_sin] * c + c0 * s
-
-
-def _rotate(trig, delta):
-    """beta's cosine and sine in trig turned by delta, as C's gt_rotate."""
-    _rotate_pair(trig, POSE_CB, POSE_SB, delta)
-
-
-class _Arm3Residual(NamedTuple):
-    """Links D and E at some q3: Phi_D, Phi_E and their derivatives in beta and in q3."""
-    phi_d: float
-    phi_e: float
-    dphi_d_dbeta: float
-    dphi_e_dbeta: float
-    dphi_d_dq3: float
-    dphi_e_dq3: float
-
-
-def _arm3_residuals(k, s):
-    """The residuals at s = q3 - X from the arm-3 kernel's values at s = 0 (k), in closed form
-    (the arm-3 kernels see X and q3 only as q3 - X: nothing of size X^2 cancels)."""
-    return _Arm3Residual(k.phi_d + s * (s - 2.0 * k.x_d), k.phi_e + s * (s - 2.0 * k.x_e),
-                         k.dphi_d_dbeta - 2.0 * s * k.dx_d_dbeta, k.dphi_e_dbeta - 2.0 * s * k.dx_e_dbeta,
-                         2.0 * (s - k.x_d), 2.0 * (s - k.x_e))
-
-
-def _q3_estimate(k, side):
-    """q3 for a beta estimate, as s = q3 - X (eq. 2.41, or eq. 2.49 on the given side): value or None."""
-    if side == 0 and abs(2.0 * (k.x_d - k.x_e)) > 1e-9:
-        return (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))
-    radicand = k.x_d * k.x_d - k.phi_d
-    if radicand < 0.0:
-        return None
-    candidates = [k.x_d - math.sqrt(radicand), k.x_d + math.sqrt(radicand)]
-    if side != 0:
-        return candidates[1 if side > 0 else 0]
-    residual = [abs(_arm3_residuals(k, c).phi_e) for c in candidates]
-    return candidates[0] if residual[0] <= residual[1] else candidates[1]
-
-
-def _arm3_side(root):
-    return 1 if root.q3 > root.x_d else 0
 
 
 def _solve6(a, b):
@@ -400,115 +147,39 @@ class PythonSolver:
     geometry constant comes from self.kernels, the algorithm and the numerical settings are shared."""
 
     def __init__(self, kernels, limits: bool = True):
-        # the solver builds the kernels' pose argument itself (_trig_pose): the layout must be its own
-        layout = ("POSE_X", "POSE_Y", "POSE_Z", "POSE_CA", "POSE_SA", "POSE_CG", "POSE_SG", "POSE_CB", "POSE_SB")
-        theirs = tuple(getattr(kernels, name, None) for name in layout)
-        if theirs != tuple(range(9)):
-            raise ValueError(f"kernels module {kernels.__name__}: pose layout {dict(zip(layout, theirs))}, "
-                             f"the solver's (_trig_pose) is X, Y, Z, ca, sa, cg, sg, cb, sb = 0..8")
+        # the solver builds the kernels' pose argument itself (trig_pose): the layout must be its own
+        names = tuple(f"POSE_{name.upper()}" for name in POSE_LAYOUT)
+        theirs = tuple(getattr(kernels, name, None) for name in names)
+        if theirs != tuple(range(len(POSE_LAYOUT))):
+            raise ValueError(f"kernels module {kernels.__name__}: pose layout {dict(zip(names, theirs))}, "
+                             f"the solver's (trig_pose) is {', '.join(POSE_LAYOUT)} = 0..8")
         self.kernels = kernels
         self.limits = limits  # False: the mechanism's kinematics alone (as C with -DGT_HAS_LIMITS=0)
 
     def __repr__(self):
         return f"PythonSolver({self.kernels.__name__}, geometry {self.kernels.GEOMETRY_HASH})"
 
-    def _arm3_coefficients(self, pose_trig):
-        """Links D and E of this pose as functions of beta (the arm3_coefficients kernel)."""
-        return list(self.kernels.arm3_coefficients(pose_trig[:POSE_CB]).coefficients)
-
-    def _arm3_at(self, arm3, trig):
-        """The arm-3 kernel at the beta of trig (its cosine and sine), from the pose's coefficients."""
-        return self.kernels.arm3_equations(arm3, trig[POSE_CB:POSE_SB + 1])
-
-    def _polish_arm3(self, arm3, trig, k, root):
-        """Newton on D and E in (beta, q3) from root (the cosine and sine of root.beta in trig, k
-        the arm-3 kernel there, arm3 the pose's coefficients; root.q3 given as s = q3 - X and
-        left as q3), stopping at the fewest steps the precision allows, as C's gt_polish_arm3."""
-        converged, previous_step, shrink = False, 0.0, 1.0
-        for it in range(POLISH_MAX_ITERATIONS):
-            r = _arm3_residuals(k, root.q3)
-            det = r.dphi_d_dbeta * r.dphi_e_dq3 - r.dphi_d_dq3 * r.dphi_e_dbeta
-            if abs(det) <= INVERSE_FLOOR:
-                break
-            inverse = 1.0 / det
-            step_beta = (-r.phi_d * r.dphi_e_dq3 + r.phi_e * r.dphi_d_dq3) * inverse
-            step_q3 = (-r.dphi_d_dbeta * r.phi_e + r.dphi_e_dbeta * r.phi_d) * inverse
-            if abs(step_beta) > 0.5:
-                break
-            root.beta += step_beta
-            root.q3 += step_q3
-            _rotate(trig, step_beta)
-            step = max(abs(step_beta), abs(step_q3))
-            if step <= 1e-12:
-                converged = True
-                break
-            if it > 0 and step <= POLISH_FINAL_STEP:
-                rate = step / previous_step
-                if step * rate * rate <= POLISH_ROUNDING:
-                    shrink, converged = rate * rate, True  # the residuals this step leaves
-                    break
-            previous_step = step
-            k = self._arm3_at(arm3, trig)
-        if not converged:
-            r = _arm3_residuals(k, root.q3)
-        root.q3 += trig[POSE_X]  # s = q3 - X back to the cart's position, and x_D with it
-        root.x_d = k.x_d + trig[POSE_X]
-        root.beta = wrap_angle(root.beta)
-        root.cb, root.sb = trig[POSE_CB], trig[POSE_SB]
-        # a cart beyond MAX_LENGTH is outside the model's range: no root
-        return (shrink * abs(r.phi_d) <= 2.0 * self.kernels.LINK_LENGTH_D * LENGTH_TOLERANCE
-                and shrink * abs(r.phi_e) <= 2.0 * self.kernels.LINK_LENGTH_E * LENGTH_TOLERANCE
-                and abs(root.q3) <= MAX_LENGTH)
+    def _arm3(self, pose_trig):
+        """Links D and E of this pose as functions of beta (the arm3_coefficients kernel; its
+        arm3_equations at each beta)."""
+        k = self.kernels
+        return Arm3(k.arm3_equations, list(k.arm3_coefficients(pose_trig[:POSE_CB]).coefficients),
+                    k.LINK_LENGTH_D, k.LINK_LENGTH_E)
 
     def _deflated_w_poly(self, pose_trig):
-        """P(W) scaled and divided by (1 + W^2) (the quartic terms of eq. 2.42 cancel): the
-        sextic quotient, ascending; None when P vanishes identically."""
-        c = list(self.kernels.w_poly_coefficients(pose_trig[:POSE_CB]).coefficients)
-        scale = max(abs(v) for v in c)
-        if not scale > 0.0:
-            return None
-        inverse = 1.0 / scale  # as the C: one division, not nine
-        c = [v * inverse for v in c]
-        deflated = [0.0] * 7
-        deflated[6], deflated[5] = c[8], c[7]
-        for k in range(4, -1, -1):
-            deflated[k] = c[k + 2] - deflated[k + 2]
-        return deflated
-
-    def _polish_w_root(self, pose_trig, arm3, w, half):
-        """The root w in [-1, 1] of the deflated polynomial (half 0: W = w) or its reverse
-        (half 1: W = 1/w), polished on D and E: a _Root, or None."""
-        w2 = w * w
-        trig = _trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2), 2.0 * w / (1.0 + w2))
-        beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
-        k = self._arm3_at(arm3, trig)
-        s = _q3_estimate(k, 0)  # q3 - X: the polish's start, and q3 when it is done
-        if s is None:
-            return None
-        root = _Root(beta, s)
-        return root if self._polish_arm3(arm3, trig, k, root) else None
+        """The W polynomial of this pose divided by (1 + W^2), as C's gt_deflated_w_poly."""
+        return deflate_w_poly(self.kernels.w_poly_coefficients(pose_trig[:POSE_CB]).coefficients)
 
     def arm3_roots(self, pose_trig):
         """Polished real beta roots, sorted by beta (pose_trig: X, Y, Z, cos/sin alpha, gamma)."""
         deflated = self._deflated_w_poly(pose_trig)
         if deflated is None:
             return []
-        arm3 = self._arm3_coefficients(pose_trig)
-        roots = []
-        for half, poly in ((0, deflated), (1, deflated[::-1])):
-            for w in unit_interval_roots(poly, 6):
-                root = self._polish_w_root(pose_trig, arm3, w, half)
-                if root is None:
-                    continue
-                if any(abs(wrap_angle(root.beta - r.beta)) < ROOT_MERGE for r in roots) or len(roots) == MAX_BETA_ROOTS:
-                    continue
-                roots.append(root)
-        roots.sort(key=lambda r: r.beta)
-        return roots
+        return _arm3_roots(deflated, self._arm3(pose_trig), pose_trig)
 
     def _actuators_at(self, pose_trig, root, sign1, sign2):
         """The actuator kernel at a polished root for cart signs (sign1, sign2)."""
-        return self.kernels.actuators(_trig_with_beta(pose_trig, root.cb, root.sb), [sign1, sign2], [root.q3])
+        return self.kernels.actuators(trig_with_beta(pose_trig, root.cb, root.sb), [sign1, sign2], [root.q3])
 
     @staticmethod
     def _solution_from(root, mode, out1, out2):
@@ -534,7 +205,7 @@ class PythonSolver:
 
     def _check_limits(self, pose_trig, root, solution):
         """(limit, excess): the first limit the solution breaks (as C's gt_mark_limits)."""
-        limit, excess, _ = check_limits(self.kernels, _trig_with_beta(pose_trig, root.cb, root.sb), solution[1],
+        limit, excess, _ = check_limits(self.kernels, trig_with_beta(pose_trig, root.cb, root.sb), solution[1],
                                         enforce=self.limits)
         return limit, excess
 
@@ -542,20 +213,20 @@ class PythonSolver:
         """(status, [(beta, q3), ...])"""
         if not _valid_pose5(pose5):
             return INVALID_INPUT, []
-        roots = self.arm3_roots(_trig_pose(pose5, 0.0))
+        roots = self.arm3_roots(trig_pose(pose5, 0.0))
         return (OK if roots else UNREACHABLE), [(r.beta, r.q3) for r in roots]
 
     def ik_all(self, pose5):
         """(status, link, [solution, ...]) with every real solution."""
         if not _valid_pose5(pose5):
             return INVALID_INPUT, LINK_NONE, Marked()
-        trig = _trig_pose(pose5, 0.0)
+        trig = trig_pose(pose5, 0.0)
         roots = self.arm3_roots(trig)
         if not roots:
             return UNREACHABLE, LINK_ARM3, Marked()
         solutions, failed_link = Marked(), LINK_NONE
         for root in roots:
-            side = _arm3_side(root)
+            side = arm3_side(root)
             # the kernel with both signs -1, and both +1: every mode's outputs (as C)
             outs = [self._actuators_at(trig, root, sign, sign) for sign in (-1.0, 1.0)]
             first = len(solutions)  # this root's first solution (roots differ in beta)
@@ -594,7 +265,7 @@ class PythonSolver:
         tracking = beta_previous is not None
         best, best_distance = None, 0.0
         for root in roots:
-            if _arm3_side(root) != (mode & 1):
+            if arm3_side(root) != (mode & 1):
                 continue
             distance = abs(wrap_angle(root.beta - beta_previous)) if tracking else abs(root.beta)
             if not tracking and distance >= 0.5 * math.pi:
@@ -610,13 +281,13 @@ class PythonSolver:
         nearest W = 0 first; the full search when there is none (as gt_principal)."""
         deflated = self._deflated_w_poly(trig)
         ws = sorted(unit_interval_roots(deflated, 6) if deflated is not None else [], key=abs)
-        arm3 = self._arm3_coefficients(trig) if ws else None
+        arm3 = self._arm3(trig) if ws else None
         best, first_w = None, 0.0
         for w in ws:
             if best is not None and abs(w) > first_w + PRINCIPAL_TIE:
                 break
-            root = self._polish_w_root(trig, arm3, w, 0)
-            if root is None or _arm3_side(root) != (mode & 1) or abs(root.beta) >= 0.5 * math.pi:
+            root = polish_w_root(arm3, trig, w, 0)
+            if root is None or arm3_side(root) != (mode & 1) or abs(root.beta) >= 0.5 * math.pi:
                 continue
             if best is None:
                 first_w = abs(w)
@@ -630,7 +301,7 @@ class PythonSolver:
         """Principal branch: (status, link, solution or None)."""
         if not _valid_pose5(pose5) or not 0 <= mode <= 7:
             return INVALID_INPUT, LINK_NONE, None
-        return self._principal(_trig_pose(pose5, 0.0), mode)
+        return self._principal(trig_pose(pose5, 0.0), mode)
 
     def ik_track(self, pose5, mode, beta_previous):
         """Tracking: Newton from beta_previous, full solve (nearest root) if that fails."""
@@ -639,13 +310,13 @@ class PythonSolver:
         # Newton starts from the angle itself, in (-pi, pi]: far from 0 its steps would vanish in
         # its rounding, and beta would no longer be the angle of the cosine and sine used
         beta_previous = wrap_angle(beta_previous)
-        trig = _trig_pose(pose5, beta_previous)
-        arm3 = self._arm3_coefficients(trig)
-        k = self._arm3_at(arm3, trig)
-        s = _q3_estimate(k, 1 if mode & 1 else -1)  # q3 - X, as the polish takes it
+        trig = trig_pose(pose5, beta_previous)
+        arm3 = self._arm3(trig)
+        k = arm3_at(arm3, trig)
+        s = q3_estimate(k, 1 if mode & 1 else -1)  # q3 - X, as the polish takes it
         if s is not None:
-            root = _Root(beta_previous, s)
-            if (self._polish_arm3(arm3, trig, k, root) and _arm3_side(root) == (mode & 1)
+            root = Root(beta_previous, s)
+            if (polish_arm3(arm3, trig, k, root) and arm3_side(root) == (mode & 1)
                     and abs(wrap_angle(root.beta - beta_previous)) <= TRACK_MAX_JUMP):
                 return self._finish(trig, root, mode)
         return self._select(trig, mode, beta_previous)
@@ -655,7 +326,7 @@ class PythonSolver:
         joint_limit or collision) and every limit's margin, positive inside."""
         if not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q):
             return INVALID_INPUT, [0.0] * LIMIT_COUNT
-        first, _, margins = check_limits(self.kernels, _trig_pose(pose5, beta), list(q), with_margins=True,
+        first, _, margins = check_limits(self.kernels, trig_pose(pose5, beta), list(q), with_margins=True,
                                          enforce=self.limits)
         return limit_status(first), margins
 
@@ -665,7 +336,7 @@ class PythonSolver:
         zeros6 = [[0.0] * 6 for _ in range(5)]
         if not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q):
             return INVALID_INPUT, zeros5, zeros6
-        out = self.kernels.jacobians(_trig_pose(pose5, beta), list(q))
+        out = self.kernels.jacobians(trig_pose(pose5, beta), list(q))
         j6, j5 = out.j5x6, out.j5x5
         pivots = (out.pivot_a, out.pivot_b, out.pivot_d, out.pivot_c, out.pivot_f)  # of q1..q5
         if any(abs(p) <= 2.0 * SINGULAR_PIVOT for p in pivots) or abs(out.arm3_determinant) <= SINGULAR_DETERMINANT:
@@ -689,7 +360,7 @@ class PythonSolver:
         if (not _valid_pose5(pose5) or not abs(beta) <= MAX_ANGLE or not _valid_q(q)
                 or not _valid_pose5(rates5)):
             return result(INVALID_INPUT)
-        out = self.kernels.link_velocities(_trig_pose(pose5, beta), list(q), list(rates5))
+        out = self.kernels.link_velocities(trig_pose(pose5, beta), list(q), list(rates5))
         pivots = (out.pivot_a, out.pivot_b, out.pivot_d, out.pivot_c, out.pivot_f)  # of q1..q5
         if any(abs(p) <= 2.0 * SINGULAR_PIVOT for p in pivots) or abs(out.arm3_determinant) <= SINGULAR_DETERMINANT:
             return result(SINGULAR)
@@ -706,7 +377,7 @@ class PythonSolver:
         if not _valid_pose6(pose6) or not _valid_q(q):
             return (INVALID_INPUT, *zeros)
         pose5 = [pose6[0], pose6[1], pose6[2], pose6[3], pose6[5]]
-        trig = _trig_pose(pose5, pose6[4])
+        trig = trig_pose(pose5, pose6[4])
         out = self.kernels.constraints(trig, list(q))
         phi, dphi = out.phi, out.dphi_dpose
         dq = self.kernels.constraints_dq(trig, list(q)).dphi_dq
@@ -735,7 +406,7 @@ class PythonSolver:
         trig, previous_residual = None, 0.0
         for it in range(FK_MAX_ITERATIONS + 1):
             if trig is None:
-                trig = _trig_pose([x[0], x[1], x[2], x[3], x[5]], x[4])
+                trig = trig_pose([x[0], x[1], x[2], x[3], x[5]], x[4])
             out = self.kernels.constraints(trig, list(q))
             phi, dphi = out.phi, out.dphi_dpose
             residual = max(abs(v) for v in phi)
@@ -759,9 +430,9 @@ class PythonSolver:
             previous_residual = residual
             if max(abs(shrink * s) for s in step[3:]) < 1e-2:  # turn the cosines and sines
                 trig[POSE_X], trig[POSE_Y], trig[POSE_Z] = x[0], x[1], x[2]
-                _rotate_pair(trig, POSE_CA, POSE_SA, shrink * step[3])
-                _rotate_pair(trig, POSE_CB, POSE_SB, shrink * step[4])
-                _rotate_pair(trig, POSE_CG, POSE_SG, shrink * step[5])
+                rotate_pair(trig, POSE_CA, POSE_SA, shrink * step[3])
+                rotate_pair(trig, POSE_CB, POSE_SB, shrink * step[4])
+                rotate_pair(trig, POSE_CG, POSE_SG, shrink * step[5])
             else:
                 trig = None
         return NOT_CONVERGED, zeros, FK_MAX_ITERATIONS

@@ -24,7 +24,8 @@ from gantrytau.kinematics.api import IKResult, Solution, mode_to_int, mode_to_st
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import Geometry
 from gantrytau.kinematics.python_twin import (FK_MAX_ITERATIONS, FK_MAX_STEP, FK_RESIDUAL_TOLERANCE, MAX_LENGTH, SINGULAR_DETERMINANT,
-                     SINGULAR_PIVOT, PythonSolver, _trig_pose, wrap_angle)
+                     SINGULAR_PIVOT, PythonSolver)
+from gantrytau.kinematics.trig import trig_pose, wrap_angle
 
 MODELS = ("general", "simplified")
 LOCKING_TOLERANCE = 1e-9  # m: q4, q5 of the general model must be the locked lengths to this
@@ -180,7 +181,7 @@ class General3DoF:
         if result.status != "ok":
             return Jacobian3Result(result.status, None, None, zeros)
         solution = result.solutions[0]
-        out = self.kernels.jacobian3(_trig_pose([*result.pose, 0.0, 0.0], solution.beta), list(solution.q))
+        out = self.kernels.jacobian3(trig_pose([*result.pose, 0.0, 0.0], solution.beta), list(solution.q))
         if (any(abs(p) <= 2.0 * SINGULAR_PIVOT for p in (out.pivot_a, out.pivot_b, out.pivot_d))
                 or abs(out.arm3_determinant) <= SINGULAR_DETERMINANT):
             return Jacobian3Result("singular", solution.beta, solution.q, zeros)
@@ -202,7 +203,7 @@ class General3DoF:
         else:
             x = np.array(guess, dtype=float)
         for iterations in range(FK_MAX_ITERATIONS + 1):
-            out = self.kernels.constraints3(_trig_pose([x[0], x[1], x[2], 0.0, 0.0], x[3]), list(q))
+            out = self.kernels.constraints3(trig_pose([x[0], x[1], x[2], 0.0, 0.0], x[3]), list(q))
             phi, dphi = np.array(out.phi), np.array(out.dphi).reshape(4, 4)
             if np.max(np.abs(phi)) <= FK_RESIDUAL_TOLERANCE:
                 if not _valid(x[:3]):
