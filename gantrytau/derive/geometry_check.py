@@ -38,8 +38,10 @@ The model is evaluated here for the candidate geometry, not taken from generated
 not written yet): the W polynomial and the D, E equations in numpy (the joint coordinates are
 linear in (cos beta, sin beta), so every coefficient is a short product), the actuators, the
 six constraints and the 5x5 Jacobian by the CasADi derivation (`derive/casadi_model.py`). The
-whole check takes about 0.2 s (most of it importing and building CasADi), beside ~1.5 s of
-rendering.
+roots of the W polynomial are found and polished by the solvers' own root finder
+(`kinematics/arm3.py`, `kinematics/roots.py`), so the check and the generated IK agree on which
+roots there are. The whole check takes about 0.2 s (most of it importing and building CasADi),
+beside ~1.5 s of rendering.
 """
 from __future__ import annotations
 
@@ -47,12 +49,15 @@ import itertools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import NamedTuple
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 
+from gantrytau.kinematics.arm3 import Arm3, arm3_roots, arm3_side, deflate_w_poly
 from gantrytau.model.geometry import (CART_OF_LINK, LINK_LENGTH_MAX, LINK_LENGTH_MIN, LINK_NAMES, TELESCOPIC_LINKS, Geometry,
                        GeometryError)
+from gantrytau.model.rotation import rotation_matrix
 
 MIN_JOINT_SEPARATION = Fraction(1, 100)   # m, between platform joints, and between base joints of one cart
 MIN_ARM3_X_SEPARATION = Fraction(1, 100)  # m, |x_D - x_E| of the platform offsets (eq. 2.41 divides by it)
@@ -69,12 +74,7 @@ CHECK_HOME_LIMITS = "home within the limits"
 CHECKS = (CHECK_PLATFORM_JOINTS, CHECK_BASE_JOINTS, CHECK_ARM3, CHECK_REACH, CHECK_HOME, CHECK_HOME_LENGTHS,
           CHECK_CONDITION, CHECK_HOME_LIMITS)
 
-# Numerical settings of the home solve (not bounds on the geometry).
-_IMAGINARY_TOLERANCE = 1e-6   # a root of the W polynomial with |Im W| <= this (1 + |W|) is a real candidate
-_POLISH_ITERATIONS = 30       # Newton on the D, E equations in (beta, q3)
-_POLISH_STEP = 1e-13          # rad or m: a Newton step this small has converged
-_RESIDUAL_TOLERANCE = 1e-9    # m of link length: a solution must satisfy every link to this
-_ROOT_MERGE = 1e-9            # rad
+_RESIDUAL_TOLERANCE = 1e-9    # m of link length: the home solution must satisfy every link to this
 
 
 class ModelCheckError(GeometryError):
@@ -165,27 +165,36 @@ def _check_reach(geometry: Geometry) -> None:
 
 
 def _rotation(alpha: float, beta: float, gamma: float) -> np.ndarray:
-    """R = Rx(alpha) Rz(gamma) Ry(beta) (NOTES.md)."""
-    ca, sa, cb, sb, cg, sg = (math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta),
-                              math.cos(gamma), math.sin(gamma))
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
-    rz = np.array([[cg, -sg, 0.0], [sg, cg, 0.0], [0.0, 0.0, 1.0]])
-    ry = np.array([[cb, 0.0, sb], [0.0, 1.0, 0.0], [-sb, 0.0, cb]])
-    return rx @ rz @ ry
+    """R = Rx(alpha) Rz(gamma) Ry(beta) (model/rotation.py) as a numpy array."""
+    return np.array(rotation_matrix(alpha, beta, gamma))
+
+
+class _Arm3Equations(NamedTuple):
+    """Links D and E at s = q3 - X = 0 and one beta: the arm3_equations kernel's outputs."""
+    phi_d: float
+    phi_e: float
+    dphi_d_dbeta: float
+    dphi_e_dbeta: float
+    x_d: float
+    x_e: float
+    dx_d_dbeta: float
+    dx_e_dbeta: float
 
 
 class _Arm3:
     """Links D and E at the home position and orientation (alpha, gamma), as functions of beta:
-    Kp - Kb without q3 = f0 + f1 cos(beta) + f2 sin(beta) (each of f0, f1, f2 a 3-vector)."""
+    Kp - Kb without s = q3 - X is f0 + f1 cos(beta) + f2 sin(beta) (each of f0, f1, f2 a 3-vector),
+    as the generated arm-3 kernels have them."""
 
     def __init__(self, geometry: Geometry):
         x, y, z, alpha, gamma = (float(v) for v in geometry.home_pose)
         r_xz = _rotation(alpha, 0.0, gamma)
+        self.pose_trig = [x, y, z, math.cos(alpha), math.sin(alpha), math.cos(gamma), math.sin(gamma)]
         self.terms = {}
         for name in "DE":
             link = geometry.link(name)
             px, py, pz = _vector(link.platform_offset)
-            f0 = r_xz @ np.array([0.0, py, 0.0]) + np.array([x, y, z]) - _vector(link.base_offset)
+            f0 = r_xz @ np.array([0.0, py, 0.0]) + np.array([0.0, y, z]) - _vector(link.base_offset)
             self.terms[name] = (f0, r_xz @ np.array([px, 0.0, pz]), r_xz @ np.array([pz, 0.0, -px]),
                                 float(link.length))
 
@@ -209,63 +218,33 @@ class _Arm3:
         inner = npoly.polysub(npoly.polyadd(d2, v), u)
         return npoly.polyadd(npoly.polymul(inner, inner), 4.0 * npoly.polymul(u, d2))
 
-    def residuals(self, beta: float, q3: float):
-        """Phi_D, Phi_E at (beta, q3), their derivatives in beta and q3, and x_D (without q3)."""
-        cb, sb = math.cos(beta), math.sin(beta)
+    def equations(self, beta) -> _Arm3Equations:
+        """Links D and E at s = 0 and the beta of beta = (cos, sin), as the arm3_equations kernel."""
+        cb, sb = beta
         out = []
         for name in "DE":
             f0, f1, f2, length = self.terms[name]
             vector = f0 + f1 * cb + f2 * sb
-            d_vector = -f1 * sb + f2 * cb
-            leg = vector - np.array([q3, 0.0, 0.0])
-            out.append((float(leg @ leg - length * length), float(2.0 * leg @ d_vector), float(-2.0 * leg[0]),
-                        float(vector[0])))
-        return out
+            d_vector = f2 * cb - f1 * sb
+            out.append((float(vector @ vector - length * length), float(2.0 * vector @ d_vector),
+                        float(vector[0]), float(d_vector[0])))
+        (phi_d, dphi_d, x_d, dx_d), (phi_e, dphi_e, x_e, dx_e) = out
+        return _Arm3Equations(phi_d, phi_e, dphi_d, dphi_e, x_d, x_e, dx_d, dx_e)
 
-    def polish(self, beta: float):
-        """Newton on Phi_D = Phi_E = 0 in (beta, q3) from a root estimate: (beta, q3, x_D) or None."""
-        (phi_d, _, _, x_d), (phi_e, _, _, x_e) = self.residuals(beta, 0.0)
-        if abs(x_d - x_e) > 1e-12:
-            q3 = (phi_d - phi_e) / (2.0 * (x_d - x_e))   # eq. 2.41
-        elif x_d * x_d - phi_d >= 0.0:
-            q3 = x_d - math.sqrt(x_d * x_d - phi_d)      # eq. 2.49, right-hand
-        else:
-            return None
-        for _ in range(_POLISH_ITERATIONS):
-            (phi_d, dd_b, dd_q, x_d), (phi_e, de_b, de_q, _) = self.residuals(beta, q3)
-            det = dd_b * de_q - dd_q * de_b
-            if not (math.isfinite(det) and det != 0.0):
-                return None
-            step_beta = (-phi_d * de_q + phi_e * dd_q) / det
-            step_q3 = (-dd_b * phi_e + de_b * phi_d) / det
-            if not (math.isfinite(step_beta) and math.isfinite(step_q3)):
-                return None
-            step_beta = max(-0.5, min(0.5, step_beta))
-            beta, q3 = beta + step_beta, q3 + step_q3
-            if abs(step_beta) <= _POLISH_STEP and abs(step_q3) <= _POLISH_STEP * (1.0 + abs(q3)):
-                break
-        (phi_d, _, _, x_d), (phi_e, _, _, _) = self.residuals(beta, q3)
-        lengths = self.terms["D"][3], self.terms["E"][3]
-        if abs(phi_d) > 2.0 * lengths[0] * _RESIDUAL_TOLERANCE or abs(phi_e) > 2.0 * lengths[1] * _RESIDUAL_TOLERANCE:
-            return None
-        return math.remainder(beta, 2.0 * math.pi), q3, x_d
+    def model(self) -> Arm3:
+        return Arm3(_Arm3.equations, self, self.terms["D"][3], self.terms["E"][3])
 
 
 def _beta_roots(arm3: _Arm3):
-    """Every real beta root at the home pose, polished: [(beta, q3, x_D)], sorted by beta."""
+    """Every real beta root at the home pose, found and polished as the solvers find them
+    (kinematics/arm3.py): [Root], sorted by beta; and P's coefficients."""
     coefficients = arm3.w_polynomial()
-    scale = float(np.max(np.abs(coefficients)))
-    if not (math.isfinite(scale) and scale > 0.0):
+    if not np.all(np.isfinite(coefficients)):
         return [], coefficients
-    roots = []
-    for w in np.roots((coefficients / scale)[::-1]):
-        if abs(w.imag) > _IMAGINARY_TOLERANCE * (1.0 + abs(w)):
-            continue
-        root = arm3.polish(2.0 * math.atan(w.real))
-        if root is not None and not any(abs(math.remainder(root[0] - r[0], 2.0 * math.pi)) < _ROOT_MERGE
-                                        for r in roots):
-            roots.append(root)
-    return sorted(roots), coefficients
+    deflated = deflate_w_poly([float(c) for c in coefficients])
+    if deflated is None:
+        return [], coefficients
+    return arm3_roots(deflated, arm3.model(), arm3.pose_trig), coefficients
 
 
 def platform_radius(geometry: Geometry) -> float:
@@ -285,13 +264,13 @@ def _solve_home(geometry: Geometry) -> HomeSolution:
         _fail(geometry, CHECK_HOME,
               f"links D and E cannot reach the home pose {shown_home} at any beta: the W polynomial "
               f"(seed eq. 2.42) has no real root (largest coefficient {float(np.max(np.abs(coefficients))):.3g})")
-    principal = [r for r in roots if r[1] <= r[2] and abs(r[0]) < 0.5 * math.pi]
+    principal = [r for r in roots if arm3_side(r) == 0 and abs(r.beta) < 0.5 * math.pi]
     if not principal:
-        found = ", ".join(f"beta = {b:.6g} ({'right' if q3 <= x_d else 'left'}-hand)" for b, q3, x_d in roots)
+        found = ", ".join(f"beta = {r.beta:.6g} ({'left' if arm3_side(r) else 'right'}-hand)" for r in roots)
         _fail(geometry, CHECK_HOME,
               f"no principal mode-000 solution at the home pose {shown_home}: no right-hand arm-3 root with "
               f"|beta| < pi/2 among the real roots {found}")
-    beta = min(principal, key=lambda r: abs(r[0]))[0]
+    beta = min(principal, key=lambda r: abs(r.beta)).beta
 
     rotation = _rotation(home[3], beta, home[4])
     for name in ("A", "B"):
