@@ -16,7 +16,8 @@ import pytest
 
 from gantrytau.core import abi
 from gantrytau.kinematics.api import Kinematics
-from gantrytau.viz.drawing import _rotation, joint_positions
+from gantrytau.model.rotation import rotation_matrix as _rotation
+from gantrytau.viz.drawing import joint_positions
 from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, GeometryError, geometry_from_dict, load_geometry
 from gantrytau.core.toml_files import read_toml
 
@@ -144,7 +145,7 @@ def test_margins_match_an_independent_computation():
         result = kinematics.ik(pose, all_solutions=True)
         solution = result.solutions[0]
         _, margins = kinematics.limit_margins(pose, solution.beta, solution.q)
-        base, platform = joint_positions(geometry, pose, solution.beta, solution.q)
+        base, platform = joint_positions(kinematics.machine.kernels, pose, solution.beta, solution.q)
         rotation = np.array(_rotation(pose[3], solution.beta, pose[4]))
         for i, (lo, hi) in enumerate(limits.actuators):
             assert margins[f"q{i + 1}"] == pytest.approx(min(solution.q[i] - float(lo), float(hi) - solution.q[i]),

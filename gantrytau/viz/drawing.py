@@ -3,7 +3,8 @@
 
 Everything comes from the IK of the pose and the machine's geometry (NOTES.md frames):
 base joint k is `Kb = base_offset + [q_cart, 0, 0]`, platform joint k is
-`Kp = Rx(alpha) Rz(gamma) Ry(beta) * platform_offset + TCP`.
+`Kp = Rx(alpha) Rz(gamma) Ry(beta) * platform_offset + TCP`, both as the machine's generated
+`joints` kernel gives them (the one the limit checks use).
 
 The segments, each {"name", "kind", "start", "end"} with coordinates as plain floats (m):
 
@@ -25,10 +26,10 @@ The segments, each {"name", "kind", "start", "end"} with coordinates as plain fl
 """
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from gantrytau.core.errors import UserError
+from gantrytau.kinematics.trig import trig_pose
 from gantrytau.model.geometry import LINK_NAMES, TELESCOPIC_LINKS
 
 TRACK_MARGIN = 0.25     # m beyond the outermost cart, joint or origin on each end of the drawn tracks
@@ -41,21 +42,6 @@ _PLANES = {"front": (0, 2, "front (XZ plane, looking along +Y)"),
 _UPPER_OUTLINE = (("A", "B"), ("B", "C"), ("C", "A"))
 _LOWER_OUTLINE = (("D", "E"), ("E", "F"), ("F", "D"))
 _ARM_COLOURS = {1: "tab:blue", 2: "tab:orange", 3: "tab:green"}
-
-
-def _rotation(alpha: float, beta: float, gamma: float) -> list[list[float]]:
-    """R = Rx(alpha) Rz(gamma) Ry(beta)."""
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    cb, sb = math.cos(beta), math.sin(beta)
-    cg, sg = math.cos(gamma), math.sin(gamma)
-    rx = ((1.0, 0.0, 0.0), (0.0, ca, -sa), (0.0, sa, ca))
-    rz = ((cg, -sg, 0.0), (sg, cg, 0.0), (0.0, 0.0, 1.0))
-    ry = ((cb, 0.0, sb), (0.0, 1.0, 0.0), (-sb, 0.0, cb))
-
-    def times(a, b):
-        return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-
-    return times(times(rx, rz), ry)
 
 
 def _point(values) -> list[float]:
@@ -72,18 +58,13 @@ def unsolved(result) -> str:
     return message + (f" (link {result.link})" if result.link else "")
 
 
-def joint_positions(geometry, pose5, beta: float, q) -> tuple[dict, dict]:
+def joint_positions(kernels, pose5, beta: float, q) -> tuple[dict, dict]:
     """Every base joint (on its cart at q) and platform joint (R p + TCP, R = Rx Rz Ry) in world
-    coordinates at an IK solution: ({link: [x, y, z]}, {link: [x, y, z]})."""
-    x, y, z, alpha, gamma = (float(v) for v in pose5)
-    r = _rotation(alpha, float(beta), gamma)
-    base, platform = {}, {}
-    for name in LINK_NAMES:
-        link = geometry.link(name)
-        offset = [float(v) for v in link.base_offset]
-        base[name] = [offset[0] + float(q[link.cart - 1]), offset[1], offset[2]]
-        p = [float(v) for v in link.platform_offset]
-        platform[name] = [r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + (x, y, z)[i] for i in range(3)]
+    coordinates at an IK solution, by the `joints` kernel of `kernels` (a machine's generated
+    kernels module, `machine.kernels`): ({link: [x, y, z]}, {link: [x, y, z]})."""
+    out = kernels.joints(trig_pose([float(v) for v in pose5], float(beta)), [float(v) for v in q])
+    base = {name: list(out.base_joints[3 * i:3 * i + 3]) for i, name in enumerate(LINK_NAMES)}
+    platform = {name: list(out.platform_joints[3 * i:3 * i + 3]) for i, name in enumerate(LINK_NAMES)}
     return base, platform
 
 
@@ -104,7 +85,7 @@ def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c",
     x, y, z = result.pose[:3]
     beta, q = float(solution.beta), [float(v) for v in solution.q]
     tcp = [float(x), float(y), float(z)]
-    base, platform = joint_positions(geometry, result.pose, beta, q)
+    base, platform = joint_positions(kinematics.machine.kernels, result.pose, beta, q)
     carts = {1: [], 2: [], 3: []}
     for name in LINK_NAMES:
         carts[geometry.link(name).cart].append(name)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
+from gantrytau.model.rotation import rotation_matrix as rotation
 
 TEMPLATE = "mujoco/gantry_tau.xml.jinja"
 TRACK_MARGIN = 0.25  # m beyond the outermost joint on each end of the drawn tracks (as gantrytau draw)
@@ -87,12 +88,6 @@ def _camera(target, offset) -> dict:
     return {"pos": _vector([t + o for t, o in zip(target, offset)]), "xyaxes": _vector(right + up)}
 
 
-def rotation(alpha: float, beta: float, gamma: float) -> list[list[float]]:
-    from gantrytau.viz.drawing import _rotation
-
-    return _rotation(alpha, beta, gamma)
-
-
 def assembly(pose5, mode: str = "000", machine=None, solution=None) -> dict:
     """Where each body is at `pose5` on the IK's solution in `mode` (or the given `solution`, an
     api.Solution of that pose): the joints in world coordinates, beta, q."""
@@ -111,7 +106,7 @@ def assembly(pose5, mode: str = "000", machine=None, solution=None) -> dict:
     geometry = kinematics.machine.geometry
     pose = [float(v) for v in pose5]
     beta, q = float(solution.beta), [float(v) for v in solution.q]
-    base, platform = joint_positions(geometry, pose, beta, q)  # as `gantrytau draw` places them
+    base, platform = joint_positions(kinematics.machine.kernels, pose, beta, q)  # as `gantrytau draw` places them
     return {"geometry": geometry, "pose": pose, "beta": beta, "q": q, "mode": solution.mode,
             "rotation": rotation(pose[3], beta, pose[4]), "base": base, "platform": platform}
 
