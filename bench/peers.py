@@ -107,7 +107,7 @@ def seed_coefficients_c(expanded: list) -> str:
 
 
 def casadi_peer_functions(geometry) -> dict[str, ca.Function]:
-    """What a CasADi user would generate, from the independent derivation (derive/casadi_model.py),
+    """What a CasADi user would generate, from the independent derivation (gantrytau/derive/casadi_model.py),
     each with CasADi's CSE: the D/E residual and its Jacobian in (beta, q3), the actuators q1, q2,
     q4, q5 given (beta, q3), J5x5, and J5x5 with J5x6."""
     model = casadi_model.casadi_functions(geometry)

@@ -1,6 +1,6 @@
 """The wheel build's Python steps (CMakeLists.txt calls them), run from the sources with nothing
 installed: `identity` prints the hash the default machine's library is named by (the same
-gantrytau.c_backend.library_identity that looks it up at run time), `fmus DIR` builds the
+gantrytau.kinematics.c_backend.library_identity that looks it up at run time), `fmus DIR` builds the
 default machine's four FMUs into DIR (the compiler is $CC, which CMake sets to its own)."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The interface table (gantrytau/abi.py) is the one source of the C headers and the ctypes
+"""The interface table (gantrytau/core/abi.py) is the one source of the C headers and the ctypes
 binding: the compiler's layouts and values equal the binding's, and a capacity changed in the
 table alone, then regenerated, leaves every test green."""
 import ctypes

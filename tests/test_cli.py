@@ -150,7 +150,7 @@ def test_the_demo_calls_plain_functions_not_commands():
 
 
 def test_cosim_bad_step_is_a_user_error():
-    # needs fmu/master.py to raise UserError for a bad step
+    # needs gantrytau/fmu/master.py to raise UserError for a bad step
     result = run("cosim", "--step", "0", check=False)
     assert result.returncode == 2
     assert result.stderr.startswith("gantrytau cosim: ") and "step" in result.stderr

@@ -49,7 +49,7 @@ def fmus(tmp_path_factory):
 
 
 class Pair:
-    """The controller and plant, coupled as fmu/master.py couples them (Jacobi, fixed step)."""
+    """The controller and plant, coupled as gantrytau/fmu/master.py couples them (Jacobi, fixed step)."""
 
     def __init__(self, folder, fmi, tmp_path, tag, initialize=True):
         self.fmi, self.slaves, self.vr, self.messages = fmi, {}, {}, []

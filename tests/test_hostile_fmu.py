@@ -446,7 +446,7 @@ def _compile(arguments):
 
 
 def _build_fuzzers(work: Path) -> dict:
-    """(model, fmi) -> (harness binary, resource folder): each FMU's sources as fmu/build.py
+    """(model, fmi) -> (harness binary, resource folder): each FMU's sources as gantrytau/fmu/build.py
     renders them (config.h included), with tests/c/fuzz_fmi.c."""
     rendered = {}
     for model, fmi in ALL:

@@ -1,7 +1,7 @@
 """Hostile input to the kinematics and the planner, both backends: every output is finite or the
 status is not ok, and ok means the answer satisfies its equations (the IK: all six link
 equations to 1e-9 m, by the independent numpy model of conftest.py). Inputs beyond the
-documented range (gantrytau/abi.py: MAX_LENGTH, MAX_ANGLE, PATH_MAX_RATE) are invalid_input,
+documented range (gantrytau/core/abi.py: MAX_LENGTH, MAX_ANGLE, PATH_MAX_RATE) are invalid_input,
 inputs within it never are. The three reproduced defects are regression tests here; the
 Hypothesis properties (marked `property`: short in the suite, long under `make property`) and the
 C fuzz harness (tests/c/fuzz_kinematics.c: a short run here, `make fuzz` for a long one) search

@@ -1,4 +1,4 @@
-"""Joint limits and collisions (gantrytau.geometry_limits, C gt_limits, gantrytau.limit_check).
+"""Joint limits and collisions (gantrytau.model.limits, C gt_limits, gantrytau.kinematics.limit_margins).
 
 Each kind of limit is found at a constructed pose and not at home, in C and Python alike; a
 solution within its limits has every margin positive; the margins are checked against an

@@ -213,7 +213,7 @@ def test_c_planner_refuses_what_python_refuses():
 
 
 def test_c_planner_equals_python_at_full_capacity():
-    """As many points as the planner holds (the capacity of gantrytau/abi.py), every other one a
+    """As many points as the planner holds (the capacity of gantrytau/core/abi.py), every other one a
     corner with a zone: the C's fixed arrays hold them all, and C and Python agree."""
     from gantrytau.path.c_planner import CTrajectory
 
@@ -228,7 +228,7 @@ def test_c_planner_equals_python_at_full_capacity():
 
 
 def test_path_file_bounds_lie_within_the_planners_range():
-    """A path file accepted by path_program is inside what both planners take (gantrytau/abi.py),
+    """A path file accepted by path_program is inside what both planners take (gantrytau/core/abi.py),
     so the file's messages come first and the planners' range checks are a second line."""
     from gantrytau.core import abi
     from gantrytau.path.program import BOUNDS

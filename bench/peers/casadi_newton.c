@@ -1,6 +1,6 @@
 /*
  * CasADi's own generated C (casadi_peers.c, written by bench/peers.py from the independent
- * CasADi derivation, derive/casadi_model.py, with CasADi's CSE) and what a CasADi user would
+ * CasADi derivation, gantrytau/derive/casadi_model.py, with CasADi's CSE) and what a CasADi user would
  * write around it:
  *   tracking IK: plain Newton in (beta, q3) on the D and E link equations (the residual and
  *   its 2x2 Jacobian in one generated function, evaluated once per iteration), from the pose

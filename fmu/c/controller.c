@@ -20,7 +20,7 @@ void model_reset(fmu_instance *m)
     m->model.beta = NAN;
 }
 
-/* The layout PathProgram.resource_text writes (gantrytau/path_program.py documents it). The
+/* The layout PathProgram.resource_text writes (gantrytau/path/program.py documents it). The
  * values are the planner's to check (gt_path_plan); the count only against the buffer. */
 static int read_program(FILE *handle, controller_program *program)
 {
@@ -157,7 +157,7 @@ fmu_status model_initialize(fmu_instance *m)
     double feedforward[5], error[5];
     gt_status status;
     int i;
-    /* Kv, feedforward, T_v, belt_ratio, lead and q_meas are in their ranges (fmu/variables.py):
+    /* Kv, feedforward, T_v, belt_ratio, lead and q_meas are in their ranges (gantrytau/fmu/variables.py):
      * the core refuses any other value when it is set */
     if (strchr(m->strings[FMU_STRING_path], '/') != NULL || strstr(m->strings[FMU_STRING_path], "..") != NULL) {
         fmu_log(m, FMU_ERROR, "path: \"%s\" must name a path program in the resources, not a file path",

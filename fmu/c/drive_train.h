@@ -1,5 +1,5 @@
 /* The drive train both FMUs share (motor -> belt -> ball screw), from their belt_ratio and lead
- * parameters; gantrytau/drive_train.py (DriveTrain.motor_speed_per_actuator_speed) is the same
+ * parameters; gantrytau/model/drive_train.py (DriveTrain.motor_speed_per_actuator_speed) is the same
  * in Python. */
 #ifndef GANTRYTAU_DRIVE_TRAIN_H
 #define GANTRYTAU_DRIVE_TRAIN_H

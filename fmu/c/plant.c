@@ -54,7 +54,7 @@ fmu_status model_initialize(fmu_instance *m)
 {
     int i;
     /* T_v, w_max, belt_ratio and lead are positive, q_start and w_cmd bounded: the core holds
-     * every parameter and input in its range (fmu/variables.py) */
+     * every parameter and input in its range (gantrytau/fmu/variables.py) */
     for (i = 0; i < 5; ++i) {
         m->reals[FMU_REAL_q + i] = m->reals[FMU_REAL_q_start + i];
         m->model.omega[i] = 0.0;

@@ -2,7 +2,7 @@
 
 No non-finite number is ever printed: a value that is (or rounds to) inf or nan, and SymPy's
 oo, -oo, zoo and nan, raise NonFiniteLiteral naming the value. The geometry checks
-(gantrytau/geometry.py, gantrytau/geometry_check.py) refuse such geometries first; this is the
+(gantrytau/model/geometry.py, gantrytau/derive/geometry_check.py) refuse such geometries first; this is the
 last line of defence, so that no `inf` (undeclared in C) or `nan` reaches generated code.
 """
 from __future__ import annotations

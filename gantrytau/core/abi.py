@@ -2,7 +2,7 @@
 functions, and the numerical settings both solvers share.
 
 `gantrytau regenerate` prints the C headers (generated/c/gantrytau.h, gantrytau_path.h) from
-this table, and the ctypes binding (gantrytau/c_backend.py) builds its structures and
+this table, and the ctypes binding (gantrytau/kinematics/c_backend.py) builds its structures and
 signatures from it, so the two cannot drift apart. The pure-Python solver reads its statuses
 and settings from here too. Change a capacity here, regenerate, and everything follows.
 """
@@ -405,7 +405,7 @@ parabolic blends in X, Y, Z, alpha, gamma. C99, no allocation, no I/O, bounded l
 plan lives in a caller-owned gt_path. The default planner ramps start, stop and fine points
 at a bounded acceleration, clips zones to half the shorter neighbouring segment, blends
 orientation with position and times pure turns by an orientation speed; seed_compatible
-evaluates Appendix C literally. gantrytau/planner.py is the same algorithm in Python.
+evaluates Appendix C literally. gantrytau/path/planner.py is the same algorithm in Python.
 
 Moves: X, Y, Z (m), alpha, gamma (rad), vel (mm/s), zone (mm), as the seed's moveL.""",
 }

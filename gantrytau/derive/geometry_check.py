@@ -1,6 +1,6 @@
 """Model-level checks of a geometry: what the kinematic model needs of the values together.
 
-`gantrytau.geometry` checks each value on its own when it loads (a finite number in a sane
+`gantrytau.model.geometry` checks each value on its own when it loads (a finite number in a sane
 range). A geometry can pass that and still describe no working machine: joints on top of each
 other, links too short to reach the platform, a triangle D, E that cannot fix beta, a home pose
 that is unreachable or singular. `check_geometry_model` finds these before anything is derived
@@ -24,7 +24,7 @@ The checks, in order, with their bounds (metres, radians):
    the W polynomial, seed eq. 2.42, with |beta| < pi/2 on the right-hand side of arm 3, and
    links A and B reaching their tracks there);
 6. home link lengths: the telescopic links there, q4 = |C| and q5 = |F|, within the sane link
-   range of `gantrytau.geometry` (10 mm to 20 m);
+   range of `gantrytau.model.geometry` (10 mm to 20 m);
 7. home conditioning: the condition number of the 5x5 Jacobian at the home solution, its angle
    columns divided by the platform radius (so that all five columns are m/m), at most
    MAX_HOME_CONDITION (100). The platform radius is half the largest side of the box around
@@ -37,7 +37,7 @@ The checks, in order, with their bounds (metres, radians):
 The model is evaluated here for the candidate geometry, not taken from generated code (which is
 not written yet): the W polynomial and the D, E equations in numpy (the joint coordinates are
 linear in (cos beta, sin beta), so every coefficient is a short product), the actuators, the
-six constraints and the 5x5 Jacobian by the CasADi derivation (`derive/casadi_model.py`). The
+six constraints and the 5x5 Jacobian by the CasADi derivation (`gantrytau/derive/casadi_model.py`). The
 roots of the W polynomial are found and polished by the solvers' own root finder
 (`kinematics/arm3.py`, `kinematics/roots.py`), so the check and the generated IK agree on which
 roots there are. The whole check takes about 0.2 s (most of it importing and building CasADi),

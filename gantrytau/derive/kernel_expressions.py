@@ -1,7 +1,7 @@
 """The expression kernels the generated code is made of: name, inputs, outputs.
 
 Each kernel is straight-line code (one CSE over all its outputs), and every output has a name
-(an index macro in C, a field in Python). The solvers (runtime/c/gantrytau.c, gantrytau/solver.py)
+(an index macro in C, a field in Python). The solvers (runtime/c/gantrytau.c, gantrytau/kinematics/python_twin.py)
 call them: the W polynomial (seed eq. 2.42), the arm-3 equations that polish each root
 (eq. 2.38-2.41), the actuators (eq. 2.47-2.51), the Jacobians (eq. 2.55 and its 5x5
 correction, NOTES erratum 8) and the constraints forward kinematics solves.

@@ -16,5 +16,5 @@ if not set(arguments.versions) <= {2, 3}:
     parser.error(f"FMI versions are 2 and 3, got {' '.join(map(str, arguments.versions))}")
 for path in build_all(arguments.out, versions=arguments.versions):
     print(f"wrote {path}")
-if 2 in arguments.versions:  # the system of the FMI 2 pair (fmu/ssp.py)
+if 2 in arguments.versions:  # the system of the FMI 2 pair (gantrytau/fmu/ssp.py)
     print(f"wrote {build_ssp(arguments.out)}")

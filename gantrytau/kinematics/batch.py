@@ -1,6 +1,6 @@
 """Kinematics over arrays of poses: the results as named numpy arrays, and the pure-Python
-backend's batches (loops over gantrytau.solver, the same answers as the C batch functions of
-gantrytau_batch.h, which gantrytau/c_backend.py binds).
+backend's batches (loops over gantrytau.kinematics.python_twin, the same answers as the C batch functions of
+gantrytau_batch.h, which gantrytau/kinematics/c_backend.py binds).
 
 Each result has `status` (N,) codes, `STATUS_NAMES[code]` their names (and `status_names()` the
 names per pose); where a pose failed, its numbers are zero.

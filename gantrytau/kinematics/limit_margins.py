@@ -1,8 +1,8 @@
 """The limit checks of an IK solution, in Python: the same algorithm, step for step, as C's
 gt_limits (runtime/c/gantrytau.c), over a generated kernels module's `joints` kernel and limit
-constants (derive/kernels.py).
+constants (gantrytau/derive/kernel_expressions.py).
 
-Limits in gantrytau.abi.LIMITS order: the actuator ranges q1..q5, the 12 joint cones, the 15
+Limits in gantrytau.core.abi.LIMITS order: the actuator ranges q1..q5, the 12 joint cones, the 15
 link pairs and the 6 links against the platform's hub. The first broken one is the solution's
 (status joint_limit before FIRST_COLLISION_LIMIT, collision from there); margins are positive
 inside, in m (ranges, clearances) or rad (cones).
@@ -18,7 +18,7 @@ NONE = -1
 class Marked(list):
     """Every solution of a pose as the solvers return it (gt_ik_all's): a list of the tuples
     (beta, q, mode) as before, and `marks`, the limit check's verdict on each: (limit, excess),
-    limit the first broken (a gantrytau.abi.LIMITS code; -1 none), excess by how much (0.0 when
+    limit the first broken (a gantrytau.core.abi.LIMITS code; -1 none), excess by how much (0.0 when
     none). One list per call: the marks cost no object per solution."""
 
     def __init__(self, solutions=(), marks=()):

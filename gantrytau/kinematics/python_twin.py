@@ -2,7 +2,7 @@
 (runtime/c/gantrytau.c), so the two can be held to each other; the readable reference, and the
 backend that needs no compiler.
 
-Statuses, links and numerical settings come from the interface table (gantrytau/abi.py), the
+Statuses, links and numerical settings come from the interface table (gantrytau/core/abi.py), the
 kernels and geometry constants from a generated kernels module: PythonSolver(kernels) solves the
 machine of any one (another geometry's, from render_all or `gantrytau generate`); the module-level
 functions are those of PythonSolver(gantrytau.generated.python.kernels), this geometry's.
@@ -438,7 +438,7 @@ class PythonSolver:
         return NOT_CONVERGED, zeros, FK_MAX_ITERATIONS
 
 
-# the module-level API (gantrytau.api's "python" backend): the solvers over this geometry's kernels
+# the module-level API (gantrytau.kinematics.api's "python" backend): the solvers over this geometry's kernels
 _DEFAULT = PythonSolver(kernels)
 arm3_roots = _DEFAULT.arm3_roots
 beta_roots = _DEFAULT.beta_roots

@@ -7,8 +7,8 @@ simplified (seed 2.2.1): three links L1, L2, L3 meet in one platform point P; ea
     Its parameters come from the geometry (SimplifiedParameters says which).
 general (seed 2.2.2): the real machine with C and F at their locked lengths, so alpha = gamma
     = 0; IK, FK from q1..q3 and the 3x3 Jacobian over the specialised kernels of
-    derive/kernels_3dof.py (generated/python/kernels_3dof.py), IK by the 5-DoF solver's algorithm
-    (gantrytau/solver.py: the same modes, statuses and branch policy).
+    gantrytau/derive/kernel_expressions_3dof.py (generated/python/kernels_3dof.py), IK by the 5-DoF solver's algorithm
+    (gantrytau/kinematics/python_twin.py: the same modes, statuses and branch policy).
 
 Results have the 5-DoF shapes (api.IKResult and friends) with q of length 3 (q1, q2, q3).
 """

@@ -7,7 +7,7 @@ what the file says.
 Loading checks each value on its own (cheap): a number, finite, and within a sane range for a
 machine of this kind (the bounds below; the message names the field). What the kinematic model
 needs of the values together (distinct joints, links that reach, a reachable and well
-conditioned home pose) is checked by `gantrytau.geometry_check`, which `gantrytau regenerate`
+conditioned home pose) is checked by `gantrytau.derive.geometry_check`, which `gantrytau regenerate`
 runs before it writes anything.
 
 The optional joint table (`[joints.NAME]`, seed section 2.1) lists every joint of the machine:

@@ -24,11 +24,11 @@ from fractions import Fraction
 
 from gantrytau.core.abi import FIRST_COLLISION_LIMIT, LIMIT_LABELS
 
-# the names of the limits, from the one table of them (gantrytau.abi.LIMITS)
+# the names of the limits, from the one table of them (gantrytau.core.abi.LIMITS)
 ACTUATOR_NAMES = tuple(LIMIT_LABELS[code] for code in range(5))
 LINK_LETTERS = ("A", "B", "C", "D", "E", "F")
 CONE_JOINTS = tuple(LIMIT_LABELS[code] for code in range(5, FIRST_COLLISION_LIMIT))
-ACTUATOR_RANGE_LIMIT = Fraction(100)   # m: every range within [-100, 100] (gantrytau.abi.MAX_LENGTH)
+ACTUATOR_RANGE_LIMIT = Fraction(100)   # m: every range within [-100, 100] (gantrytau.core.abi.MAX_LENGTH)
 RADIUS_LIMIT = Fraction(1)             # m: a link or hub radius in [0, 1]
 AXIS_MIN_NORM = Fraction(1, 1000)      # an axis needs a direction
 LINK_PAIRS = tuple(LIMIT_LABELS[code] for code in range(FIRST_COLLISION_LIMIT, FIRST_COLLISION_LIMIT + 15))
@@ -69,7 +69,7 @@ class Limits:
 
 @dataclass(frozen=True)
 class Reader:
-    """The geometry reader's own helpers (gantrytau.geometry), so that limits read as links do:
+    """The geometry reader's own helpers (gantrytau.model.geometry), so that limits read as links do:
     `error` the exception to raise; `number(value, field)` an exact finite number; `check_keys`;
     `source_note(value, field)` a checked source note; `sources(table, value_keys, prefix, what,
     check_one)` a source table with one note per value; `shown(value)` a value as messages show it."""

@@ -8,7 +8,7 @@ with Rx(a) = [[1, 0, 0], [0, ca, -sa], [0, sa, ca]], Rz(g) = [[cg, -sg, 0], [sg,
 and Ry(b) = [[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]]. Pose5 = (X, Y, Z, alpha, gamma) fixes alpha
 and gamma; beta is the angle links D and E allow (the W polynomial's roots). The SymPy model
 (`derive/symbolic_model.rotation`) and the generated kernels are the same product, and CasADi's
-(`derive/casadi_model.py`) is written apart on purpose, to be compared with them.
+(`gantrytau/derive/casadi_model.py`) is written apart on purpose, to be compared with them.
 """
 from __future__ import annotations
 

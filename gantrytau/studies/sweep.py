@@ -7,7 +7,7 @@ the packaged one), the parameters to vary (each a dotted path into the geometry'
 combination of the listed values, the first parameter slowest; `random`: `samples` points
 drawn uniformly from each parameter's range with numpy's generator seeded by `seed`, rounded to
 `round` decimals so that the geometry stays a short decimal, exact in the symbolic model), and
-the workspace to measure (`gantrytau.workspace`: alpha, gamma, resolution, bounds, mode).
+the workspace to measure (`gantrytau.studies.workspace`: alpha, gamma, resolution, bounds, mode).
 
 Each design point is the base geometry's TOML data with the parameters set. It is checked as
 `gantrytau regenerate` checks a geometry: `geometry_from_dict` (each value) and

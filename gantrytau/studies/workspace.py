@@ -14,7 +14,7 @@ smallest margin. A position that fails one orientation is not solved at the ones
 The figures at a position in the workspace:
 - condition number: np.linalg.cond of the 5x5 Jacobian dq/d(X, Y, Z, alpha, gamma), as it
   comes (m/m and m/rad columns, not rescaled); inf where that Jacobian is singular;
-- margin to the nearest limit, m: the smallest of the limit margins (gantrytau.abi.LIMIT_LABELS).
+- margin to the nearest limit, m: the smallest of the limit margins (gantrytau.core.abi.LIMIT_LABELS).
   Actuator ranges and collision clearances are already lengths. A cone margin (rad) is
   multiplied by its link's length (q4, q5 for C and F at that solution), which gives the arc
   its far end can still travel. Pairs in the geometry's `collision_exempt` are no limit and

@@ -24,7 +24,7 @@ TRACK_MARGIN = 0.25  # m beyond the outermost joint on each end of the drawn tra
 
 @dataclass(frozen=True)
 class Settings:
-    """The simulation settings the checks use (gantrytau/mujoco_check.py says why these)."""
+    """The simulation settings the checks use (gantrytau/viz/mujoco_verify.py says why these)."""
     timestep: float = 0.002
     iterations: int = 100
     tolerance: float = 1e-12

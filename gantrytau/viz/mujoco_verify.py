@@ -1,7 +1,7 @@
 """`gantrytau verify-mujoco`: this project's kinematics checked by a multibody engine nobody here
 wrote (MuJoCo), as the seed checked its Matlab against SimulationX (section 2.2.4).
 
-The model is gantrytau/mjcf.py's. Each check places the mechanism (carts, links, slides and
+The model is gantrytau/viz/mjcf.py's. Each check places the mechanism (carts, links, slides and
 platform where a configuration puts them), sets the position actuators to q, nudges the platform
 (1 mm along each axis and 1 mrad about a skew axis) so that staying put proves nothing, and lets
 MuJoCo settle the closed chain (its connect constraints and the actuators) until every velocity

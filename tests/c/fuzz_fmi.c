@@ -1,6 +1,6 @@
 /*
  * A deterministic random driver of one FMU's FMI entry points (FMI 2 or 3, either model),
- * linked directly with the FMU's C sources as fmu/build.py renders them, and built with
+ * linked directly with the FMU's C sources as gantrytau/fmu/build.py renders them, and built with
  * -fsanitize=address,undefined by tests/test_hostile_fmu.py:
  *
  *     gcc -std=c99 -g -O0|-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -DFUZZ_FMI=2|3
