@@ -13,9 +13,12 @@ if(identity_failed)
   message(FATAL_ERROR "packaging/prebuild.py identity failed")
 endif()
 
+# the translation units (gantrytau/machine/machine.py's RUNTIME_SOURCES; gantrytau.c includes its
+# parts, runtime/c/*.inc and gantrytau_internal.h), and all they include
 set(GANTRYTAU_SOURCES runtime/c/gantrytau.c runtime/c/gantrytau_path.c runtime/c/gantrytau_batch.c)
+file(GLOB GANTRYTAU_PARTS CONFIGURE_DEPENDS runtime/c/*.inc runtime/c/*.h)
 set(GANTRYTAU_HEADERS generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h
-                      generated/c/gantrytau_kernels.h)
+                      generated/c/gantrytau_kernels.h ${GANTRYTAU_PARTS})
 # configure again when a source changes: the library's name is their hash
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GANTRYTAU_SOURCES} ${GANTRYTAU_HEADERS})
 

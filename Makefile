@@ -57,12 +57,14 @@ check-generated: $(STAMP)
 ## static library + header for a real-time target, and the example program that uses it
 lib: build/lib/libgantrytau.a
 
-## the hand-written solvers (runtime/c) over the generated headers (generated/c)
+## the hand-written solvers (runtime/c: the translation units; gantrytau.c includes its parts,
+## runtime/c/*.inc and gantrytau_internal.h) over the generated headers (generated/c)
 C_RUNTIME := runtime/c/gantrytau.c runtime/c/gantrytau_path.c runtime/c/gantrytau_batch.c
+C_PARTS   := $(wildcard runtime/c/*.inc runtime/c/*.h)
 C_HEADERS := generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h \
              generated/c/gantrytau_kernels.h
 
-build/lib/libgantrytau.a: $(C_RUNTIME) $(C_HEADERS)
+build/lib/libgantrytau.a: $(C_RUNTIME) $(C_PARTS) $(C_HEADERS)
 	mkdir -p build/lib
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau.c -o build/lib/gantrytau.o
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau_path.c -o build/lib/gantrytau_path.o
@@ -108,7 +110,7 @@ FUZZ_COUNT ?=
 FUZZ_SEED ?= 1
 FMU_FUZZ_SEQUENCES ?= 100000
 .PHONY: fuzz
-fuzz: $(STAMP) tests/c/fuzz_kinematics.c $(C_RUNTIME) $(C_HEADERS)
+fuzz: $(STAMP) tests/c/fuzz_kinematics.c $(C_RUNTIME) $(C_PARTS) $(C_HEADERS)
 	mkdir -p build
 	$(CC) -std=c99 -g -O1 -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all \
 	  -fno-omit-frame-pointer -Igenerated/c tests/c/fuzz_kinematics.c $(C_RUNTIME) -lm -pthread -o build/fuzz_kinematics

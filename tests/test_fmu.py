@@ -13,6 +13,7 @@ import pytest
 
 from gantrytau.fmu.build import BINARY_DIR, build_all, fmu_path
 from gantrytau.fmu.master import cosimulate
+from gantrytau.machine.machine import RUNTIME_INCLUDES
 
 MODELS = ("GantryTauController", "GantryTauPlant")
 # what FMU2Slave and FMU3Slave look up (FMI.md): 34 and 75 functions
@@ -71,6 +72,7 @@ def test_layout_and_exported_symbols(fmus, model, fmi, tmp_path):
         assert binary in names and "modelDescription.xml" in names
         assert ("sources/buildDescription.xml" in names) == (fmi == 3)
         assert {"sources/gantrytau.c", "sources/gantrytau_path.c", "sources/config.h"} <= names
+        assert {f"sources/{name}" for name in RUNTIME_INCLUDES} <= names  # the parts gantrytau.c includes
         (tmp_path / "lib.so").write_bytes(archive.read(binary))
     exported = subprocess.run(["nm", "-D", "--defined-only", str(tmp_path / "lib.so")], capture_output=True,
                               text=True, check=True).stdout.split()

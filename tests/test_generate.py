@@ -169,14 +169,16 @@ def test_every_command_runs_on_the_folder_with_both_backends(machine):
 ROOT_PATHS = Path(__file__).resolve().parent.parent / "paths"
 
 
-@pytest.mark.parametrize("change", ["edit a source", "edit the geometry", "delete the library", "add a file"])
+@pytest.mark.parametrize("change", ["edit a source", "edit a part", "edit the geometry", "delete the library",
+                                    "add a file"])
 def test_a_folder_that_does_not_match_its_manifest_is_refused_naming_the_file(machine, tmp_path, change):
     from gantrytau.kinematics.api import Kinematics
     from gantrytau.machine.machine import MachineFolderError
 
     out = tmp_path / "machine"
     shutil.copytree(machine["out"], out)
-    named = {"edit a source": "src/gantrytau.c", "edit the geometry": "geometry.toml",
+    named = {"edit a source": "src/gantrytau.c", "edit a part": "src/gantrytau_roots.inc",
+             "edit the geometry": "geometry.toml",
              "delete the library": "lib/libgantrytau.so", "add a file": "src/extra.c"}[change]
     if change == "delete the library":
         (out / named).unlink()

@@ -8,13 +8,16 @@ from pathlib import Path
 
 import pytest
 
+from gantrytau.machine.machine import RUNTIME_INCLUDES, RUNTIME_SOURCES
+
 ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 KERNELS_HEADER = GENERATED / "c" / "gantrytau_kernels.h"
 RUNTIME = ROOT / "runtime" / "c"
-C_SOURCES = [RUNTIME / "gantrytau.c", RUNTIME / "gantrytau_path.c", RUNTIME / "gantrytau_batch.c"]
-C_FILES = C_SOURCES + sorted((GENERATED / "c").glob("*.h"))
+C_SOURCES = [RUNTIME / name for name in RUNTIME_SOURCES]
+C_FILES = C_SOURCES + [RUNTIME / name for name in RUNTIME_INCLUDES] + sorted((GENERATED / "c").glob("*.h"))
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wpedantic", "-Wshadow", "-O2"]
+COMPILERS = [cc for cc in ("gcc", "clang") if shutil.which(cc)]
 
 
 def _regenerate(destination: Path, hash_seed: str) -> None:
@@ -71,10 +74,23 @@ def test_op_counts_are_reported_and_small():
     assert counts["w_poly_coefficients"] < 300
 
 
+@pytest.mark.parametrize("defines", [[], ["-DGT_HAS_LIMITS=0"]], ids=["limits", "no-limits"])
+@pytest.mark.parametrize("compiler", COMPILERS)
 @pytest.mark.parametrize("source", C_SOURCES, ids=lambda p: p.name)
-def test_c_compiles_strictly(tmp_path, source):
-    subprocess.run(["gcc", *STRICT, "-I", str(GENERATED / "c"), "-c", str(source), "-o", str(tmp_path / "out.o")],
-                   check=True)
+def test_c_compiles_strictly(tmp_path, source, compiler, defines):
+    subprocess.run([compiler, *STRICT, *defines, "-I", str(GENERATED / "c"), "-c", str(source), "-o",
+                    str(tmp_path / "out.o")], check=True)
+
+
+def test_every_runtime_file_is_listed():
+    """Every file of runtime/c is a translation unit or included by one (RUNTIME_SOURCES,
+    RUNTIME_INCLUDES: hashed into the library's name, copied into machine folders and FMUs); and
+    gantrytau.c includes each of its parts."""
+    listed = {*RUNTIME_SOURCES, *RUNTIME_INCLUDES}
+    assert {p.name for p in RUNTIME.iterdir() if p.is_file()} == listed
+    unity = (RUNTIME / "gantrytau.c").read_text()
+    for name in RUNTIME_INCLUDES:
+        assert f'#include "{name}"' in unity, name
 
 
 @pytest.mark.parametrize("source", C_FILES, ids=lambda p: p.name)

@@ -29,12 +29,15 @@ from gantrytau.core.cpus import available_cpus
 from gantrytau.core.errors import UserError
 from gantrytau.kinematics.limit_margins import Marked, Refused
 from gantrytau.machine import default_kernels as kernels
-from gantrytau.machine.machine import check_same_geometry
+from gantrytau.machine.machine import (KERNELS_HEADER, PUBLIC_HEADERS, RUNTIME_INCLUDES, RUNTIME_SOURCES,
+                                       check_same_geometry)
 from gantrytau.path.program import PathProgram, PathProgramError
 
-SOURCES = ("runtime/c/gantrytau.c", "runtime/c/gantrytau_path.c", "runtime/c/gantrytau_batch.c")  # resource folders
-HEADERS = ("generated/c/gantrytau.h", "generated/c/gantrytau_path.h", "generated/c/gantrytau_batch.h",
-           "generated/c/gantrytau_kernels.h")
+# in the resource folders: the translation units, and all they include (the generated headers
+# first: their folder is the -I), every one of them hashed into the library's name
+SOURCES = tuple(f"runtime/c/{name}" for name in RUNTIME_SOURCES)
+HEADERS = (*(f"generated/c/{name}" for name in (*PUBLIC_HEADERS, KERNELS_HEADER)),
+           *(f"runtime/c/{name}" for name in RUNTIME_INCLUDES))
 
 
 def _resource(relative: str) -> Path:

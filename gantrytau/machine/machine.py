@@ -37,9 +37,19 @@ FORMAT = "gantrytau-machine 2"
 FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml", "kernels": "python/kernels.py",
                  "kernels_3dof": "python/kernels_3dof.py",
                  "library": "lib/libgantrytau.so", "fmu": "fmu"}
-FOLDER_SOURCES = ("src/gantrytau.c", "src/gantrytau_path.c", "src/gantrytau_batch.c")
-FOLDER_HEADERS = ("include/gantrytau.h", "include/gantrytau_path.h", "include/gantrytau_batch.h",
-                  "src/gantrytau_kernels.h")
+# The C of every machine, the one list the others derive from. The hand-written files (runtime/c;
+# a machine folder's src/): the translation units, and what gantrytau.c includes (its parts, one
+# unit: see there), copied and hashed with it but never compiled alone. The generated headers:
+# the public ones (a machine folder's include/) and the kernels (its src/).
+RUNTIME_SOURCES = ("gantrytau.c", "gantrytau_path.c", "gantrytau_batch.c")
+RUNTIME_INCLUDES = ("gantrytau_internal.h", "gantrytau_roots.inc", "gantrytau_arm3.inc", "gantrytau_limits.inc",
+                    "gantrytau_actuators.inc", "gantrytau_ik.inc", "gantrytau_jacobians.inc", "gantrytau_fk.inc")
+PUBLIC_HEADERS = ("gantrytau.h", "gantrytau_path.h", "gantrytau_batch.h")
+KERNELS_HEADER = "gantrytau_kernels.h"
+FOLDER_SOURCES = tuple(f"src/{name}" for name in RUNTIME_SOURCES)
+# everything the sources include; the first the folder's public headers (include/, the -I)
+FOLDER_HEADERS = (*(f"include/{name}" for name in PUBLIC_HEADERS), f"src/{KERNELS_HEADER}",
+                  *(f"src/{name}" for name in RUNTIME_INCLUDES))
 
 
 class GeometryMismatch(UserError):
@@ -80,8 +90,8 @@ class Machine:
     drive_train_file: Path
     kernels: ModuleType
     kernels_where: str
-    c_sources: tuple[Path, ...]      # the solvers and the planner
-    c_headers: tuple[Path, ...]      # gantrytau.h, gantrytau_path.h, gantrytau_kernels.h
+    c_sources: tuple[Path, ...]      # the translation units: the solvers, the planner, the batches
+    c_headers: tuple[Path, ...]      # what they include: the generated headers, gantrytau.c's parts
     library: Path | None             # compiled for this platform (None: the default machine's lookup)
     fmu_folder: Path | None          # its four FMUs (None: built on demand into the cache)
     folder: Path | None = None       # a machine folder's root

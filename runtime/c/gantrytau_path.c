@@ -129,17 +129,9 @@ static gt_status gt_path_fail(gt_path *path)
     return GT_INVALID_INPUT;
 }
 
-gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt_path_options *options, gt_path *path)
+/* Nothing planned: every count and time of the path zero. */
+static void gt_path_clear(gt_path *path)
 {
-    static const double rest[5] = { 0.0, 0.0, 0.0, 0.0, 0.0 };
-    /* the kept points (repeats of the pose before are skipped), their speed, zone, stop flag */
-    double points[GT_PATH_MAX_POINTS][5], vel[GT_PATH_MAX_POINTS], zone[GT_PATH_MAX_POINTS];
-    double duration[GT_PATH_MAX_POINTS], velocity[GT_PATH_MAX_POINTS][5], stop_blend[GT_PATH_MAX_POINTS];
-    int move_of[GT_PATH_MAX_POINTS], stop[GT_PATH_MAX_POINTS];
-    int n_points, n = 0, i, k, c;
-    double t = 0.0;
-
-    if (path == NULL) return GT_INVALID_INPUT;
     path->n_pieces = 0;
     path->total_time = 0.0;
     path->clipped_zones = path->slowed_moves = path->skipped_moves = 0;
@@ -147,6 +139,128 @@ gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt
     path->n_moves = 0;
     path->seed_compatible = 0;
     path->seed_tstep = 0.0;
+}
+
+/* The seed's plan (Appendix C's Tpoint and Tzone) of n_points points. */
+static gt_status gt_path_plan_seed(const double moves[][7], int n_moves, int n_points, double seed_tstep,
+                                   gt_path *path)
+{
+    int k, c;
+    if (!(seed_tstep >= 0.0 && seed_tstep <= GT_PATH_MAX_RATE)) return GT_INVALID_INPUT;
+    path->seed_compatible = 1;
+    path->seed_tstep = seed_tstep;
+    path->n_points = n_points;
+    for (k = 0; k < n_points; ++k) {
+        const double *p = gt_path_point(moves, n_moves, k);
+        for (c = 0; c < 5; ++c) path->tcp[k][c] = p[c];
+        path->tpoint[k] = 0.0;
+        path->tzone[k] = 0.0;
+    }
+    for (k = 0; k + 1 < n_points; ++k) {
+        const double *p = gt_path_point(moves, n_moves, k + 1);
+        /* Appendix C times a move by its length alone: one that only turns divides by zero */
+        if (gt_path_length(path->tcp[k], path->tcp[k + 1]) == 0.0) return GT_INVALID_INPUT;
+        path->tpoint[k + 1] = path->tpoint[k] + gt_path_length(path->tcp[k], path->tcp[k + 1]) / (p[5] * 0.001);
+        path->tzone[k + 1] = (k + 1 < n_points - 1) ? p[6] / p[5] : 0.0;
+    }
+    path->total_time = path->tpoint[n_points - 1];
+    return gt_path_check(path) ? GT_OK : gt_path_fail(path);
+}
+
+/* The points the default planner blends through: each point's pose, speed (m/s), zone (m), move
+ * and whether the path stops there, and per segment k (point k to k + 1) its duration, velocity
+ * and the half-width of a stop blend at its ends. */
+typedef struct {
+    double points[GT_PATH_MAX_POINTS][5], vel[GT_PATH_MAX_POINTS], zone[GT_PATH_MAX_POINTS];
+    double duration[GT_PATH_MAX_POINTS], velocity[GT_PATH_MAX_POINTS][5], stop_blend[GT_PATH_MAX_POINTS];
+    int move_of[GT_PATH_MAX_POINTS], stop[GT_PATH_MAX_POINTS];
+    int n;
+} gt_path_points;
+
+/* The kept points of n_points (a repeat of the pose before is skipped, and counted), and where
+ * the path stops: at its ends and at a zone of 0. */
+static void gt_path_keep_points(const double moves[][7], int n_moves, int n_points, gt_path_points *kept,
+                                gt_path *path)
+{
+    int n = 0, k, c;
+    for (k = 0; k < n_points; ++k) {
+        const double *p = gt_path_point(moves, n_moves, k);
+        if (n > 0 && gt_path_length(kept->points[n - 1], p) == 0.0 && gt_path_turn(kept->points[n - 1], p) == 0.0) {
+            ++path->skipped_moves;
+            continue;
+        }
+        for (c = 0; c < 5; ++c) kept->points[n][c] = p[c];
+        kept->vel[n] = p[5] * 0.001;   /* mm/s -> m/s */
+        kept->zone[n] = p[6] * 0.001;  /* mm -> m */
+        kept->move_of[n] = k % n_moves;
+        ++n;
+    }
+    for (k = 0; k < n; ++k) kept->stop[k] = (k == 0 || k == n - 1 || kept->zone[k] == 0.0);
+    kept->n = n;
+}
+
+/* Segment k runs from point k to k + 1 at the speed of point k + 1 (seed Appendix C), or slower
+ * where a stop blend would not fit in it (counted). */
+static void gt_path_time_segments(const gt_path_options *options, gt_path_points *kept, gt_path *path)
+{
+    int k, c;
+    for (k = 0; k + 1 < kept->n; ++k) {
+        const double length = gt_path_length(kept->points[k], kept->points[k + 1]);
+        const double turn = gt_path_turn(kept->points[k], kept->points[k + 1]);
+        const double reach = fmax(length / (2.0 * options->max_accel), turn / (2.0 * options->ori_accel));
+        double time = fmax(length / kept->vel[k + 1], turn / options->ori_speed);
+        /* a stop blend of half-width reach / time must fit in half the segment */
+        if ((kept->stop[k] || kept->stop[k + 1]) && time * time < 2.0 * reach) {
+            time = sqrt(2.0 * reach);
+            ++path->slowed_moves;
+        }
+        kept->duration[k] = time;
+        for (c = 0; c < 5; ++c) kept->velocity[k][c] = (kept->points[k + 1][c] - kept->points[k][c]) * (1.0 / time);
+        kept->stop_blend[k] = reach / time;
+    }
+}
+
+/* The pieces through the timed points: a rest at each stop and a move per segment, each piece's
+ * blend into the next (a zone clipped to half the shorter segment, counted); the total time. */
+static void gt_path_lay_pieces(const gt_path_points *kept, gt_path *path)
+{
+    static const double rest[5] = { 0.0, 0.0, 0.0, 0.0, 0.0 };
+    const int n = kept->n;
+    double t = 0.0;
+    int k;
+    for (k = 0; k + 1 < n; ++k) {
+        if (k == 0) {
+            gt_path_add(path, &t, kept->stop_blend[0], kept->points[0], rest, kept->move_of[0]);
+            path->blend[path->n_pieces - 1] = kept->stop_blend[0];
+        } else if (kept->stop[k]) {
+            path->blend[path->n_pieces - 1] = kept->stop_blend[k - 1];
+            gt_path_add(path, &t, kept->stop_blend[k - 1] + kept->stop_blend[k], kept->points[k], rest,
+                        kept->move_of[k]);
+            path->blend[path->n_pieces - 1] = kept->stop_blend[k];
+        } else {
+            double h = kept->zone[k] / kept->vel[k]; /* the seed's t' = zone / vel of the point */
+            const double limit = 0.5 * fmin(kept->duration[k - 1], kept->duration[k]);
+            if (h > limit) {
+                h = limit;
+                ++path->clipped_zones;
+            }
+            path->blend[path->n_pieces - 1] = h;
+        }
+        gt_path_add(path, &t, kept->duration[k], kept->points[k], kept->velocity[k], kept->move_of[k + 1]);
+    }
+    path->blend[path->n_pieces - 1] = kept->stop_blend[n - 2];
+    gt_path_add(path, &t, kept->stop_blend[n - 2], kept->points[n - 1], rest, kept->move_of[n - 1]);
+    path->blend[path->n_pieces - 1] = 0.0;
+    path->total_time = t;
+}
+
+gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt_path_options *options, gt_path *path)
+{
+    gt_path_points kept;
+    int n_points, i;
+
+    if (path == NULL) return GT_INVALID_INPUT;
+    gt_path_clear(path);
     if (moves == NULL || options == NULL || n_moves < 2 || loops < 1) return GT_INVALID_INPUT;
     if (!gt_path_rate(options->ori_speed, 0) || !gt_path_rate(options->ori_accel, 0)
         || !gt_path_rate(options->max_accel, 0)) {
@@ -162,84 +276,11 @@ gt_status gt_path_plan(const double moves[][7], int n_moves, int loops, const gt
         if (!gt_path_valid_move(moves[i], i > 0 || loops >= 2)) return GT_INVALID_INPUT;
     }
     path->n_moves = n_moves;
-
-    if (options->seed_compatible) {
-        /* Appendix C's Tpoint and Tzone */
-        if (!(options->seed_tstep >= 0.0 && options->seed_tstep <= GT_PATH_MAX_RATE)) return GT_INVALID_INPUT;
-        path->seed_compatible = 1;
-        path->seed_tstep = options->seed_tstep;
-        path->n_points = n_points;
-        for (k = 0; k < n_points; ++k) {
-            const double *p = gt_path_point(moves, n_moves, k);
-            for (c = 0; c < 5; ++c) path->tcp[k][c] = p[c];
-            path->tpoint[k] = 0.0;
-            path->tzone[k] = 0.0;
-        }
-        for (k = 0; k + 1 < n_points; ++k) {
-            const double *p = gt_path_point(moves, n_moves, k + 1);
-            /* Appendix C times a move by its length alone: one that only turns divides by zero */
-            if (gt_path_length(path->tcp[k], path->tcp[k + 1]) == 0.0) return GT_INVALID_INPUT;
-            path->tpoint[k + 1] = path->tpoint[k] + gt_path_length(path->tcp[k], path->tcp[k + 1]) / (p[5] * 0.001);
-            path->tzone[k + 1] = (k + 1 < n_points - 1) ? p[6] / p[5] : 0.0;
-        }
-        path->total_time = path->tpoint[n_points - 1];
-        return gt_path_check(path) ? GT_OK : gt_path_fail(path);
-    }
-
-    for (k = 0; k < n_points; ++k) {
-        const double *p = gt_path_point(moves, n_moves, k);
-        if (n > 0 && gt_path_length(points[n - 1], p) == 0.0 && gt_path_turn(points[n - 1], p) == 0.0) {
-            ++path->skipped_moves;
-            continue;
-        }
-        for (c = 0; c < 5; ++c) points[n][c] = p[c];
-        vel[n] = p[5] * 0.001;   /* mm/s -> m/s */
-        zone[n] = p[6] * 0.001;  /* mm -> m */
-        move_of[n] = k % n_moves;
-        ++n;
-    }
-    if (n < 2) return GT_INVALID_INPUT;
-    for (k = 0; k < n; ++k) stop[k] = (k == 0 || k == n - 1 || zone[k] == 0.0);
-
-    /* segment k runs from point k to k + 1 at the speed of point k + 1 (seed Appendix C) */
-    for (k = 0; k + 1 < n; ++k) {
-        const double length = gt_path_length(points[k], points[k + 1]);
-        const double turn = gt_path_turn(points[k], points[k + 1]);
-        const double reach = fmax(length / (2.0 * options->max_accel), turn / (2.0 * options->ori_accel));
-        double time = fmax(length / vel[k + 1], turn / options->ori_speed);
-        /* a stop blend of half-width reach / time must fit in half the segment */
-        if ((stop[k] || stop[k + 1]) && time * time < 2.0 * reach) {
-            time = sqrt(2.0 * reach);
-            ++path->slowed_moves;
-        }
-        duration[k] = time;
-        for (c = 0; c < 5; ++c) velocity[k][c] = (points[k + 1][c] - points[k][c]) * (1.0 / time);
-        stop_blend[k] = reach / time;
-    }
-
-    for (k = 0; k + 1 < n; ++k) {
-        if (k == 0) {
-            gt_path_add(path, &t, stop_blend[0], points[0], rest, move_of[0]);
-            path->blend[path->n_pieces - 1] = stop_blend[0];
-        } else if (stop[k]) {
-            path->blend[path->n_pieces - 1] = stop_blend[k - 1];
-            gt_path_add(path, &t, stop_blend[k - 1] + stop_blend[k], points[k], rest, move_of[k]);
-            path->blend[path->n_pieces - 1] = stop_blend[k];
-        } else {
-            double h = zone[k] / vel[k]; /* the seed's t' = zone / vel of the point */
-            const double limit = 0.5 * fmin(duration[k - 1], duration[k]);
-            if (h > limit) {
-                h = limit;
-                ++path->clipped_zones;
-            }
-            path->blend[path->n_pieces - 1] = h;
-        }
-        gt_path_add(path, &t, duration[k], points[k], velocity[k], move_of[k + 1]);
-    }
-    path->blend[path->n_pieces - 1] = stop_blend[n - 2];
-    gt_path_add(path, &t, stop_blend[n - 2], points[n - 1], rest, move_of[n - 1]);
-    path->blend[path->n_pieces - 1] = 0.0;
-    path->total_time = t;
+    if (options->seed_compatible) return gt_path_plan_seed(moves, n_moves, n_points, options->seed_tstep, path);
+    gt_path_keep_points(moves, n_moves, n_points, &kept, path);
+    if (kept.n < 2) return GT_INVALID_INPUT;
+    gt_path_time_segments(options, &kept, path);
+    gt_path_lay_pieces(&kept, path);
     return gt_path_check(path) ? GT_OK : gt_path_fail(path);
 }
 
