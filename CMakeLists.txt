@@ -19,16 +19,20 @@ set(GANTRYTAU_SOURCES runtime/c/gantrytau.c runtime/c/gantrytau_path.c runtime/c
 file(GLOB GANTRYTAU_PARTS CONFIGURE_DEPENDS runtime/c/*.inc runtime/c/*.h)
 set(GANTRYTAU_HEADERS generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h
                       generated/c/gantrytau_kernels.h ${GANTRYTAU_PARTS})
-# configure again when a source changes: the library's name is their hash
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GANTRYTAU_SOURCES} ${GANTRYTAU_HEADERS})
+# The flags that decide what the library computes: runtime/c/cflags.txt, the one list every
+# build of the library takes (its lines that begin with "-"). C_EXTENSIONS OFF, so that CMake's
+# own -std is c99 as well, not gnu99 (in which gcc fuses multiply-adds).
+set(GANTRYTAU_CFLAGS_FILE ${CMAKE_CURRENT_SOURCE_DIR}/runtime/c/cflags.txt)
+file(STRINGS ${GANTRYTAU_CFLAGS_FILE} GANTRYTAU_CFLAGS REGEX "^-")
+# configure again when a source or the flags change: the library's name is their hash
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GANTRYTAU_SOURCES} ${GANTRYTAU_HEADERS}
+             ${GANTRYTAU_CFLAGS_FILE})
 
 add_library(gantrytau_default SHARED ${GANTRYTAU_SOURCES})
 set_target_properties(gantrytau_default PROPERTIES OUTPUT_NAME gantrytau-${GANTRYTAU_IDENTITY} PREFIX lib
-                      C_STANDARD 99 C_STANDARD_REQUIRED ON)
+                      C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_include_directories(gantrytau_default PRIVATE generated/c)
-# no fused multiply-adds, as gantrytau/compiler.py's LIBRARY_CFLAGS: the C and the Python twin
-# round alike (C_STANDARD 99 compiles as gnu99, where gcc fuses wherever the machine has FMA)
-target_compile_options(gantrytau_default PRIVATE -O2 -ffp-contract=off -Wall -Wextra -Werror)
+target_compile_options(gantrytau_default PRIVATE ${GANTRYTAU_CFLAGS} -Wall -Wextra -Werror)
 set(THREADS_PREFER_PTHREAD_FLAG ON)
 find_package(Threads REQUIRED)
 target_link_libraries(gantrytau_default PRIVATE Threads::Threads)
@@ -46,7 +50,7 @@ file(GLOB_RECURSE FMU_INPUTS CONFIGURE_DEPENDS gantrytau/*.py fmu/c/*.c fmu/c/*.
      geometry/*.toml generated/geometry.toml)
 add_custom_command(OUTPUT ${FMU_FILES}
                    COMMAND ${CMAKE_COMMAND} -E env CC=${CMAKE_C_COMPILER} ${Python_EXECUTABLE} ${PREBUILD} fmus ${FMU_DIR}
-                   DEPENDS ${FMU_INPUTS} ${GANTRYTAU_SOURCES} ${GANTRYTAU_HEADERS} ${PREBUILD}
+                   DEPENDS ${FMU_INPUTS} ${GANTRYTAU_SOURCES} ${GANTRYTAU_HEADERS} ${GANTRYTAU_CFLAGS_FILE} ${PREBUILD}
                    COMMENT "the default machine's FMUs" VERBATIM)
 add_custom_target(default_fmus ALL DEPENDS ${FMU_FILES})
 install(FILES ${FMU_FILES} DESTINATION gantrytau/prebuilt/fmu)

@@ -4,7 +4,10 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CC     ?= gcc
-CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2 -ffp-contract=off
+# the flags that decide what the library computes: runtime/c/cflags.txt, the one list every build
+# of the library takes (its lines that begin with "-"); the warnings are this build's own
+LIBRARY_CFLAGS := $(shell grep '^-' runtime/c/cflags.txt)
+CFLAGS_STRICT := $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -Wpedantic -Wshadow
 
 .PHONY: venv demo test fmi-sim property regenerate check-generated lib example bench fmu dist install-check clean
 
@@ -64,7 +67,7 @@ C_PARTS   := $(wildcard runtime/c/*.inc runtime/c/*.h)
 C_HEADERS := generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h \
              generated/c/gantrytau_kernels.h
 
-build/lib/libgantrytau.a: $(C_RUNTIME) $(C_PARTS) $(C_HEADERS)
+build/lib/libgantrytau.a: $(C_RUNTIME) $(C_PARTS) $(C_HEADERS) runtime/c/cflags.txt
 	mkdir -p build/lib
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau.c -o build/lib/gantrytau.o
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau_path.c -o build/lib/gantrytau_path.o

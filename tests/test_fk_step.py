@@ -1,10 +1,7 @@
 """FK's Newton step in 3x3 blocks (C's gt_newton_step6, Python's solver._newton_step6): it solves
 what elimination solved, falls back to elimination where its blocks are ill conditioned, and the
-two twins give the same FK bit for bit."""
-import os
-import shutil
+two twins give the same FK bit for bit (with a compiler that would fuse: test_fused_multiply_add.py)."""
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -70,45 +67,3 @@ def test_c_and_python_fk_are_the_same_bit_for_bit(random_poses, c_kinematics, py
             assert (c.status, c.pose, c.iterations) == (python.status, python.pose, python.iterations), (pose, guess)
             solved += c.status == "ok"
     assert solved >= 1000  # of 1200: the far guesses may fail alike
-
-
-_FUSED_COMPARISON = """
-import numpy as np
-from gantrytau.api import Kinematics
-c, python = Kinematics("c"), Kinematics("python")
-rng = np.random.default_rng(11)
-differ = compared = 0
-while compared < 60:
-    pose = (rng.uniform(0.3, 1.9), rng.uniform(0.6, 1.0), rng.uniform(0.65, 1.2), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3))
-    solved = c.ik(pose)
-    if solved.status != "ok":
-        continue
-    s = solved.solutions[0]
-    guess = tuple(float(v) for v in np.array((*pose[:4], s.beta, pose[4])) + 0.05 * rng.uniform(-1, 1, 6))
-    a, b = c.fk(s.q, guess), python.fk(s.q, guess)
-    differ += (a.status, a.pose, a.iterations) != (b.status, b.pose, b.iterations)
-    compared += 1
-print(differ)
-"""
-
-
-def _has_fma() -> bool:
-    try:
-        return " fma " in Path("/proc/cpuinfo").read_text() + " "
-    except OSError:
-        return False
-
-
-@pytest.mark.skipif(shutil.which("clang") is None and shutil.which("clang-16") is None, reason="needs clang")
-@pytest.mark.skipif(not _has_fma(), reason="needs a CPU with fused multiply-adds")
-def test_the_twins_stay_the_same_bit_for_bit_with_a_compiler_that_would_fuse(tmp_path):
-    """clang with -march=native fuses a * b + c into one FMA by default (one rounding where the
-    Python twin rounds twice); the library's flags forbid it (-ffp-contract=off), so its FK is
-    still the Python twin's bit for bit. Without the flag, 60 of 60 warm FKs here differed."""
-    compiler = tmp_path / "cc"
-    compiler.write_text(f"#!/bin/sh\nexec {shutil.which('clang') or shutil.which('clang-16')} -march=native \"$@\"\n")
-    compiler.chmod(0o755)
-    environment = {**os.environ, "CC": str(compiler), "GANTRYTAU_CACHE": str(tmp_path / "cache")}
-    result = subprocess.run([sys.executable, "-c", _FUSED_COMPARISON], capture_output=True, text=True,
-                            env=environment, cwd=tmp_path, check=True)
-    assert result.stdout.split() == ["0"], result.stdout + result.stderr

@@ -84,9 +84,9 @@ def test_c_compiles_strictly(tmp_path, source, compiler, defines):
 
 def test_every_runtime_file_is_listed():
     """Every file of runtime/c is a translation unit or included by one (RUNTIME_SOURCES,
-    RUNTIME_INCLUDES: hashed into the library's name, copied into machine folders and FMUs); and
-    gantrytau.c includes each of its parts."""
-    listed = {*RUNTIME_SOURCES, *RUNTIME_INCLUDES}
+    RUNTIME_INCLUDES: hashed into the library's name, copied into machine folders and FMUs), or
+    the flags file; and gantrytau.c includes each of its parts."""
+    listed = {*RUNTIME_SOURCES, *RUNTIME_INCLUDES, "cflags.txt"}
     assert {p.name for p in RUNTIME.iterdir() if p.is_file()} == listed
     unity = (RUNTIME / "gantrytau.c").read_text()
     for name in RUNTIME_INCLUDES:

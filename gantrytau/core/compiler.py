@@ -4,15 +4,28 @@ from __future__ import annotations
 
 import os
 import subprocess
+from pathlib import Path
 
+from gantrytau.core import resources
 from gantrytau.core.errors import UserError
 
 
-# The kinematics library's flags (the C backend's, a machine folder's). -ffp-contract=off: a
-# compiler that fuses a * b + c into one FMA (clang by default, gcc outside ISO mode, wherever the
-# machine has FMA: aarch64, or x86 with -march) rounds once where the Python twin rounds twice,
-# and their results would no longer be the same bit for bit.
-LIBRARY_CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra", "-Werror")
+# The flags that decide what the kinematics library computes (-std=c99 -O2 -ffp-contract=off and
+# why): runtime/c/cflags.txt, the one list every build of the library takes (this module for the
+# C backend, a machine folder and the FMUs; CMakeLists.txt, a machine folder's rendered
+# CMakeLists.txt and the Makefile read the same file). A plain file rather than a Python
+# constant, so that CMake and make read it as it is.
+CFLAGS_FILE = resources.folder("runtime") / "c" / "cflags.txt"
+
+
+def read_cflags(path: Path = CFLAGS_FILE) -> tuple[str, ...]:
+    """The flags of a flags file: its lines that begin with "-" (the same rule as CMake's and make's)."""
+    return tuple(line.strip() for line in path.read_text(encoding="utf-8").splitlines() if line.startswith("-"))
+
+
+CFLAGS = read_cflags()
+# the C backend's and a machine folder's shared library: the flags, and the build's own (warnings)
+LIBRARY_CFLAGS = (*CFLAGS, "-fPIC", "-shared", "-pthread", "-Wall", "-Wextra", "-Werror")
 
 
 class CompilerMissing(UserError):

@@ -21,7 +21,7 @@ from pathlib import Path
 from gantrytau.codegen.literals import float_literal
 from gantrytau.codegen.templating import environment
 from gantrytau.core import resources
-from gantrytau.core.compiler import run_compiler
+from gantrytau.core.compiler import CFLAGS as LIBRARY_FLAGS, run_compiler
 from gantrytau.core.errors import UserError
 from gantrytau.core.files import write_atomically
 from gantrytau.machine.machine import KERNELS_HEADER, RUNTIME_INCLUDES, Machine, default_machine
@@ -34,7 +34,9 @@ BUILD = Path("build") / "fmu"   # `make fmu`, in the repository
 SHIPPED_PATHS = ("short_path", "long_path")
 BINARY_DIR = {2: "linux64", 3: "x86_64-linux"}
 WRAPPER = {2: "fmi2_wrapper.c", 3: "fmi3_wrapper.c"}
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror")
+# the library's flags (runtime/c/cflags.txt: the FMU's kinematics are the library's, bit for bit),
+# and the FMU binary's own
+CFLAGS = (*LIBRARY_FLAGS, "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror")
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 TOKEN_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
 

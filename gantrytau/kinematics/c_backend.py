@@ -24,7 +24,7 @@ import numpy as np
 
 from gantrytau.core import abi
 from gantrytau.core import resources
-from gantrytau.core.compiler import LIBRARY_CFLAGS, run_compiler
+from gantrytau.core.compiler import CFLAGS_FILE, LIBRARY_CFLAGS, run_compiler
 from gantrytau.core.cpus import available_cpus
 from gantrytau.core.errors import UserError
 from gantrytau.kinematics.limit_margins import Marked, Refused
@@ -100,11 +100,12 @@ UNLIMITED = ("-DGT_HAS_LIMITS=0",)
 
 
 def library_identity(sources=C_SOURCES, headers=C_HEADERS, defines=()) -> str:
-    """A hash of the C the library is compiled from (names and bytes, and any -D): its file name
-    carries it, so a changed source is never served by a library built before the change. The
-    wheel build (CMakeLists.txt) names the packaged library with the same hash."""
+    """A hash of the C the library is compiled from (names and bytes, and any -D) and of the flags
+    file: its file name carries it, so a changed source or flag is never served by a library built
+    before the change. The wheel build (CMakeLists.txt) names the packaged library with the same
+    hash. Not the compiler: a library is built once per identity, with whichever CC is set."""
     digest = hashlib.sha256()
-    for path in (*sources, *headers):
+    for path in (*sources, *headers, CFLAGS_FILE):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     for define in defines:  # none: the identity it always had
         digest.update(define.encode() + b"\0")
