@@ -4,7 +4,10 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CC     ?= gcc
-CFLAGS_STRICT := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -O2 -ffp-contract=off
+# the flags that decide what the library computes: runtime/c/cflags.txt, the one list every build
+# of the library takes (its lines that begin with "-"); the warnings are this build's own
+LIBRARY_CFLAGS := $(shell grep '^-' runtime/c/cflags.txt)
+CFLAGS_STRICT := $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -Wpedantic -Wshadow
 
 .PHONY: venv demo test fmi-sim property regenerate check-generated lib example bench fmu dist install-check clean
 
@@ -58,12 +61,14 @@ check-generated: $(STAMP)
 ## static library + header for a real-time target, and the example program that uses it
 lib: build/lib/libgantrytau.a
 
-## the hand-written solvers (runtime/c) over the generated headers (generated/c)
+## the hand-written solvers (runtime/c: the translation units; gantrytau.c includes its parts,
+## runtime/c/*.inc and gantrytau_internal.h) over the generated headers (generated/c)
 C_RUNTIME := runtime/c/gantrytau.c runtime/c/gantrytau_path.c runtime/c/gantrytau_batch.c
+C_PARTS   := $(wildcard runtime/c/*.inc runtime/c/*.h)
 C_HEADERS := generated/c/gantrytau.h generated/c/gantrytau_path.h generated/c/gantrytau_batch.h \
              generated/c/gantrytau_kernels.h
 
-build/lib/libgantrytau.a: $(C_RUNTIME) $(C_HEADERS)
+build/lib/libgantrytau.a: $(C_RUNTIME) $(C_PARTS) $(C_HEADERS) runtime/c/cflags.txt
 	mkdir -p build/lib
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau.c -o build/lib/gantrytau.o
 	$(CC) $(CFLAGS_STRICT) -Igenerated/c -c runtime/c/gantrytau_path.c -o build/lib/gantrytau_path.o
@@ -109,7 +114,7 @@ FUZZ_COUNT ?=
 FUZZ_SEED ?= 1
 FMU_FUZZ_SEQUENCES ?= 100000
 .PHONY: fuzz
-fuzz: $(STAMP) tests/c/fuzz_kinematics.c $(C_RUNTIME) $(C_HEADERS)
+fuzz: $(STAMP) tests/c/fuzz_kinematics.c $(C_RUNTIME) $(C_PARTS) $(C_HEADERS)
 	mkdir -p build
 	$(CC) -std=c99 -g -O1 -Wall -Wextra -Werror -fsanitize=address,undefined -fno-sanitize-recover=all \
 	  -fno-omit-frame-pointer -Igenerated/c tests/c/fuzz_kinematics.c $(C_RUNTIME) -lm -pthread -o build/fuzz_kinematics

@@ -21,10 +21,10 @@ from pathlib import Path
 from gantrytau.codegen.literals import float_literal
 from gantrytau.codegen.templating import environment
 from gantrytau.core import resources
-from gantrytau.core.compiler import run_compiler
+from gantrytau.core.compiler import CFLAGS as LIBRARY_FLAGS, run_compiler
 from gantrytau.core.errors import UserError
 from gantrytau.core.files import write_atomically
-from gantrytau.machine.machine import Machine, default_machine
+from gantrytau.machine.machine import KERNELS_HEADER, RUNTIME_INCLUDES, Machine, default_machine
 from gantrytau.path.program import PATHS, load_path_program
 
 from gantrytau.fmu.variables import UNITS, Model, Variable, controller_model, home_actuators, plant_model
@@ -34,7 +34,9 @@ BUILD = Path("build") / "fmu"   # `make fmu`, in the repository
 SHIPPED_PATHS = ("short_path", "long_path")
 BINARY_DIR = {2: "linux64", 3: "x86_64-linux"}
 WRAPPER = {2: "fmi2_wrapper.c", 3: "fmi3_wrapper.c"}
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror")
+# the library's flags (runtime/c/cflags.txt: the FMU's kinematics are the library's, bit for bit),
+# and the FMU binary's own
+CFLAGS = (*LIBRARY_FLAGS, "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror")
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 TOKEN_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
 
@@ -145,8 +147,10 @@ def _variable_context(model: Model):
     }
 
 
-# the machine's C an FMU compiles in: kinematics and planner (not the batch functions and their threads)
-FMU_KINEMATICS = ("gantrytau.c", "gantrytau_path.c", "gantrytau.h", "gantrytau_path.h", "gantrytau_kernels.h")
+# the machine's C an FMU compiles in: kinematics (with the parts gantrytau.c includes) and planner,
+# not the batch functions and their threads
+FMU_KINEMATICS = ("gantrytau.c", "gantrytau_path.c", *RUNTIME_INCLUDES, "gantrytau.h", "gantrytau_path.h",
+                  KERNELS_HEADER)
 
 
 def _sources(model: Model, fmi: int, machine: Machine) -> dict[str, bytes]:
