@@ -91,10 +91,10 @@ $(BENCH_STAMP): $(STAMP)
 ## speed of the generated C (medians; a benchmark, not a test), then every entry point beside its
 ## peers (bench/peers.py: bench/results.md, which the README includes)
 bench: $(BENCH_STAMP) build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c bench/bench_timing.h
-	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -pthread -o build/bench_kinematics
+	$(CC) $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -pthread -o build/bench_kinematics
 	./build/bench_kinematics
 	$(BIN)/python bench/emit_path_moves.py paths/long_path.toml build/long_path_moves.h
-	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -Ibuild/lib -Ibuild -Ibench bench/bench_path.c build/lib/libgantrytau.a -lm -pthread -o build/bench_path
+	$(CC) $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -Ibuild/lib -Ibuild -Ibench bench/bench_path.c build/lib/libgantrytau.a -lm -pthread -o build/bench_path
 	./build/bench_path
 	$(BIN)/python bench/op_counts.py
 	$(BIN)/python bench/geometry_check_time.py

@@ -39,6 +39,7 @@ import scipy_openblas32
 import sympy as sp
 from sympy.codegen.rewriting import create_expand_pow_optimization
 
+from gantrytau.core.compiler import LIBRARY_CFLAGS
 from gantrytau.kinematics.api import Kinematics
 from gantrytau.kinematics.c_backend import C_SOURCES, GENERATED_C
 from gantrytau.codegen.expressions import count_ops
@@ -151,7 +152,7 @@ def our_kernel_ops() -> dict[str, int]:
 # ---------------------------------------------------------------- the C harness
 
 def compile_c(arguments: list[str]) -> None:
-    built = subprocess.run(["gcc", "-std=c99", "-O2", *arguments], capture_output=True, text=True)
+    built = subprocess.run(["gcc", *LIBRARY_CFLAGS, *arguments], capture_output=True, text=True)
     if built.returncode != 0:
         sys.exit(f"bench/peers.py: the C harness does not build:\n{built.stderr}")
 

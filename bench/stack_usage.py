@@ -9,6 +9,7 @@ import tempfile
 from pathlib import Path
 
 from gantrytau.core import abi
+from gantrytau.core.compiler import LIBRARY_CFLAGS
 from gantrytau.kinematics.c_backend import C_SOURCES, GENERATED_C, STRUCTURES
 
 NODE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"\\]+)\\n[^"]*?\\n(\d+) bytes')
@@ -16,7 +17,7 @@ EDGE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
 
 
 def call_graph(folder: Path):
-    subprocess.run(["gcc", "-std=c99", "-O2", "-fcallgraph-info=su", "-I", str(GENERATED_C), "-c",
+    subprocess.run(["gcc", *LIBRARY_CFLAGS, "-fcallgraph-info=su", "-I", str(GENERATED_C), "-c",
                     *map(str, C_SOURCES)], cwd=folder, check=True)
     frames, calls = {}, {}
     for graph in sorted(folder.glob("*.ci")):
