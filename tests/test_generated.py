@@ -85,12 +85,15 @@ def test_c_compiles_strictly(tmp_path, source, compiler, defines):
 def test_every_runtime_file_is_listed():
     """Every file of runtime/c is a translation unit or included by one (RUNTIME_SOURCES,
     RUNTIME_INCLUDES: hashed into the library's name, copied into machine folders and FMUs), or
-    the flags file; and gantrytau.c includes each of its parts."""
+    the flags file; and each part is included by one translation unit (gantrytau.c its parts,
+    gantrytau_batch.c its threads)."""
     listed = {*RUNTIME_SOURCES, *RUNTIME_INCLUDES, "cflags.txt"}
     assert {p.name for p in RUNTIME.iterdir() if p.is_file()} == listed
-    unity = (RUNTIME / "gantrytau.c").read_text()
+    units = {name: (RUNTIME / name).read_text() for name in RUNTIME_SOURCES}
     for name in RUNTIME_INCLUDES:
-        assert f'#include "{name}"' in unity, name
+        including = [unit for unit, text in units.items() if f'#include "{name}"' in text]
+        assert len(including) == 1, (name, including)
+    assert '#include "gantrytau_threads.inc"' in units["gantrytau_batch.c"]
 
 
 @pytest.mark.parametrize("source", C_FILES, ids=lambda p: p.name)

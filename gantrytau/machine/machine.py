@@ -34,12 +34,14 @@ FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml",
                  "kernels_3dof": "python/kernels_3dof.py",
                  "library": "lib/libgantrytau.so", "fmu": "fmu"}
 # The C of every machine, the one list the others derive from. The hand-written files (runtime/c;
-# a machine folder's src/): the translation units, and what gantrytau.c includes (its parts, one
-# unit: see there), copied and hashed with it but never compiled alone. The generated headers:
+# a machine folder's src/): the translation units, and what they include (gantrytau.c's parts and
+# gantrytau_batch.c's threads, one unit each: see there), copied and hashed with them but never
+# compiled alone. The generated headers:
 # the public ones (a machine folder's include/) and the kernels (its src/).
 RUNTIME_SOURCES = ("gantrytau.c", "gantrytau_path.c", "gantrytau_batch.c")
 RUNTIME_INCLUDES = ("gantrytau_internal.h", "gantrytau_roots.inc", "gantrytau_arm3.inc", "gantrytau_limits.inc",
-                    "gantrytau_actuators.inc", "gantrytau_ik.inc", "gantrytau_jacobians.inc", "gantrytau_fk.inc")
+                    "gantrytau_actuators.inc", "gantrytau_ik.inc", "gantrytau_jacobians.inc", "gantrytau_fk.inc",
+                    "gantrytau_threads.inc")
 PUBLIC_HEADERS = ("gantrytau.h", "gantrytau_path.h", "gantrytau_batch.h")
 KERNELS_HEADER = "gantrytau_kernels.h"
 FOLDER_SOURCES = tuple(f"src/{name}" for name in RUNTIME_SOURCES)
