@@ -9,7 +9,7 @@ inside, in m (ranges, clearances) or rad (cones).
 """
 import math
 
-from gantrytau.core.abi import FIRST_COLLISION_LIMIT, LIMIT_COUNT, STATUS
+from gantrytau.core.abi import FIRST_COLLISION_LIMIT, LIMIT_COUNT, LIMITS, STATUS
 
 DOUBLE_MIN = 2.2250738585072014e-308
 NONE = -1
@@ -140,81 +140,116 @@ def check_limits(kernels, trig, q, with_margins=False, enforce=True):
     """(first broken limit or -1, its excess, margins or None) at a solution: trig the pose's
     kernel argument with the solution's beta, q its q1..q5. Without margins it stops at the first
     broken limit, as C does. enforce=False (as C's -DGT_HAS_LIMITS=0) checks nothing, but still
-    measures the margins when asked."""
+    measures the margins when asked. In C's steps (gt_limits): the actuator ranges, the joints'
+    cones, the link pairs, the links against the platform's hub."""
     margins = [0.0] * LIMIT_COUNT if with_margins else None
     first, excess = NONE, 0.0
     enforce = enforce and kernels.HAS_LIMITS > 0.0
     if not enforce and not with_margins:
         return first, excess, margins
+    first, excess = _range_limits(kernels, q, margins, first, excess)
+    if first >= 0 and margins is None:
+        return first, excess, margins
+    links = _Links(kernels.joints(trig, list(q)))
+    for step in (_cone_limits, _pair_limits):
+        first, excess = step(kernels, links, margins, first, excess)
+        if first >= 0 and margins is None:
+            return first, excess, margins
+    first, excess = _hub_limits(kernels, trig[:3], links, margins, first, excess)
+    if not enforce:  # measured, not enforced
+        return NONE, 0.0, margins
+    return first, excess, margins
+
+
+_FIRST_HUB_LIMIT = next(m.value for m in LIMITS if m.name == "collision_a_platform")  # after the 15 link pairs
+
+
+class _Links:
+    """The joints kernel's output as the checks read it (gt_links_from): each link's ends, its
+    vector u = Kp - Kb (the direction of its segment), u . u, and its bounding box."""
+
+    def __init__(self, out):
+        platform, base = out.platform_joints, out.base_joints
+        self.rotation = out.rotation
+        self.vectors = [[platform[3 * k + c] - base[3 * k + c] for c in range(3)] for k in range(6)]
+        self.lengths_squared = [_dot(u, u) for u in self.vectors]
+        self.low = [[min(platform[3 * k + c], base[3 * k + c]) for c in range(3)] for k in range(6)]
+        self.high = [[max(platform[3 * k + c], base[3 * k + c]) for c in range(3)] for k in range(6)]
+        self.ends = [(base[3 * k:3 * k + 3], platform[3 * k:3 * k + 3]) for k in range(6)]
+
+
+def _range_limits(kernels, q, margins, first, excess):
     for i in range(5):
         below, above = kernels.ACTUATOR_LOWER[i] - q[i], q[i] - kernels.ACTUATOR_UPPER[i]
-        if with_margins:
+        if margins is not None:
             margins[i] = -max(below, above)
         if first < 0 and (below > 0.0 or above > 0.0):
             first, excess = i, max(below, above)
-            if not with_margins:
-                return first, excess, margins
-    out = kernels.joints(trig, list(q))
-    platform, base, r = out.platform_joints, out.base_joints, out.rotation
-    # each link's vector u = Kp - Kb (the direction of its segment) and u . u, shared below
-    links = [[platform[3 * k + c] - base[3 * k + c] for c in range(3)] for k in range(6)]
-    lengths_squared = [_dot(u, u) for u in links]
-    low = [[min(platform[3 * k + c], base[3 * k + c]) for c in range(3)] for k in range(6)]
-    high = [[max(platform[3 * k + c], base[3 * k + c]) for c in range(3)] for k in range(6)]
+            if margins is None:
+                return first, excess
+    return first, excess
+
+
+def _cone_limits(kernels, links, margins, first, excess):
+    r = links.rotation
     for i in range(12):
         axis = kernels.CONE_AXES[3 * i:3 * i + 3]
-        u, uu = links[i % 6], lengths_squared[i % 6]
+        u, uu = links.vectors[i % 6], links.lengths_squared[i % 6]
         if i < 6:
             along = _dot(u, axis)
         else:  # the platform's axis turned with it, and the link seen from the platform joint: -u
             turned = [r[3 * row] * axis[0] + r[3 * row + 1] * axis[1] + r[3 * row + 2] * axis[2] for row in range(3)]
             along = -_dot(u, turned)
         broken = outside_cone(along, uu, kernels.CONE_MIN_COSINE[i])
-        if with_margins or (first < 0 and broken):
+        if margins is not None or (first < 0 and broken):
             cosine = along / math.sqrt(uu) if uu > DOUBLE_MIN else 1.0
             angle = math.acos(1.0 if cosine > 1.0 else (-1.0 if cosine < -1.0 else cosine))
-            if with_margins:
+            if margins is not None:
                 margins[5 + i] = kernels.CONE_MAX_ANGLE[i] - angle
             if first < 0 and broken:
                 first, excess = 5 + i, max(angle - kernels.CONE_MAX_ANGLE[i], 0.0)
-                if not with_margins:
-                    return first, excess, margins
-    item = FIRST_COLLISION_LIMIT
-    ends = [(base[3 * i:3 * i + 3], platform[3 * i:3 * i + 3]) for i in range(6)]
+                if margins is None:
+                    return first, excess
+    return first, excess
+
+
+def _pair_limits(kernels, links, margins, first, excess):
+    item, ends, vectors, squares = FIRST_COLLISION_LIMIT, links.ends, links.vectors, links.lengths_squared
     for i in range(6):
         for j in range(i + 1, 6):
             reach = kernels.LINK_RADIUS[i] + kernels.LINK_RADIUS[j]
             checked = kernels.PAIR_CHECKED[item - FIRST_COLLISION_LIMIT] > 0.0  # exempt pairs are only measured
             (b_i, _), (b_j, _) = ends[i], ends[j]
-            if not with_margins and (not checked
-                                     or extents_apart(low[i], high[i], low[j], high[j], reach)
-                                     or lines_apart(b_i, links[i], lengths_squared[i], b_j, links[j], lengths_squared[j],
-                                                    reach)
-                                     or segment_line_apart(b_i, links[i], lengths_squared[i], b_j, links[j], reach)):
+            if margins is None and (not checked
+                                    or extents_apart(links.low[i], links.high[i], links.low[j], links.high[j], reach)
+                                    or lines_apart(b_i, vectors[i], squares[i], b_j, vectors[j], squares[j], reach)
+                                    or segment_line_apart(b_i, vectors[i], squares[i], b_j, vectors[j], reach)):
                 item += 1
                 continue
             d2 = segment_distance_squared(*ends[i], *ends[j])
-            if with_margins:
+            if margins is not None:
                 margins[item] = math.sqrt(d2) - reach
             if first < 0 and checked and d2 < reach * reach:
                 first, excess = item, reach - math.sqrt(d2)
-                if not with_margins:
-                    return first, excess, margins
+                if margins is None:
+                    return first, excess
             item += 1
-    tcp = trig[:3]
+    return first, excess
+
+
+def _hub_limits(kernels, tcp, links, margins, first, excess):
+    item = _FIRST_HUB_LIMIT
     for i in range(6):
         reach = kernels.LINK_RADIUS[i] + kernels.PLATFORM_RADIUS
-        if not with_margins and point_apart(tcp, ends[i][0], links[i], lengths_squared[i], reach):
+        if margins is None and point_apart(tcp, links.ends[i][0], links.vectors[i], links.lengths_squared[i], reach):
             item += 1
             continue
-        d2 = point_segment_distance_squared(tcp, *ends[i])
-        if with_margins:
+        d2 = point_segment_distance_squared(tcp, *links.ends[i])
+        if margins is not None:
             margins[item] = math.sqrt(d2) - reach
         if first < 0 and d2 < reach * reach:
             first, excess = item, reach - math.sqrt(d2)
-            if not with_margins:
-                return first, excess, margins
+            if margins is None:
+                return first, excess
         item += 1
-    if not enforce:  # measured, not enforced
-        return NONE, 0.0, margins
-    return first, excess, margins
+    return first, excess
