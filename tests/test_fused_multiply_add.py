@@ -184,14 +184,15 @@ def test_a_machine_folder_built_by_a_fusing_compiler_is_its_python_twin(fusing_c
     compiles with $CC, and the one its CMake project builds with that compiler (the flags
     rendered into its CMakeLists.txt); the control, that project without -ffp-contract=off."""
     from gantrytau.machine.generate import generate_machine
-    from gantrytau.machine.machine import load_machine
+    from gantrytau.kinematics.backends import python_solver
+    from gantrytau.machine.folder import load_machine
 
     geometry_file = tmp_path / "longer.toml"
     geometry_file.write_text(DEFAULT_GEOMETRY_FILE.read_text().replace("length = 1.25", "length = 1.26"))
     out = tmp_path / "machine"
     generate_machine(geometry_file, out, fmus=False)
     machine = load_machine(out)
-    twin, geometry_hash = machine.python_solver(), machine.kernels.GEOMETRY_HASH
+    twin, geometry_hash = python_solver(machine), machine.kernels.GEOMETRY_HASH
     assert geometry_hash != default_kernels.GEOMETRY_HASH
 
     generated = _load(out / "lib" / "libgantrytau.so", geometry_hash)

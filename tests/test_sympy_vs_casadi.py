@@ -53,7 +53,7 @@ def test_arm3_coefficients_give_links_d_and_e_at_every_beta(random_poses, sympy_
     d, e = "ABCDEF".index("D"), "ABCDEF".index("E")
 
     def phi(pose, beta, s):
-        return np.ravel(casadi_model["phi"]((*pose[:4], beta, pose[4]), [0.0, 0.0, pose[0] + s, 0.0, 0.0]))
+        return np.asarray(casadi_model["phi"]((*pose[:4], beta, pose[4]), [0.0, 0.0, pose[0] + s, 0.0, 0.0])).ravel()
 
     def x(pose, beta):
         return (phi(pose, beta, 0.0) + 1.0 - phi(pose, beta, 1.0)) / 2.0
@@ -81,7 +81,7 @@ def test_actuators_and_jacobians_agree(random_poses, c_kinematics, sympy_model, 
         for s in c_kinematics.ik(pose, all_solutions=True).solutions:
             signs = [1.0 if s.mode[i] == "1" else -1.0 for i in range(3)]
             trig = _trig(pose, s.beta)
-            q_casadi = np.ravel(casadi_model["actuators"](pose, s.beta, signs))
+            q_casadi = np.asarray(casadi_model["actuators"](pose, s.beta, signs)).ravel()
             q1, q2, q4, q5, _, _ = sympy_model["actuators"](*trig, signs[0], signs[1], s.q[2])
             worst["q"] = max(worst["q"], _relative([q1, q2, s.q[2], q4, q5], q_casadi))
             values = sympy_model["jacobians"](*trig, *s.q)
