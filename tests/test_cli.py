@@ -252,3 +252,69 @@ def test_the_machine_option_goes_before_or_after_the_subcommand(tmp_path):
     # after the subcommand it wins over the one before it
     both = run("--machine", HOME[0], "info", "--machine", missing, check=False)
     assert both.stderr == after.stderr
+
+
+def _subcommands():
+    import argparse
+
+    parser = cli.build_parser()
+    return next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
+
+
+def test_every_option_says_what_it_does():
+    missing = [(name, action.option_strings) for name, command in _subcommands().items()
+               for action in command._actions if action.option_strings and not action.help]
+    assert missing == []
+
+
+def test_the_same_thing_has_the_same_option_in_every_command():
+    """--out names what a command writes (--output stays, an alias); every command that writes or
+    reports something has --json."""
+    for name, command in _subcommands().items():
+        options = {o for a in command._actions for o in a.option_strings}
+        assert "--output" not in options or "--out" in options, name
+        if name not in ("animate", "verify-mujoco", "demo", "sweep"):
+            assert "--json" in options or name in ("demo",), name
+    assert run("regenerate", "--help").stdout.count("--out") >= 1
+
+
+def test_fk_guess_shows_its_values_once():
+    usage = run("fk", "--help").stdout
+    assert "--guess V [V ...]" in usage and usage.count("ALPHA BETA GAMMA") == 1
+
+
+def test_plan_json_and_the_files_it_wrote(tmp_path):
+    csv_file, plot = tmp_path / "short.csv", tmp_path / "short.png"
+    out = json.loads(run("plan", PATHS / "short_path.toml", "--dt", "0.05", "--csv", csv_file, "--plot", plot,
+                         "--json").stdout)
+    assert out["ok"] is True and out["path"] == "short_path.toml" and out["wrote"] == [str(csv_file), str(plot)]
+    assert out["samples"] == len(csv_file.read_text().splitlines()) - 1 and out["dt_s"] == 0.05
+    assert len(out["peak_speeds_m_s"]) == len(out["speed_limits_m_s"]) == 5 and math.isfinite(out["total_time_s"])
+    text = run("plan", PATHS / "short_path.toml", "--dt", "0.05", "--csv", csv_file).stdout
+    assert f"wrote {csv_file}" in text and "total time" in text
+
+
+def test_mjcf_json_and_regenerate_out(tmp_path):
+    out = json.loads(run("mjcf", "--out", tmp_path / "robot.xml", "--json").stdout)
+    assert out == {"wrote": str(tmp_path / "robot.xml")} and (tmp_path / "robot.xml").stat().st_size > 1000
+    refused = run("regenerate", "--out", tmp_path / "robot.xml", check=False)
+    assert refused.returncode == 2 and f"--output {tmp_path / 'robot.xml'}: not a folder" in refused.stderr
+
+
+def test_a_cosimulation_that_misses_by_far_says_so():
+    result = run("cosim", "--param", "Kv=0.5", "--feedforward", "0", "--step", "0.01", check=False)
+    assert result.returncode == 0
+    assert "warning: the TCP strays" in result.stderr and "mm from the path" in result.stderr
+    assert "warning" not in run("cosim", "--step", "0.01").stderr
+
+
+def test_ik_all_shows_the_usable_solutions_first():
+    pose = ("1.2", "0.8", "1.0", "0.2", "0.6")   # seed Simulation 2: 16 solutions, one usable
+    lines = run("ik", *pose, "--all").stdout.splitlines()[1:]
+    solutions = json.loads(run("ik", *pose, "--all", "--json").stdout)["solutions"]
+    usable = [s for s in solutions if s.get("limit") is None]
+    assert len(lines) == len(solutions) == 16 and len(usable) == 1
+    assert "past" not in lines[0] and all("past" in line for line in lines[1:])
+    assert f"beta={usable[0]['beta']:+.6f}" in lines[0] and f"mode {usable[0]['mode']}" in lines[0]
+    # the JSON keeps the API's order: the usable one is not first there
+    assert solutions[0].get("limit") is not None

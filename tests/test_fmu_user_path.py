@@ -2,8 +2,12 @@
 user's path program built in, the controller's default, its length their default experiment."""
 from __future__ import annotations
 
+import contextlib
+import io
+import json
 import shutil
 import zipfile
+from pathlib import Path
 
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -11,14 +15,27 @@ from fmpy import read_model_description, simulate_fmu
 from gantrytau.cli import main
 from gantrytau.path.program import PATHS
 
+FMU_JSON: dict = {}  # what the fixture's `gantrytau fmu --json` printed
+
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     folder = tmp_path_factory.mktemp("user_fmu")
     program = folder / "my_long.toml"
     shutil.copy(PATHS / "long_path.toml", program)
-    assert main(["fmu", "--path", str(program), "--out", str(folder / "out")]) == 0
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["fmu", "--path", str(program), "--out", str(folder / "out"), "--json"]) == 0
+    FMU_JSON.update(json.loads(printed.getvalue()))
     return folder / "out"
+
+
+def test_fmu_json_says_what_it_wrote(built):
+    summary = FMU_JSON
+    assert (summary["out"], summary["path"]) == (str(built), "my_long") and 99.0 < summary["total_time_s"] < 99.2
+    names = [f"GantryTau{m}-fmi{v}.fmu" for m in ("Controller", "Plant") for v in (2, 3)] + ["GantryTau.ssp"]
+    assert sorted(Path(f).name for f in summary["wrote"]) == sorted(names)
+    assert all(Path(f).parent == built for f in summary["wrote"])
 
 
 @pytest.mark.parametrize("fmi", (2, 3))

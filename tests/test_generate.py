@@ -35,11 +35,20 @@ def machine(tmp_path_factory):
     geometry_file = folder / "longer.toml"
     geometry_file.write_text(DEFAULT_GEOMETRY_FILE.read_text().replace("length = 1.25", "length = 1.26"))
     out, prefix = folder / "machine", folder / "prefix"
-    run(sys.executable, "-m", "gantrytau.cli", "generate", "--geometry", geometry_file, "--out", out)
+    summary = json.loads(run(sys.executable, "-m", "gantrytau.cli", "generate", "--geometry", geometry_file, "--out", out,
+                             "--json").stdout)
     run("cmake", "-S", out, "-B", folder / "build", "-DCMAKE_BUILD_TYPE=Release")
     run("cmake", "--build", folder / "build")
     run("cmake", "--install", folder / "build", "--prefix", prefix)
-    return {"folder": folder, "out": out, "prefix": prefix, "geometry": load_geometry(geometry_file)}
+    return {"folder": folder, "out": out, "prefix": prefix, "geometry": load_geometry(geometry_file), "summary": summary}
+
+
+def test_generate_json_says_what_it_wrote(machine):
+    summary, manifest = machine["summary"], json.loads((machine["out"] / "manifest.json").read_text())
+    assert set(summary) == {"out", "geometry_file", "geometry_hash", "files", "toolchain"}
+    assert summary["out"] == str(machine["out"]) and summary["geometry_hash"] == machine["geometry"].content_hash()
+    assert summary["files"] == sorted(manifest["files"]) and "src/gantrytau.c" in summary["files"]
+    assert summary["toolchain"] == manifest["toolchain"] and summary["geometry_file"] == manifest["geometry_file"]
 
 
 def _solution(output: str):

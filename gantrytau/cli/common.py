@@ -59,7 +59,8 @@ def print_ik_text(result, prefix: str = "") -> None:
     if result.limit:
         line += f": past {limit_text(result.limit, result.excess)}"
     print(line)
-    for s in result.solutions:
+    # the usable solutions first, each group in the API's order (--json keeps that order)
+    for s in sorted(result.solutions, key=lambda s: bool(s.limit)):
         q = "  ".join(f"q{i + 1}={v:+.6f}" for i, v in enumerate(s.q))
         past = f"  past {limit_text(s.limit, s.excess)}" if s.limit else ""
         print(f"  mode {s.mode}  beta={s.beta:+.6f} rad  {q} m{past}")

@@ -17,6 +17,7 @@ def _three_dof(args):
         return General3DoF(general_3dof(machine).kernels, limits=False)
     return general_3dof(machine)
 
+
 def cmd_ik_3dof(args) -> int:
     if args.input:
         raise UsageError("--dof 3 solves one pose X Y Z; --input streams 5-DoF poses")
@@ -34,6 +35,7 @@ def cmd_ik_3dof(args) -> int:
     else:
         print_ik_text(result)
     return 0 if result.status == "ok" else EXIT_NOT_SOLVED
+
 
 def cmd_ik(args) -> int:
     if args.dof == 3:
@@ -64,6 +66,7 @@ def cmd_ik(args) -> int:
         print_ik_text(result)
     return 0 if result.status == "ok" else EXIT_NOT_SOLVED
 
+
 def cmd_jacobian_3dof(args) -> int:
     if len(args.values) != 3:
         raise UsageError("jacobian --dof 3 takes X Y Z (m)")
@@ -77,6 +80,7 @@ def cmd_jacobian_3dof(args) -> int:
     for row in result.j3x3:
         print("  " + " ".join(f"{v:+.6f}" for v in row))
     return status
+
 
 def cmd_jacobian(args) -> int:
     if args.dof == 3:
@@ -97,6 +101,7 @@ def cmd_jacobian(args) -> int:
             print("  " + " ".join(f"{v:+.6f}" for v in row))
     return status
 
+
 def cmd_fk_3dof(args) -> int:
     if len(args.values) != 3:
         raise UsageError("fk --dof 3 takes Q1 Q2 Q3 (m)")
@@ -109,6 +114,7 @@ def cmd_fk_3dof(args) -> int:
         print(f"status {result.status} after {result.iterations} iterations: pose (X,Y,Z) = "
               + ", ".join(f"{v:.9f}" for v in result.pose) + f", beta = {result.beta:.9f}")
     return 0 if result.status == "ok" else EXIT_NOT_SOLVED
+
 
 def cmd_fk(args) -> int:
     if args.dof == 3:
@@ -153,7 +159,7 @@ def register_ik(sub) -> None:
     ik.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
     ik.add_argument("--near-beta", type=number_argument, default=None, help="track: the root nearest this beta (rad)")
     ik.add_argument("--all", action="store_true", help="every real solution")
-    ik.add_argument("--json", action="store_true")
+    ik.add_argument("--json", action="store_true", help="print the result as JSON (one object per line with --input)")
     _dof(ik)
     _no_limits(ik)
     ik.add_argument("--model", choices=("general", "simplified"), default="general",
@@ -166,9 +172,9 @@ def register_ik(sub) -> None:
 def register_jacobian(sub) -> None:
     jac = sub.add_parser("jacobian", help="the 5x5 and 5x6 inverse Jacobians at a pose")
     jac.add_argument("values", nargs="*", type=number_argument, metavar="X Y Z ALPHA GAMMA")
-    jac.add_argument("--mode", default="000")
-    jac.add_argument("--near-beta", type=number_argument, default=None)
-    jac.add_argument("--json", action="store_true")
+    jac.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
+    jac.add_argument("--near-beta", type=number_argument, default=None, help="track: the root nearest this beta (rad)")
+    jac.add_argument("--json", action="store_true", help="print the Jacobians as JSON")
     _dof(jac)
     _no_limits(jac)
     _backend_5dof(jac)
@@ -178,9 +184,9 @@ def register_jacobian(sub) -> None:
 def register_fk(sub) -> None:
     fk = sub.add_parser("fk", help="forward kinematics from q1..q5")
     fk.add_argument("values", nargs="*", type=number_argument, metavar="Q1 Q2 Q3 Q4 Q5")
-    fk.add_argument("--guess", nargs="+", type=number_argument, default=None, metavar="X Y Z ALPHA BETA GAMMA",
-                    help="start here (default: the home pose); with --dof 3: X Y Z BETA")
-    fk.add_argument("--json", action="store_true")
+    fk.add_argument("--guess", nargs="+", type=number_argument, default=None, metavar="V",
+                    help="start here: X Y Z ALPHA BETA GAMMA (m, rad; default the home pose); with --dof 3: X Y Z BETA")
+    fk.add_argument("--json", action="store_true", help="print the result as JSON")
     _dof(fk)
     _backend_5dof(fk)
     fk.set_defaults(run=cmd_fk)

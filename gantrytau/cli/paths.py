@@ -16,6 +16,10 @@ from gantrytau.path.program import PATHS
 if TYPE_CHECKING:
     from gantrytau.fmu.master import CosimResult
 
+# a co-simulation whose tool strays this far (m) is not following its path: the shipped FMUs
+# keep to 11 um on the long path, 1 mm without feed-forward
+FAR_OFF_TCP_ERROR = 0.01
+
 # the FMUs, the pictures and MuJoCo are imported by the commands that use them, so that a
 # command starts in the time its own work needs (matplotlib, fmpy and MuJoCo take seconds)
 
@@ -30,6 +34,7 @@ def _print_check(planned: PlannedPath) -> int:
           "nothing written", file=sys.stderr)
     return 1
 
+
 def _print_plan_summary(planned: PlannedPath, dt: float) -> None:
     report = planned.report
     clipped = sum("clipped" in w for w in planned.trajectory.warnings)
@@ -39,16 +44,34 @@ def _print_plan_summary(planned: PlannedPath, dt: float) -> None:
     for name, peak, limit in zip(("q1", "q2", "q3", "q4", "q5"), report.peak_speeds, report.speed_limits):
         print(f"  {name}: {peak:.4f} ({100.0 * peak / limit:.1f} % of {limit:.3f})")
 
+
+def plan_summary(planned: PlannedPath, dt: float, wrote: list[str]) -> dict:
+    """What `plan --json` prints: the check's verdict and figures, and the files written."""
+    report = planned.report
+    return {"path": planned.program.name, "ok": report.ok, "failure": report.failure, "dt_s": dt,
+            "total_time_s": report.total_time, "samples": report.samples,
+            "clipped_zones": sum("clipped" in w for w in planned.trajectory.warnings),
+            "peak_speeds_m_s": list(report.peak_speeds), "speed_limits_m_s": list(report.speed_limits),
+            "warnings": list(planned.trajectory.warnings), "wrote": wrote}
+
+
 def cmd_plan(args) -> int:
     # checked here, before the path file is read, so that the message names the option
     if not (args.dt > 0.0 and math.isfinite(args.dt)):
         raise UsageError(f"--dt must be a positive number of seconds, got {args.dt}")
     planned = plan_and_check(args.pathfile, dt=args.dt, seed_compatible=args.seed_compatible,
                              backend=args.backend, csv=args.csv, plot=args.plot, machine=args.machine)
+    wrote = [str(f) for f in (args.csv, args.plot) if f and planned.report.ok]
+    if args.json:
+        print(dump(plan_summary(planned, args.dt, wrote)))
+        return 0 if planned.report.ok else 1
     status = _print_check(planned)
-    if status == 0 and not args.csv:  # with a CSV the file is the answer
+    if status == 0:
         _print_plan_summary(planned, args.dt)
+    for name in wrote:
+        print(f"wrote {name}")
     return status
+
 
 def _print_cosim(result: CosimResult, as_json: bool) -> int:
     """The summary on stdout; the exit status (1: an FMU ended in error)."""
@@ -60,10 +83,15 @@ def _print_cosim(result: CosimResult, as_json: bool) -> int:
               f"max TCP error {1e6 * summary['max_tcp_error_m']:.3f} um, RMS {1e6 * summary['rms_tcp_error_m']:.3f} um; "
               f"{summary['sim_time_s']:.1f} s simulated in {summary['wall_time_s']:.2f} s "
               f"({summary['realtime_factor']:.0f}x real time)")
+    if summary["max_tcp_error_m"] > FAR_OFF_TCP_ERROR:
+        print(f"warning: the TCP strays {1e3 * summary['max_tcp_error_m']:.1f} mm from the path (more than "
+              f"{1e3 * FAR_OFF_TCP_ERROR:g} mm): the plant does not follow the controller; check --param and the "
+              "feed-forward", file=sys.stderr)
     if result.final_status != (0, 0):
         print(f"gantrytau cosim: the FMUs ended with status {result.final_status} (controller, plant)", file=sys.stderr)
         return 1
     return 0
+
 
 def _params(pairs) -> dict[str, str]:
     params = {}
@@ -74,12 +102,19 @@ def _params(pairs) -> dict[str, str]:
         params[name] = value
     return params
 
+
 def cmd_cosim(args) -> int:
     from gantrytau.fmu.master import cosimulate_path
 
     result = cosimulate_path(args.pathfile, step=args.step, fmi=args.fmi, feedforward=args.feedforward,
                              csv=args.csv, plot=args.plot, machine=args.machine, params=_params(args.param))
-    return _print_cosim(result, as_json=args.json)
+    status = _print_cosim(result, as_json=args.json)
+    if not args.json:
+        for name in (args.csv, args.plot):
+            if name:
+                print(f"wrote {name}")
+    return status
+
 
 def _print_seed_poses(kinematics) -> None:
     """IK, J5x5 and FK back of each of the seed's test poses."""
@@ -97,6 +132,7 @@ def _print_seed_poses(kinematics) -> None:
         error = max(abs(a - b) for a, b in zip(fk.pose, (*pose[:4], result.solutions[0].beta, pose[4])))
         print(f"  FK from these q: {fk.status} in {fk.iterations} iterations, "
               f"max deviation from the pose {error:.2e}")
+
 
 def cmd_demo(args) -> int:
     from gantrytau.fmu.master import cosimulate_path
@@ -154,9 +190,11 @@ def register_plan(sub) -> None:
     plan_parser = sub.add_parser("plan", help="plan a path program, check it through the IK, write CSV / plot")
     plan_parser.add_argument("pathfile", metavar="PATHFILE")
     plan_parser.add_argument("--dt", type=number_argument, default=0.01, help="sampling (control) period, s (default 0.01)")
-    plan_parser.add_argument("--csv", metavar="OUT.csv")
-    plan_parser.add_argument("--plot", metavar="OUT.png")
+    plan_parser.add_argument("--csv", metavar="OUT.csv", help="write every sample (the pre-flight's columns) here")
+    plan_parser.add_argument("--plot", metavar="OUT.png", help="plot the samples here")
     plan_parser.add_argument("--seed-compatible", action="store_true", help="evaluate exactly as the seed's Appendix C")
+    plan_parser.add_argument("--json", action="store_true",
+                             help="print the check's verdict, figures and the files written as JSON")
     plan_parser.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
     plan_parser.set_defaults(run=cmd_plan)
 
@@ -166,20 +204,23 @@ def register_cosim(sub) -> None:
     cosim.add_argument("pathfile", nargs="?", default=None, metavar="PATHFILE",
                        help="path program (default: the seed's SHORT PATH)")
     cosim.add_argument("--step", type=number_argument, default=0.001, help="communication step, s (default 0.001)")
-    cosim.add_argument("--fmi", type=int, choices=(2, 3), default=2)
-    cosim.add_argument("--feedforward", type=int, choices=(0, 1, 2), default=1)
+    cosim.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="the FMI version of both FMUs (default 2)")
+    cosim.add_argument("--feedforward", type=int, choices=(0, 1, 2), default=1,
+                       help="the controller's feed-forward through J5x5: 0 none, 1 velocity (default), "
+                            "2 velocity and acceleration")
     cosim.add_argument("--param", action="append", metavar="NAME=VALUE",
                        help="set a parameter of the FMUs (Kv, T_v, w_max, belt_ratio[i], lead[i], q_start[i], ...); "
                             "controller.NAME or plant.NAME for one of them; repeatable")
-    cosim.add_argument("--csv", metavar="OUT")
-    cosim.add_argument("--plot", metavar="OUT.png")
-    cosim.add_argument("--json", action="store_true")
+    cosim.add_argument("--csv", metavar="OUT", help="write every communication step's values here")
+    cosim.add_argument("--plot", metavar="OUT.png", help="plot the run here")
+    cosim.add_argument("--json", action="store_true", help="print the summary as JSON")
     cosim.set_defaults(run=cmd_cosim)
 
 
 def register_demo(sub) -> None:
     demo = sub.add_parser("demo", help="IK, Jacobian and FK of the seed's test poses and home pose; the shipped "
                                         "paths planned, checked and plotted")
-    demo.add_argument("--output", default="build/demo", help="folder for the paths' CSV and plots (default build/demo)")
+    demo.add_argument("--out", "--output", dest="output", default="build/demo",
+                      help="folder for the paths' CSV and plots (default build/demo)")
     demo.add_argument("--backend", choices=("c", "python"), default="c", help="generated C (default) or Python")
     demo.set_defaults(run=cmd_demo)

@@ -36,6 +36,7 @@ def cmd_draw(args) -> int:
         print(f"wrote {args.out}")
     return 0
 
+
 def register_draw(subparsers) -> None:
     """Add the `draw` subcommand to `subparsers` (an argparse add_subparsers())."""
     parser = subparsers.add_parser("draw", help="draw the machine at a pose (PNG; segments as JSON)")
@@ -62,6 +63,7 @@ def cmd_animate(args) -> int:
     print(f"wrote {summary['out']}: {summary['frames']} frames at {summary['fps']:g} fps "
           f"({summary['duration']:g} s) for t = {start:g} .. {end:g} s, in {summary['render_seconds']:.1f} s")
     return 0
+
 
 def register_animate(subparsers) -> None:
     """Add the `animate` subcommand to `subparsers` (an argparse add_subparsers())."""
@@ -90,8 +92,9 @@ def cmd_mjcf(args) -> int:
         raise UserError(f"{out}: cannot write (no folder {out.parent})")
     text = mjcf_text(args.pose, args.mode, getattr(args, "machine", None))
     write_atomically(out, text)
-    print(f"wrote {out}")
+    print(dump({"wrote": str(out)}) if args.json else f"wrote {out}")
     return 0
+
 
 def register_mjcf(subparsers) -> None:
     """Add `mjcf` to a parser's subparsers (run=cmd_mjcf)."""
@@ -99,7 +102,8 @@ def register_mjcf(subparsers) -> None:
     parser.add_argument("--pose", nargs=5, type=number_argument, default=None, metavar=("X", "Y", "Z", "ALPHA", "GAMMA"),
                         help="assemble it here (default: the home pose)")
     parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3' (default 000)")
-    parser.add_argument("--out", metavar="robot.xml", required=True)
+    parser.add_argument("--out", metavar="robot.xml", required=True, help="the MJCF file")
+    parser.add_argument("--json", action="store_true", help="print the file written as JSON")
     parser._negative_number_matcher = NEGATIVE_NUMBER
     parser.set_defaults(run=cmd_mjcf)
 
@@ -121,6 +125,7 @@ def cmd_verify_mujoco(args) -> int:
           f"{p['max_angle_error_rad']:.3g} rad")
     return 0
 
+
 def register_verify_mujoco(subparsers) -> None:
     """Add `verify-mujoco` to a parser's subparsers (run=cmd_verify_mujoco)."""
     parser = subparsers.add_parser("verify-mujoco", help="check the IK, FK, assembly modes and the plant FMU "
@@ -132,5 +137,5 @@ def register_verify_mujoco(subparsers) -> None:
                         help="follow the path only this far (default: to its end)")
     parser.add_argument("--mode-poses", type=int, default=20,
                         help="poses whose every assembly mode is checked (the seed's three first; default 20)")
-    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.set_defaults(run=cmd_verify_mujoco)

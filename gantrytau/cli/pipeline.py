@@ -5,7 +5,7 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from gantrytau.cli.common import UsageError
+from gantrytau.cli.common import UsageError, dump
 from gantrytau.core import resources
 from gantrytau.machine.folder import load_machine, resolve
 from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE
@@ -29,9 +29,13 @@ def cmd_regenerate(args) -> int:
     if destination.exists() and not destination.is_dir():  # before the derivation, which takes seconds
         raise UsageError(f"--output {destination}: not a folder")
     geometry = load_geometry(args.geometry or DEFAULT_GEOMETRY_FILE)
-    for path in regenerate(geometry, destination):
-        print(f"wrote {path}")
+    written = [str(path) for path in regenerate(geometry, destination)]
+    if args.json:
+        print(dump({"out": str(destination), "geometry_hash": geometry.content_hash(), "wrote": written}))
+    else:
+        print("\n".join(f"wrote {path}" for path in written))
     return 0
+
 
 def cmd_fmu(args) -> int:
     """`gantrytau fmu --path FILE [--geometry FILE] --out DIR`: the four FMUs and the SSP with a
@@ -55,16 +59,26 @@ def cmd_fmu(args) -> int:
         out.mkdir(parents=True, exist_ok=True)
         written = build_all(out, machine=machine, program=program)
         written.append(build_ssp(out, stop_time=program.total_time))
+    if args.json:
+        print(dump({"out": str(out), "path": program.name, "total_time_s": program.total_time,
+                    "wrote": [str(path) for path in written]}))
+        return 0
     for path in written:
         print(f"wrote {path}")
     print(f"path {program.name!r} ({program.total_time:.3f} s) is the controller's default; the shipped "
           "short_path and long_path are there too")
     return 0
 
+
 def cmd_generate(args) -> int:
     from gantrytau.machine.generate import generate_machine
 
     manifest = generate_machine(args.geometry, args.out, args.drive_train or DEFAULT_DRIVE_TRAIN_FILE)
+    if args.json:
+        print(dump({"out": str(args.out), "geometry_file": manifest["geometry_file"],
+                    "geometry_hash": manifest["geometry_hash"], "files": sorted(manifest["files"]),
+                    "toolchain": manifest["toolchain"]}))
+        return 0
     print(f"wrote {args.out}: geometry {manifest['geometry_file']} ({manifest['geometry_hash']}), "
           f"{len(manifest['files'])} files, built with {manifest['toolchain']}")
     return 0
@@ -73,7 +87,8 @@ def cmd_generate(args) -> int:
 def register_regenerate(sub) -> None:
     regen = sub.add_parser("regenerate", help="derive and emit generated/ from a geometry file")
     regen.add_argument("--geometry", metavar="FILE", help="geometry TOML (default geometry/gantry_tau_default.toml)")
-    regen.add_argument("--output", metavar="DIR", help="write here instead of generated/")
+    regen.add_argument("--out", "--output", dest="output", metavar="DIR", help="write here instead of generated/")
+    regen.add_argument("--json", action="store_true", help="print the files written as JSON")
     regen.set_defaults(run=cmd_regenerate)
 
 
@@ -83,6 +98,7 @@ def register_generate(sub) -> None:
     generate.add_argument("--geometry", metavar="FILE", required=True, help="geometry TOML")
     generate.add_argument("--drive-train", metavar="FILE", help="drive train TOML (default geometry/drive_train.toml)")
     generate.add_argument("--out", metavar="DIR", required=True, help="the machine folder (new, empty or a previous one)")
+    generate.add_argument("--json", action="store_true", help="print the folder's geometry, files and toolchain as JSON")
     generate.set_defaults(run=cmd_generate)
 
 
@@ -91,5 +107,6 @@ def register_fmu(sub) -> None:
                                      "program built in")
     fmu.add_argument("--path", required=True, metavar="PATH.toml", help="path program; its file's stem names it")
     fmu.add_argument("--geometry", metavar="FILE", help="build for this geometry (default: the machine's)")
-    fmu.add_argument("--out", required=True, metavar="DIR")
+    fmu.add_argument("--out", required=True, metavar="DIR", help="the folder for the four FMUs and GantryTau.ssp")
+    fmu.add_argument("--json", action="store_true", help="print the files written as JSON")
     fmu.set_defaults(run=cmd_fmu)

@@ -36,6 +36,7 @@ def cmd_velocities(args) -> int:
               f"base joint ({_row(link['base_joint_velocity'])}) m/s")
     return status
 
+
 def register_velocities(subparsers) -> None:
     """Add the `velocities` subcommand to `subparsers` (an argparse add_subparsers())."""
     parser = subparsers.add_parser("velocities", help="inverse velocity kinematics of every link at a pose")
@@ -49,6 +50,7 @@ def register_velocities(subparsers) -> None:
     # as build_parser does for its own subcommands: "-0.2" and "-2e-1" are values, not options
     parser._negative_number_matcher = NEGATIVE_NUMBER
     parser.set_defaults(run=cmd_velocities)
+
 
 def _row(values) -> str:
     return " ".join(f"{v:+.6g}" for v in values)
@@ -64,11 +66,12 @@ def cmd_info(args) -> int:
         print(format_info(info))
     return 0
 
+
 def register_info(subparsers) -> None:
     """Add `info [--json]` to a parser's subparsers (run=cmd_info)."""
     parser = subparsers.add_parser("info", help="the machine: mobility (5-DoF and 3-DoF), links, joints, carts, "
                                                 "home pose and the source of every value")
-    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--json", action="store_true", help="print the description as JSON")
     parser.set_defaults(run=cmd_info)
 
 
@@ -91,6 +94,7 @@ def cmd_workspace(args) -> int:
     else:
         print(format_summary(summary, args.out))
     return 0
+
 
 def register_workspace(subparsers) -> None:
     """Add `workspace` to a parser's subparsers (run=cmd_workspace)."""
@@ -126,6 +130,7 @@ def cmd_sweep(args) -> int:
     failed = sum(r["status"] != "ok" for r in rows)
     print(f"sweep: {len(rows)} designs, {len(rows) - failed} evaluated, {failed} failed; wrote {args.out}/results.csv")
     return 0
+
 
 def register_sweep(subparsers) -> None:
     """Add `sweep` to a parser's subparsers (run=cmd_sweep)."""
