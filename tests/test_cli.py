@@ -4,6 +4,7 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -318,3 +319,42 @@ def test_ik_all_shows_the_usable_solutions_first():
     assert f"beta={usable[0]['beta']:+.6f}" in lines[0] and f"mode {usable[0]['mode']}" in lines[0]
     # the JSON keeps the API's order: the usable one is not first there
     assert solutions[0].get("limit") is not None
+
+
+def _run_in(folder, *args):
+    return subprocess.run([sys.executable, "-m", "gantrytau.cli", *map(str, args)], capture_output=True, text=True,
+                          cwd=folder)
+
+
+def test_shipped_paths_and_the_default_geometry_by_name(tmp_path):
+    """From a folder that holds none of them, as a user of the installed wheel is."""
+    for name in ("short_path", "long_path.toml"):
+        result = _run_in(tmp_path, "plan", name, "--dt", "0.1", "--json")
+        assert result.returncode == 0, result.stderr
+        assert json.loads(result.stdout)["path"] == (PATHS / f"{name.removesuffix('.toml')}.toml").name
+    missing = _run_in(tmp_path, "plan", "no_such_path")
+    assert missing.returncode == 2 and "no_such_path" in missing.stderr
+    from gantrytau.cli.common import geometry_argument
+    from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE
+
+    assert geometry_argument("default") == str(DEFAULT_GEOMETRY_FILE) == geometry_argument("gantry_tau_default")
+    assert geometry_argument(str(tmp_path / "mine.toml")) == str(tmp_path / "mine.toml")
+
+
+def test_init_writes_editable_copies_and_keeps_what_is_there(tmp_path):
+    from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE
+    from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
+
+    folder = tmp_path / "mine"
+    out = json.loads(_run_in(tmp_path, "init", folder, "--json").stdout)
+    assert sorted(Path(f).name for f in out["wrote"]) == ["drive_train.toml", "geometry.toml", "long_path.toml",
+                                                          "short_path.toml"]
+    assert (folder / "geometry.toml").read_text() == DEFAULT_GEOMETRY_FILE.read_text()
+    assert (folder / "drive_train.toml").read_text() == DEFAULT_DRIVE_TRAIN_FILE.read_text()
+    assert load_geometry(folder / "geometry.toml").content_hash() == load_geometry(DEFAULT_GEOMETRY_FILE).content_hash()
+    (folder / "geometry.toml").write_text("# my edits\n")
+    again = _run_in(tmp_path, "init", folder)
+    assert again.returncode == 2 and "geometry.toml" in again.stderr and "--force" in again.stderr
+    assert (folder / "geometry.toml").read_text() == "# my edits\n"
+    assert _run_in(tmp_path, "init", folder, "--force").returncode == 0
+    assert (folder / "geometry.toml").read_text() == DEFAULT_GEOMETRY_FILE.read_text()

@@ -38,7 +38,7 @@ REGISTER = (kinematics.register_ik, kinematics.register_jacobian, kinematics.reg
             pipeline.register_regenerate, pipeline.register_generate, paths.register_plan, paths.register_cosim,
             pipeline.register_fmu, paths.register_demo, studies.register_velocities, studies.register_info,
             pictures.register_draw, pictures.register_animate, pictures.register_mjcf,
-            pictures.register_verify_mujoco, studies.register_workspace, studies.register_sweep)
+            pictures.register_verify_mujoco, studies.register_workspace, studies.register_sweep, pipeline.register_init)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from gantrytau.cli.common import UsageError, dump, kinematics_for, number_argument, print_ik_text
+from gantrytau.cli.common import (UsageError, dump, kinematics_for, number_argument, path_program_argument,
+                                  print_ik_text)
 from gantrytau.core.errors import UserError
 from gantrytau.kinematics.seed_poses import SEED_POSES
 from gantrytau.path.check import PlannedPath, plan_and_check
@@ -188,7 +189,8 @@ def cmd_demo(args) -> int:
 
 def register_plan(sub) -> None:
     plan_parser = sub.add_parser("plan", help="plan a path program, check it through the IK, write CSV / plot")
-    plan_parser.add_argument("pathfile", metavar="PATHFILE")
+    plan_parser.add_argument("pathfile", metavar="PATHFILE", type=path_program_argument,
+                             help="path program: a TOML file, or a shipped one by name (short_path, long_path)")
     plan_parser.add_argument("--dt", type=number_argument, default=0.01, help="sampling (control) period, s (default 0.01)")
     plan_parser.add_argument("--csv", metavar="OUT.csv", help="write every sample (the pre-flight's columns) here")
     plan_parser.add_argument("--plot", metavar="OUT.png", help="plot the samples here")
@@ -201,8 +203,8 @@ def register_plan(sub) -> None:
 
 def register_cosim(sub) -> None:
     cosim = sub.add_parser("cosim", help="co-simulate the controller and plant FMUs on a path (fmpy)")
-    cosim.add_argument("pathfile", nargs="?", default=None, metavar="PATHFILE",
-                       help="path program (default: the seed's SHORT PATH)")
+    cosim.add_argument("pathfile", nargs="?", default=None, metavar="PATHFILE", type=path_program_argument,
+                       help="path program: a TOML file or a shipped one by name (default: the seed's SHORT PATH)")
     cosim.add_argument("--step", type=number_argument, default=0.001, help="communication step, s (default 0.001)")
     cosim.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="the FMI version of both FMUs (default 2)")
     cosim.add_argument("--feedforward", type=int, choices=(0, 1, 2), default=1,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from gantrytau.cli.common import NEGATIVE_NUMBER, UsageError, dump, number_argument
+from gantrytau.cli.common import NEGATIVE_NUMBER, UsageError, dump, number_argument, path_program_argument
 from gantrytau.core.errors import UserError
 from gantrytau.core.files import write_atomically
 from gantrytau.viz.animation import DEFAULT_FPS, DEFAULT_MAX_DURATION, MAX_FPS, MAX_FRAMES, animate
@@ -68,7 +68,7 @@ def cmd_animate(args) -> int:
 def register_animate(subparsers) -> None:
     """Add the `animate` subcommand to `subparsers` (an argparse add_subparsers())."""
     parser = subparsers.add_parser("animate", help="animate the machine along a path program or a cosim CSV (GIF)")
-    parser.add_argument("source", metavar="PATH.toml|RUN.csv",
+    parser.add_argument("source", metavar="PATH.toml|RUN.csv", type=path_program_argument,
                         help="a path program, or a CSV written by `gantrytau cosim --csv`")
     parser.add_argument("--out", required=True, metavar="OUT.gif",
                         help="the animation: .gif, or .mp4 where ffmpeg is installed")
@@ -131,7 +131,8 @@ def register_verify_mujoco(subparsers) -> None:
     parser = subparsers.add_parser("verify-mujoco", help="check the IK, FK, assembly modes and the plant FMU "
                                                          "against MuJoCo's multibody model of the machine")
     parser.add_argument("--poses", type=int, default=1000, help="random reachable poses (default 1000)")
-    parser.add_argument("--path", default=None, metavar="PATHFILE", help="path program (default the SHORT PATH)")
+    parser.add_argument("--path", default=None, metavar="PATHFILE", type=path_program_argument,
+                        help="path program: a file or a shipped one by name (default the SHORT PATH)")
     parser.add_argument("--dt", type=number_argument, default=0.01, help="path sampling step, s (default 0.01)")
     parser.add_argument("--path-stop", type=number_argument, default=None, metavar="SECONDS",
                         help="follow the path only this far (default: to its end)")

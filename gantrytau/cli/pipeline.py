@@ -5,11 +5,13 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from gantrytau.cli.common import UsageError, dump
+from gantrytau.cli.common import UsageError, drive_train_argument, dump, geometry_argument, path_program_argument
 from gantrytau.core import resources
+from gantrytau.core.files import write_atomically
 from gantrytau.machine.folder import load_machine, resolve
 from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE
 from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
+from gantrytau.path.program import PATHS
 
 # the derivation (SymPy) and the builds are imported by the commands that use them: `gantrytau
 # ik` need not load a CAS
@@ -86,7 +88,8 @@ def cmd_generate(args) -> int:
 
 def register_regenerate(sub) -> None:
     regen = sub.add_parser("regenerate", help="derive and emit generated/ from a geometry file")
-    regen.add_argument("--geometry", metavar="FILE", help="geometry TOML (default geometry/gantry_tau_default.toml)")
+    regen.add_argument("--geometry", metavar="FILE", type=geometry_argument,
+                       help="geometry TOML (default: the shipped one, gantry_tau_default)")
     regen.add_argument("--out", "--output", dest="output", metavar="DIR", help="write here instead of generated/")
     regen.add_argument("--json", action="store_true", help="print the files written as JSON")
     regen.set_defaults(run=cmd_regenerate)
@@ -95,8 +98,10 @@ def register_regenerate(sub) -> None:
 def register_generate(sub) -> None:
     generate = sub.add_parser("generate", help="a self-contained folder for your own machine: C sources, CMake "
                                                "package, pkg-config file, compiled library, manifest")
-    generate.add_argument("--geometry", metavar="FILE", required=True, help="geometry TOML")
-    generate.add_argument("--drive-train", metavar="FILE", help="drive train TOML (default geometry/drive_train.toml)")
+    generate.add_argument("--geometry", metavar="FILE", required=True, type=geometry_argument,
+                          help="geometry TOML, or `default` (the shipped one; `gantrytau init` copies it to edit)")
+    generate.add_argument("--drive-train", metavar="FILE", type=drive_train_argument,
+                          help="drive train TOML (default: the shipped one)")
     generate.add_argument("--out", metavar="DIR", required=True, help="the machine folder (new, empty or a previous one)")
     generate.add_argument("--json", action="store_true", help="print the folder's geometry, files and toolchain as JSON")
     generate.set_defaults(run=cmd_generate)
@@ -105,8 +110,42 @@ def register_generate(sub) -> None:
 def register_fmu(sub) -> None:
     fmu = sub.add_parser("fmu", help="the controller and plant FMUs (FMI 2 and 3) and GantryTau.ssp with your path "
                                      "program built in")
-    fmu.add_argument("--path", required=True, metavar="PATH.toml", help="path program; its file's stem names it")
-    fmu.add_argument("--geometry", metavar="FILE", help="build for this geometry (default: the machine's)")
+    fmu.add_argument("--path", required=True, metavar="PATH.toml", type=path_program_argument,
+                     help="path program (a file, or a shipped one by name); its file's stem names it")
+    fmu.add_argument("--geometry", metavar="FILE", type=geometry_argument,
+                     help="build for this geometry (default: the machine's)")
     fmu.add_argument("--out", required=True, metavar="DIR", help="the folder for the four FMUs and GantryTau.ssp")
     fmu.add_argument("--json", action="store_true", help="print the files written as JSON")
     fmu.set_defaults(run=cmd_fmu)
+
+
+def cmd_init(args) -> int:
+    """Editable copies of the shipped geometry, drive train and paths: a machine of one's own
+    starts from them (`gantrytau generate --geometry DIR/geometry.toml --out DIR/machine`)."""
+    folder = Path(args.folder)
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"{folder}: not a folder")
+    copies = {"geometry.toml": DEFAULT_GEOMETRY_FILE, "drive_train.toml": DEFAULT_DRIVE_TRAIN_FILE,
+              **{p.name: p for p in sorted(PATHS.glob("*.toml"))}}
+    there = sorted(name for name in copies if (folder / name).exists())
+    if there and not args.force:
+        raise UsageError(f"{folder}: {', '.join(there)} {'is' if len(there) == 1 else 'are'} there already; "
+                         "give --force to write over them")
+    folder.mkdir(parents=True, exist_ok=True)
+    written = [str(write_atomically(folder / name, source.read_text(encoding="utf-8"))) for name, source in copies.items()]
+    if args.json:
+        print(dump({"out": str(folder), "wrote": written}))
+        return 0
+    print("\n".join(f"wrote {name}" for name in written))
+    print(f"next: edit {folder / 'geometry.toml'}, then `gantrytau generate --geometry {folder / 'geometry.toml'} "
+          f"--out {folder / 'machine'}`")
+    return 0
+
+
+def register_init(sub) -> None:
+    init = sub.add_parser("init", help="editable copies of the shipped geometry, drive train and path programs, to "
+                                       "start a machine of your own from")
+    init.add_argument("folder", nargs="?", default=".", metavar="DIR", help="where to write them (default: here)")
+    init.add_argument("--force", action="store_true", help="write over files of those names")
+    init.add_argument("--json", action="store_true", help="print the files written as JSON")
+    init.set_defaults(run=cmd_init)
