@@ -83,6 +83,16 @@ example: build/lib/libgantrytau.a examples/ik_example.c
 clean:
 	rm -rf build dist
 
+DOCS_STAMP := $(VENV)/.docs
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/pip install --quiet --disable-pip-version-check -e '.[test,docs]'
+	touch $@
+
+## the documentation site (mkdocs.yml, docs/): build/site, warnings as errors
+.PHONY: docs
+docs: $(DOCS_STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
+
 BENCH_STAMP := $(VENV)/.bench
 $(BENCH_STAMP): $(STAMP)
 	$(BIN)/pip install --quiet --disable-pip-version-check -e '.[test,bench]'

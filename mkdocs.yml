@@ -1,0 +1,41 @@
+# The documentation site: `make docs` builds it into build/site (CI builds it with --strict, so
+# a broken link or a docstring the reference cannot read fails the build).
+site_name: gantry-tau codegen
+site_description: Verified, reproducible kinematics code generation for the 5-DoF Gantry-Tau
+docs_dir: docs
+site_dir: build/site
+theme:
+  name: material
+  features: [navigation.sections, content.code.copy]
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: [.]
+      check_paths: true
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            show_source: false
+            show_root_heading: true
+            show_if_no_docstring: false
+            members_order: source
+            docstring_style: sphinx
+nav:
+  - Home: index.md
+  - Benchmarks: benchmarks.md
+  - API reference:
+      - The package: reference/package.md
+      - Kinematics: reference/kinematics.md
+      - Machines: reference/machines.md
+      - Geometry and drive train: reference/model.md
+      - Paths: reference/paths.md
+      - FMUs and co-simulation: reference/fmu.md
+      - Studies and pictures: reference/studies.md
