@@ -133,7 +133,7 @@ def test_the_python_batch_agrees_with_the_c_batch():
         assert np.array_equal(a.status, b.status) and np.array_equal(a.mode, b.mode)
         assert np.abs(a.q - b.q).max() <= 1e-12 and np.abs(a.beta - b.beta).max() <= 1e-12
     a, b = c.jacobian_batch(poses), python.jacobian_batch(poses)
-    assert np.array_equal(a.status, b.status) and np.abs(a.j5x6 - b.j5x6).max() <= 1e-9
+    assert np.array_equal(a.status, b.status) and np.abs(a.j5x6 - b.j5x6).max() <= 1e-12
     q = c.ik_batch(_track(), near_beta=0.6).q
     a, b = c.fk_batch(q), python.fk_batch(q)
     assert np.array_equal(a.status, b.status) and np.abs(a.pose - b.pose).max() <= 1e-12

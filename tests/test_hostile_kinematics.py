@@ -301,12 +301,12 @@ modes = st.one_of(st.integers(0, 7), st.integers(-3, 12))
 
 
 def _same_solutions(a, b):
-    """C and Python agree on the solutions to 1e-9 (relative for long carts)."""
+    """C and Python agree on the solutions to 1e-12 (relative for long carts)."""
     assert len(a) == len(b)
     for (beta_a, q_a, mode_a), (beta_b, q_b, mode_b) in zip(a, b):
         assert mode_a == mode_b
-        assert abs(beta_a - beta_b) <= 1e-9
-        assert all(abs(x - y) <= 1e-9 * max(1.0, abs(x)) for x, y in zip(q_a, q_b))
+        assert abs(beta_a - beta_b) <= 1e-12
+        assert all(abs(x - y) <= 1e-12 * max(1.0, abs(x)) for x, y in zip(q_a, q_b))
 
 
 @pytest.mark.property
@@ -389,7 +389,7 @@ def test_property_jacobians_contract(inputs):
         results[name] = (status, _flat(j5) + _flat(j6))
     assert results["c"][0] == results["python"][0]
     scale = max(1.0, max(abs(v) for v in results["c"][1]))
-    assert all(abs(a - b) <= 1e-9 * scale for a, b in zip(results["c"][1], results["python"][1]))
+    assert all(abs(a - b) <= 1e-12 * scale for a, b in zip(results["c"][1], results["python"][1]))
 
 
 @pytest.mark.property
@@ -508,7 +508,7 @@ def test_property_planners_contract(program, tstep, times):
         for a, b in zip(c_values, py_values):
             assert _finite(a) and _finite(b), (t, a, b)
             scale = max(1.0, max(map(abs, a)))
-            assert max(abs(x - y) for x, y in zip(a, b)) <= 1e-9 * scale, (t, a, b)
+            assert max(abs(x - y) for x, y in zip(a, b)) <= 1e-12 * scale, (t, a, b)
 
 
 # ---------------------------------------------------------------- the C fuzz harness, short
