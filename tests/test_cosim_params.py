@@ -44,5 +44,5 @@ def test_a_wrong_parameter_is_named_before_the_run(folder, params, message):
 def test_cli_param(capsys):
     assert main(["cosim", "--param", "Kv=80", "--param", "plant.T_v=0.002", "--json"]) == 0
     assert "max_tcp_error_m" in capsys.readouterr().out
-    assert main(["cosim", "--param", "Kv"]) != 0
+    assert main(["cosim", "--param", "Kv"]) == 2  # a user error
     assert "NAME=VALUE" in capsys.readouterr().err

@@ -79,5 +79,5 @@ def test_a_user_path_for_another_geometry_file(tmp_path):
 def test_a_path_file_whose_name_is_no_resource_name_is_refused(tmp_path, capsys):
     program = tmp_path / "my path.toml"
     shutil.copy(PATHS / "short_path.toml", program)
-    assert main(["fmu", "--path", str(program), "--out", str(tmp_path / "out")]) != 0
+    assert main(["fmu", "--path", str(program), "--out", str(tmp_path / "out")]) == 2  # a user error
     assert "rename the file" in capsys.readouterr().err and not (tmp_path / "out").exists()

@@ -64,9 +64,9 @@ def test_mjcf_cli_writes_the_model(tmp_path, capsys):
     assert main(["mjcf", "--pose", *map(str, SIMULATION_2), "--out", str(out)]) == 0
     model = mujoco.MjModel.from_xml_path(str(out))
     assert model.nq == 36
-    assert main(["mjcf", "--pose", "0.9", "0.8", "5", "0", "0", "--out", str(tmp_path / "no.xml")]) != 0
+    assert main(["mjcf", "--pose", "0.9", "0.8", "5", "0", "0", "--out", str(tmp_path / "no.xml")]) == 2
     assert "unreachable" in capsys.readouterr().err and not (tmp_path / "no.xml").exists()
-    assert main(["mjcf", "--out", str(tmp_path / "missing" / "robot.xml")]) != 0
+    assert main(["mjcf", "--out", str(tmp_path / "missing" / "robot.xml")]) == 2
 
 
 @pytest.fixture(scope="module")
