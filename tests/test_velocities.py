@@ -20,7 +20,7 @@ from gantrytau.model.geometry import LINK_NAMES
 from conftest import HOME, rotation
 
 H = 1e-6       # the finite-difference step along the rate (s)
-FD_RELATIVE = 1e-7
+FD_RELATIVE = 1e-8  # central differences at H give at most 3.4e-9 on these points (README)
 MODES = ("000", "010", "100", "110")
 
 

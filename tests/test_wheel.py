@@ -118,7 +118,7 @@ def test_the_installed_wheel_runs_the_default_machine_without_a_compiler(install
     assert location.startswith(str(purelib)) and status == "ok"
     cosim = _run(installed, tmp_path, "-m", "gantrytau.cli", "cosim", "--json", "--fmi", "3")
     assert cosim.returncode == 0, cosim.stderr
-    assert json.loads(cosim.stdout)["max_tcp_error_m"] < 1e-3
+    assert json.loads(cosim.stdout)["max_tcp_error_m"] <= 100e-6  # the target the built FMUs are held to (test_fmu.py)
     assert not (tmp_path / "cache").exists()  # the packaged library and FMUs served: nothing was built
     after = {p: p.stat().st_mtime_ns for p in purelib.rglob("*") if "__pycache__" not in p.parts}
     assert after == before  # nothing written into the installed package
