@@ -358,3 +358,23 @@ def test_init_writes_editable_copies_and_keeps_what_is_there(tmp_path):
     assert (folder / "geometry.toml").read_text() == "# my edits\n"
     assert _run_in(tmp_path, "init", folder, "--force").returncode == 0
     assert (folder / "geometry.toml").read_text() == DEFAULT_GEOMETRY_FILE.read_text()
+
+
+def test_ik_input_streams_from_a_pipe_one_answer_per_line_as_it_comes():
+    """A producer that writes a line and waits for its answer before the next (the pipe stays
+    open throughout): each answer must come out before the next line goes in."""
+    command = subprocess.Popen([sys.executable, "-m", "gantrytau.cli", "ik", "--input", "-", "--json"],
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        command.stdin.write("X,Y,Z,alpha,gamma\n")
+        for line, pose in enumerate([HOME, (1.2, 0.8, 1.0, 0.0, 0.0), "not,a,pose", (1.2, 0.8, 1.0, 0.2, 0.6)],
+                                    start=2):
+            command.stdin.write((pose if isinstance(pose, str) else ",".join(map(str, pose))) + "\n")
+            command.stdin.flush()
+            answer = json.loads(command.stdout.readline())
+            assert answer["line"] == line
+            assert answer["status"] == ("invalid_input" if isinstance(pose, str) else "ok"), answer
+        command.stdin.close()
+        assert command.wait(timeout=60) == 0 and command.stdout.read() == ""
+    finally:
+        command.kill()

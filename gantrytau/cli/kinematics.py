@@ -1,6 +1,8 @@
 """`gantrytau ik`, `jacobian` and `fk`: one pose (or a CSV of poses) through the kinematics."""
 from __future__ import annotations
 
+import sys
+
 from gantrytau.cli.common import EXIT_NOT_SOLVED, UsageError, dump, kinematics_for, machine_of, number_argument, print_ik_text
 from gantrytau.kinematics.pose_csv import ik_rows
 from gantrytau.kinematics.three_dof import General3DoF, SimplifiedParameters, general_3dof, simplified_ik
@@ -46,7 +48,8 @@ def cmd_ik(args) -> int:
     if args.input:
         if args.values:
             raise UsageError("give either a pose X Y Z ALPHA GAMMA or --input POSES.csv, not both")
-        for row, result in ik_rows(args.input, kinematics, args.mode, args.near_beta, args.all):
+        source = sys.stdin.buffer if args.input == "-" else args.input  # -: the poses come down a pipe
+        for row, result in ik_rows(source, kinematics, args.mode, args.near_beta, args.all):
             if result is None:
                 if args.json:
                     print(dump({"line": row.line, "status": "invalid_input", "error": row.error}))
@@ -154,8 +157,8 @@ def register_ik(sub) -> None:
     ik = sub.add_parser("ik", help="inverse kinematics of a pose or a CSV of poses")
     ik.add_argument("values", nargs="*", type=number_argument, metavar="X Y Z ALPHA GAMMA")
     ik.add_argument("--input", metavar="POSES.csv",
-                    help="CSV with header X,Y,Z,alpha,gamma, streamed; one result per line (JSON with --json), "
-                         "a bad line's error with its line number")
+                    help="CSV with header X,Y,Z,alpha,gamma (- for standard input), streamed: one result per line "
+                         "as each line arrives (JSON with --json), a bad line's error with its line number")
     ik.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
     ik.add_argument("--near-beta", type=number_argument, default=None, help="track: the root nearest this beta (rad)")
     ik.add_argument("--all", action="store_true", help="every real solution")
