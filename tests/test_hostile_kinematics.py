@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import random
 import os
 import re
 import shutil
@@ -509,6 +510,52 @@ def test_property_planners_contract(program, tstep, times):
             assert _finite(a) and _finite(b), (t, a, b)
             scale = max(1.0, max(map(abs, a)))
             assert max(abs(x - y) for x, y in zip(a, b)) <= 1e-12 * scale, (t, a, b)
+
+
+ORDINARY_PROGRAMS = 200
+ORDINARY_ACCEPTED = 0.9  # of them at least; the hostile ones above are mostly refused by design
+
+
+def _ordinary_program(rng: random.Random) -> PathProgram:
+    """A program a user would write: 2..8 moves of up to 0.3 m and 0.3 rad within the box, 10 to
+    200 mm/s, zones of 0 to 60 mm, the default options or ordinary ones, 1 to 3 loops."""
+    p = [rng.uniform(0.3, 1.9), rng.uniform(0.6, 1.0), rng.uniform(0.65, 1.2), rng.uniform(-0.3, 0.3),
+         rng.uniform(-0.3, 0.3)]
+    moves = []
+    for k in range(rng.randint(2, 8)):
+        if k > 0:
+            p = [v + rng.uniform(-0.3, 0.3) for v in p]
+        moves.append((*p, rng.uniform(10.0, 200.0), rng.choice([0.0, rng.uniform(0.0, 60.0)])))
+    options = {} if rng.random() < 0.5 else {"ori_speed": rng.uniform(0.1, 2.0), "ori_accel": rng.uniform(0.2, 5.0),
+                                              "max_accel": rng.uniform(0.1, 3.0)}
+    return _program(moves, loops=rng.randint(1, 3), seed=rng.random() < 0.3, name="ordinary", **options)
+
+
+def test_both_planners_take_ordinary_programs_alike():
+    """The contract property above draws hostile programs, which the planners mostly refuse, so
+    its C-against-Python comparison of accepted plans runs on few: here the programs a user writes,
+    most of them accepted, each accepted one compared at 20 times to 1e-12."""
+    rng, accepted = random.Random(25), 0
+    for _ in range(ORDINARY_PROGRAMS):
+        program = _ordinary_program(rng)
+        tstep = rng.choice([0.01, 0.001, 0.05])
+        try:
+            python = make_trajectory(program, None, tstep)
+        except PathProgramError:
+            python = None
+        status, path = _c_plan(program, None, tstep)
+        assert (python is not None) == (status == OK), program
+        if python is None:
+            continue
+        accepted += 1
+        assert python.total_time == pytest.approx(path.total_time, rel=1e-12)
+        for u in [rng.random() for _ in range(18)] + [0.0, 1.0]:
+            t = u * python.total_time
+            c_status, c_values = _c_evaluate(path, t)
+            assert c_status == OK
+            for a, b in zip(c_values, python.evaluate(t)):
+                assert max(abs(x - y) for x, y in zip(a, b)) <= 1e-12 * max(1.0, max(map(abs, a))), (t, a, b)
+    assert accepted >= ORDINARY_ACCEPTED * ORDINARY_PROGRAMS, accepted
 
 
 # ---------------------------------------------------------------- the C fuzz harness, short
