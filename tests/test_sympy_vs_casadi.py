@@ -1,4 +1,5 @@
-"""The SymPy derivation (what the code is generated from) against CasADi's independent one."""
+"""The SymPy derivation (what the code is generated from) and the generated kernels themselves,
+against CasADi's independent derivation."""
 import math
 
 import numpy as np
@@ -7,6 +8,7 @@ import sympy as sp
 
 from gantrytau.derive import kernel_expressions as sympy_kernels
 from gantrytau.derive.casadi_model import casadi_functions
+from gantrytau.machine import default_kernels
 
 
 @pytest.fixture(scope="module")
@@ -14,16 +16,34 @@ def casadi_model(geometry):
     return casadi_functions(geometry)
 
 
-@pytest.fixture(scope="module")
-def sympy_model(geometry):
-    """Each SymPy kernel lambdified as it stands in derive/ (before CSE and printing)."""
+def _lambdified(kernel):
+    """A SymPy kernel lambdified as it stands in gantrytau/derive/ (before CSE and printing)."""
     safe = {"safe_inverse": lambda x: 1.0 / x, "safe_sqrt": math.sqrt}
-    out = {}
-    for kernel in sympy_kernels.all_kernels(geometry):
-        arguments = [s for _, symbols in kernel.inputs for s in symbols]
-        values = [e for _, vs in kernel.outputs for e in vs]
-        out[kernel.name] = sp.lambdify(arguments, values, modules=[safe, "math"])
-    return out
+    arguments = [s for _, symbols in kernel.inputs for s in symbols]
+    values = [e for _, vs in kernel.outputs for e in vs]
+    return sp.lambdify(arguments, values, modules=[safe, "math"])
+
+
+def _generated(kernel):
+    """The generated Python kernel of that name (generated/python/kernels.py: after CSE and
+    printing, the code the Python twin runs and the C is printed from), called with the same flat
+    arguments and giving the same flat values."""
+    function, sizes = getattr(default_kernels, kernel.name), [len(symbols) for _, symbols in kernel.inputs]
+
+    def call(*flat):
+        groups, start = [], 0
+        for size in sizes:
+            groups.append(list(flat[start:start + size]))
+            start += size
+        return [v for output in function(*groups) for v in (output if isinstance(output, list) else [output])]
+    return call
+
+
+@pytest.fixture(scope="module", params=["sympy", "generated"])
+def sympy_model(geometry, request):
+    """Our kernels by name: the SymPy expressions themselves, and the code generated from them."""
+    make = _lambdified if request.param == "sympy" else _generated
+    return {kernel.name: make(kernel) for kernel in sympy_kernels.all_kernels(geometry)}
 
 
 def _trig(pose5, beta):
