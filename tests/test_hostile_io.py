@@ -556,22 +556,39 @@ def test_stale_temporaries_of_the_target_are_removed_and_nothing_else(tmp_path):
     assert remove_stale_temporaries(target, older_than=-1.0) == [tmp_path / ".out.csv.fresh123"]
 
 
+# a plan that kills itself (SIGKILL: no clean-up runs) once KILLED_AFTER of its samples have gone
+# into the CSV: a kill mid-write at a known point, with no race against the clock
+KILLED_MID_WRITE = """
+import os, signal, sys
+from gantrytau.path import check
+
+planned = check.preflight
+
+
+def preflight(*args, sink=None, **options):
+    written = [0]
+
+    def dying(row):
+        sink(row)
+        written[0] += 1
+        if written[0] == int(sys.argv[3]):
+            os.kill(os.getpid(), signal.SIGKILL)
+    return planned(*args, sink=dying, **options)
+
+
+check.preflight = preflight
+check.plan_and_check(sys.argv[1], dt=0.01, csv=sys.argv[2])
+"""
+KILLED_AFTER = 4000  # of the SHORT PATH's 8,511 samples at 10 ms: well past the file's first buffer
+
+
 def test_a_plan_killed_while_writing_leaves_a_named_temporary_that_a_later_write_removes(tmp_path):
     out = tmp_path / "out.csv"
     pattern = temporary_pattern(out)
-    # the samples stream into the temporary during the pre-flight (seconds at this dt)
-    process = subprocess.Popen([sys.executable, "-m", "gantrytau.cli", "plan", str(PATHS / "short_path.toml"),
-                                "--dt", "0.0002", "--csv", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    try:
-        deadline = time.monotonic() + 120
-        strays = []
-        while not strays:
-            assert process.poll() is None and time.monotonic() < deadline
-            strays = [p for p in tmp_path.iterdir() if pattern.fullmatch(p.name) and p.stat().st_size > 0]
-            time.sleep(0.02)
-    finally:
-        process.send_signal(signal.SIGKILL)
-        process.wait()
+    killed = subprocess.run([sys.executable, "-c", KILLED_MID_WRITE, str(PATHS / "short_path.toml"), str(out),
+                             str(KILLED_AFTER)], capture_output=True, text=True, timeout=300)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    strays = [p for p in tmp_path.iterdir() if pattern.fullmatch(p.name) and p.stat().st_size > 0]
     (stray,) = strays
     assert not out.exists() and stray.name.startswith(".out.csv.")
     plan_and_check(PATHS / "short_path.toml", dt=0.5, csv=out)   # a fresh temporary may be a write under way
