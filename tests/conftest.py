@@ -17,6 +17,17 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 from gantrytau.kinematics.api import Kinematics
 from gantrytau.model.geometry import LINK_NAMES, load_geometry
 
+# the files that take minutes (the wheel built and installed, the capacity copy, a machine
+# folder built with CMake, the FMUs): first, so that on several workers (make test: pytest-xdist,
+# a file per worker) none of them starts last and holds the run up alone
+LONGEST_FIRST = ("test_wheel.py", "test_abi.py", "test_generate.py", "test_fmu.py", "test_hostile_geometry.py",
+                 "test_hostile_fmu.py", "test_fused_multiply_add.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: each file's own order kept
+
 HOME = (0.6542, 0.7964, 1.0886, 0.0, 0.0)
 
 

@@ -390,7 +390,7 @@ def _model_outcome(data) -> str:
 
 
 MODEL_EXAMPLES = max(20, settings.default.max_examples // 4)      # ~0.05 s each
-COMPILE_EXAMPLES = max(3, settings.default.max_examples // 1000)  # ~4 s each
+COMPILE_EXAMPLES = max(8, settings.default.max_examples // 100)  # ~4 s each: 8 in the suite, 200 in make property
 
 
 @pytest.mark.property
