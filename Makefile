@@ -32,9 +32,10 @@ fmi-sim: $(STAMP)
 	packaging/build_fmi_sim.sh
 
 ## the tests (pytest), including the golden check of generated/: on every core (pytest-xdist; a
-## file's tests on one worker, so that a module's expensive fixture, the wheel say, is built once)
+## file's tests on one worker, so that a module's expensive fixture, the wheel say, is built once;
+## the files in conftest.py's order, the longest first, not xdist's by number of tests)
 test: $(STAMP)
-	$(BIN)/pytest -q -n auto --dist loadfile
+	$(BIN)/pytest -q -n auto --dist loadfile --no-loadscope-reorder
 
 ## the Hypothesis property tests, long (the test suite runs them short)
 property: $(STAMP)

@@ -79,11 +79,11 @@ def _source_tree() -> list[str]:
     return [name for name in listed if (ROOT / name).is_file()]
 
 
-# the tests a changed path capacity reaches: every struct layout and value against the compiler,
-# the C built strictly, the planner in C and Python and the path validation at its limit, their
-# property test, the ctypes structures of the batches, and the controller FMU (it holds a path)
+# the tests a changed path capacity reaches: every struct layout and value against the compiler
+# (gt_path among them), the C built strictly, the planner in C and Python and the path validation
+# at its limit, their property test, and the controller FMU (its state holds a planned path)
 CAPACITY_TESTS = ("test_abi.py", "test_generated.py", "test_planner.py", "test_plan_cli.py", "test_hostile_io.py",
-                  "test_hostile_kinematics.py", "test_batch.py", "test_fmu.py", "test_fmu_user_path.py")
+                  "test_hostile_kinematics.py", "test_fmu.py")
 
 
 @pytest.mark.skipif(os.environ.get("GANTRYTAU_CAPACITY_COPY") == "1", reason="runs inside the capacity test")

@@ -38,6 +38,12 @@ def test_ik_all_and_near_beta():
     assert out["status"] == "ok" and len(out["solutions"]) == 16
     assert len({(s["mode"], s["beta"]) for s in out["solutions"]}) == 16
     assert all(-math.pi < s["beta"] <= math.pi for s in out["solutions"])
+    # each one the API's, in its order, to the bit
+    from gantrytau.kinematics.api import Kinematics
+
+    api = Kinematics("c").ik(HOME, "000", all_solutions=True)
+    assert [(s["mode"], s["beta"], s["q"]) for s in out["solutions"]] == [(s.mode, s.beta, list(s.q))
+                                                                          for s in api.solutions]
     # the root near 2.7 is past the default limits' cones: the mechanism's IK alone (--no-limits)
     near = json.loads(run("ik", *HOME, "--near-beta", "2.7", "--mode", "001", "--no-limits", "--json").stdout)
     assert near["solutions"][0]["beta"] == pytest.approx(2.72841, abs=1e-4)
@@ -73,6 +79,12 @@ def test_jacobian_json():
     assert len(out["J5x5"]) == 5 and all(len(r) == 5 for r in out["J5x5"])
     assert len(out["J5x6"]) == 5 and all(len(r) == 6 for r in out["J5x6"])
     assert len(out["q"]) == 5 and out["beta"] == pytest.approx(0.6285, abs=1e-4)
+    # the values themselves: the API's, to the bit (JSON writes a double's shortest repr)
+    from gantrytau.kinematics.api import Kinematics
+
+    api = Kinematics("c").jacobian(HOME, "000")
+    assert (out["beta"], out["q"]) == (api.beta, list(api.q))
+    assert out["J5x5"] == [list(r) for r in api.j5x5] and out["J5x6"] == [list(r) for r in api.j5x6]
 
 
 def test_fk_json():

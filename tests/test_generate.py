@@ -35,12 +35,18 @@ def machine(tmp_path_factory):
     geometry_file = folder / "longer.toml"
     geometry_file.write_text(DEFAULT_GEOMETRY_FILE.read_text().replace("length = 1.25", "length = 1.26"))
     out, prefix = folder / "machine", folder / "prefix"
-    summary = json.loads(run(sys.executable, "-m", "gantrytau.cli", "generate", "--geometry", geometry_file, "--out", out,
-                             "--json").stdout)
+    generated = run(sys.executable, "-m", "gantrytau.cli", "generate", "--geometry", geometry_file, "--out", out, "--json")
+    summary = json.loads(generated.stdout)
     run("cmake", "-S", out, "-B", folder / "build", "-DCMAKE_BUILD_TYPE=Release")
     run("cmake", "--build", folder / "build")
     run("cmake", "--install", folder / "build", "--prefix", prefix)
-    return {"folder": folder, "out": out, "prefix": prefix, "geometry": load_geometry(geometry_file), "summary": summary}
+    return {"folder": folder, "out": out, "prefix": prefix, "geometry": load_geometry(geometry_file), "summary": summary,
+            "progress": generated.stderr}
+
+
+def test_generate_says_each_step_as_it_starts(machine):
+    steps = [line for line in machine["progress"].splitlines() if line.startswith("gantrytau generate: ")]
+    assert [s.split(": ", 1)[1].split()[0] for s in steps] == ["deriving", "compiling", "building"], steps
 
 
 def test_generate_json_says_what_it_wrote(machine):

@@ -36,7 +36,7 @@ def test_unit_interval_roots_on_known_polynomials(real_roots, pairs):
     expected = sorted(r for r in real_roots if -1.0 <= r <= 1.0)
     assert len(found) == len(expected), (found, expected)
     for f, e in zip(found, expected):
-        assert f == pytest.approx(e, abs=1e-6)
+        assert f == pytest.approx(e, abs=1e-12)  # 1.6e-13 at worst, the tight pair's
     assert found == sorted(found)
 
 

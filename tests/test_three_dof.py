@@ -84,7 +84,10 @@ def test_general_tracking_follows_the_branch(general, poses3):
     pose = poses3[0]
     principal = general.ik(pose).solutions[0]
     tracked = general.ik([pose[0] + 1e-4, pose[1], pose[2]], near_beta=principal.beta)
-    assert tracked.status == "ok" and abs(tracked.solutions[0].beta - principal.beta) < 1e-2
+    # the same branch, moved by the step: beta changes by about the step, not by a jump to another root
+    assert tracked.status == "ok" and abs(tracked.solutions[0].beta - principal.beta) < 1e-3
+    assert tracked.solutions[0].beta == pytest.approx(general.ik([pose[0] + 1e-4, pose[1], pose[2]]).solutions[0].beta,
+                                                      abs=1e-12)
 
 
 def test_fk_3dof_inverts_the_ik(general, poses3):

@@ -2,6 +2,7 @@
 for a machine folder of your own, and for the FMUs with your path program built in."""
 from __future__ import annotations
 
+import sys
 import tempfile
 from pathlib import Path
 
@@ -75,7 +76,8 @@ def cmd_fmu(args) -> int:
 def cmd_generate(args) -> int:
     from gantrytau.machine.generate import generate_machine
 
-    manifest = generate_machine(args.geometry, args.out, args.drive_train or DEFAULT_DRIVE_TRAIN_FILE)
+    manifest = generate_machine(args.geometry, args.out, args.drive_train or DEFAULT_DRIVE_TRAIN_FILE,
+                                progress=lambda step: print(f"gantrytau generate: {step} ...", file=sys.stderr, flush=True))
     if args.json:
         print(dump({"out": str(args.out), "geometry_file": manifest["geometry_file"],
                     "geometry_hash": manifest["geometry_hash"], "files": sorted(manifest["files"]),

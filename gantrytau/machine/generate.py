@@ -25,6 +25,7 @@ import os
 import re
 import shutil
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from gantrytau import __version__
@@ -96,9 +97,12 @@ def _build_fmus(folder: Path) -> None:
 
 
 def generate_machine(geometry_file: str | Path, out: str | Path,
-                     drive_train_file: str | Path = DEFAULT_DRIVE_TRAIN_FILE, fmus: bool = True) -> dict:
+                     drive_train_file: str | Path = DEFAULT_DRIVE_TRAIN_FILE, fmus: bool = True,
+                     progress: Callable[[str], None] | None = None) -> dict:
     """Write the machine folder `out` for geometry_file; returns its manifest. fmus=False leaves
-    out the four FMUs (two thirds of the time; a design sweep needs only the kinematics)."""
+    out the four FMUs (two thirds of the time; a design sweep needs only the kinematics).
+    progress (if given) is told each step as it starts: the run takes a minute."""
+    say = progress or (lambda step: None)
     out, drive_train_file = Path(out), Path(drive_train_file)
     geometry = load_geometry(geometry_file)
     load_drive_train(drive_train_file)  # refused here, before anything is written
@@ -108,9 +112,12 @@ def generate_machine(geometry_file: str | Path, out: str | Path,
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}."))
     try:
+        say(f"deriving the kinematics of {geometry.source_file} and writing the sources")
         op_counts = _write_sources(geometry, drive_train_file, staging)
+        say("compiling the library")
         _compile_library(staging)
         if fmus:
+            say("building the four FMUs")
             _build_fmus(staging)
         manifest = {"format": FORMAT, "geometry_file": geometry.source_file,
                     "geometry_hash": geometry.content_hash(), "op_counts": op_counts, "toolchain": toolchain,
