@@ -249,17 +249,20 @@ def test_the_folder_library_solves_batches_as_its_single_poses(machine):
     _check_against_the_model(machine["geometry"], batch.beta[0], list(batch.q[0]))
 
 
-def test_a_folder_generated_again_in_place_serves_its_new_library_in_the_same_process(tmp_path):
+def test_a_folder_generated_again_in_place_serves_its_new_library_in_the_same_process(machine, tmp_path):
     """The dynamic loader keeps a path it has loaded: the folder's library is loaded through a
     link named by its content, so the second geometry's answers are the second geometry's."""
     from gantrytau.kinematics.api import Kinematics
     from gantrytau.machine.generate import generate_machine
 
+    # the first geometry's folder is the module's (links 1.26 m), copied: one generation fewer
     out, answers = tmp_path / "machine", []
+    shutil.copytree(machine["out"], out)
     for length in ("1.26", "1.27"):
-        geometry_file = tmp_path / f"links_{length}.toml"
-        geometry_file.write_text(DEFAULT_GEOMETRY_FILE.read_text().replace("length = 1.25", f"length = {length}"))
-        generate_machine(geometry_file, out)
+        if length != "1.26":
+            geometry_file = tmp_path / f"links_{length}.toml"
+            geometry_file.write_text(DEFAULT_GEOMETRY_FILE.read_text().replace("length = 1.25", f"length = {length}"))
+            generate_machine(geometry_file, out)
         answers.append(Kinematics("c", machine=out).ik(HOME).solutions[0].q)
         assert Kinematics("python", machine=out).ik(HOME).solutions[0].q == pytest.approx(answers[-1], abs=1e-12)
     assert max(abs(a - b) for a, b in zip(*answers)) > 1e-3

@@ -21,7 +21,7 @@ from pathlib import Path
 from gantrytau.codegen.literals import float_literal
 from gantrytau.codegen.templating import environment
 from gantrytau.core import resources
-from gantrytau.core.compiler import CFLAGS as LIBRARY_FLAGS, run_compiler
+from gantrytau.core.compiler import CFLAGS as LIBRARY_FLAGS, c_compiler, run_compiler
 from gantrytau.core.errors import UserError
 from gantrytau.core.files import write_atomically
 from gantrytau.machine.machine import KERNELS_HEADER, RUNTIME_INCLUDES, Machine, default_machine
@@ -208,16 +208,49 @@ def render_fmu(model: Model, fmi: int, machine: Machine | None = None,
     return render(token)
 
 
-def compile_binary(model: Model, fmi: int, files: dict[str, bytes], work: Path) -> bytes:
-    """The shared library, compiled from the FMU's own sources/."""
+# The kinematics and the planner are the same C in every FMU of a machine (the same sources and
+# flags give the same object, byte for byte), and they are most of its compile time: a build of
+# the four FMUs compiles them once and links the object into each.
+SHARED_UNITS = ("gantrytau.c", "gantrytau_path.c")
+
+
+class SharedObjects:
+    """The object files of SHARED_UNITS, compiled on first use into `folder`, each keyed by the
+    compiler, the flags and every kinematics file it may include (a changed input compiles anew)."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+        self._built: dict[str, Path] = {}
+
+    def object_file(self, name: str, files: dict[str, bytes], sources: Path) -> Path:
+        digest = hashlib.sha256(repr((c_compiler(), CFLAGS, name)).encode())
+        for part in sorted(n for n in files if n.startswith("sources/") and n[len("sources/"):] in FMU_KINEMATICS):
+            digest.update(part.encode() + b"\0" + files[part] + b"\0")
+        key = digest.hexdigest()[:16]
+        if key not in self._built:
+            target = self.folder / f"{Path(name).stem}-{key}.o"
+            flags = [f for f in CFLAGS if f != "-shared"]
+            result = run_compiler([*flags, "-c", "-I", str(sources), str(sources / name), "-o", str(target)],
+                                  f"compiling {name} for the FMUs", cwd=self.folder)
+            if result.returncode != 0:
+                raise RuntimeError(f"compiling {name} for the FMUs failed:\n{' '.join(result.args)}\n{result.stderr}")
+            self._built[key] = target
+        return self._built[key]
+
+
+def compile_binary(model: Model, fmi: int, files: dict[str, bytes], work: Path,
+                   shared: SharedObjects | None = None) -> bytes:
+    """The shared library, compiled from the FMU's own sources/ (with `shared`, the kinematics
+    and planner linked from its objects instead of compiled again)."""
     sources = work / "sources"
     sources.mkdir(parents=True, exist_ok=True)
     for name, data in files.items():
         if name.startswith("sources/"):
             (sources / name[len("sources/"):]).write_bytes(data)
     output = work / f"{model.name}.so"
-    arguments = [*CFLAGS, "-I", str(sources), "-I", str(fmi_headers()),
-                 *sorted(str(p) for p in sources.glob("*.c")), "-lm", "-o", str(output)]
+    units = [shared.object_file(p.name, files, sources) if shared is not None and p.name in SHARED_UNITS else p
+             for p in sorted(sources.glob("*.c"))]
+    arguments = [*CFLAGS, "-I", str(sources), "-I", str(fmi_headers()), *map(str, units), "-lm", "-o", str(output)]
     result = run_compiler(arguments, f"building the {model.name} FMU", cwd=work)
     if result.returncode != 0:
         raise RuntimeError(f"compiling {model.name} (FMI {fmi}) failed:\n{' '.join(result.args)}\n{result.stderr}")
@@ -295,18 +328,20 @@ def build_all(folder: Path = BUILD, versions=(2, 3), only_if_stale: bool = False
     in the model description is a hash of all of them)."""
     machine = default_machine() if machine is None else machine
     written = []
-    for model in models(machine, program):
-        for fmi in versions:
-            files = render_fmu(model, fmi, machine, program)
-            if only_if_stale and _current(fmu_path(model.name, fmi, folder), files):
-                written.append(fmu_path(model.name, fmi, folder))
-                continue
-            with tempfile.TemporaryDirectory() as work:
-                binary = compile_binary(model, fmi, files, Path(work))
-            files[f"binaries/{BINARY_DIR[fmi]}/{model.name}.so"] = binary
-            target = fmu_path(model.name, fmi, folder)
-            write_zip(files, target)
-            written.append(target)
+    with tempfile.TemporaryDirectory() as objects:
+        shared = SharedObjects(Path(objects))
+        for model in models(machine, program):
+            for fmi in versions:
+                files = render_fmu(model, fmi, machine, program)
+                if only_if_stale and _current(fmu_path(model.name, fmi, folder), files):
+                    written.append(fmu_path(model.name, fmi, folder))
+                    continue
+                with tempfile.TemporaryDirectory() as work:
+                    binary = compile_binary(model, fmi, files, Path(work), shared)
+                files[f"binaries/{BINARY_DIR[fmi]}/{model.name}.so"] = binary
+                target = fmu_path(model.name, fmi, folder)
+                write_zip(files, target)
+                written.append(target)
     return written
 
 
