@@ -9,6 +9,7 @@ theme:
   features: [navigation.sections, content.code.copy]
 markdown_extensions:
   - admonition
+  - attr_list        # stable heading anchors ({#errata}) that code and geometry files cite
   - tables
   - toc:
       permalink: true
@@ -30,6 +31,7 @@ plugins:
             docstring_style: sphinx
 nav:
   - Home: index.md
+  - Model: model.md
   - Benchmarks: benchmarks.md
   - API reference:
       - The package: reference/package.md
@@ -39,3 +41,4 @@ nav:
       - Paths: reference/paths.md
       - FMUs and co-simulation: reference/fmu.md
       - Studies and pictures: reference/studies.md
+  - History: history.md
