@@ -32,7 +32,7 @@ HOME = (0.6542, 0.7964, 1.0886, 0.0, 0.0)
 
 
 def rotation(alpha, beta, gamma):
-    """R = Rx(alpha) Rz(gamma) Ry(beta), written out again here from NOTES.md."""
+    """R = Rx(alpha) Rz(gamma) Ry(beta), written out again here from docs/model.md#frames."""
     ca, sa, cb, sb, cg, sg = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta), np.cos(gamma), np.sin(gamma)
     rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
     rz = np.array([[cg, -sg, 0], [sg, cg, 0], [0, 0, 1]])

@@ -1,4 +1,4 @@
-"""The joint table, the mobility count from it (seed eq. 2.1-2.2, NOTES erratum 2) and `gantrytau info`."""
+"""The joint table, the mobility count from it (seed eq. 2.1-2.2, docs/model.md#erratum-2) and `gantrytau info`."""
 from __future__ import annotations
 
 import argparse
@@ -192,7 +192,7 @@ def _check_info_shape(info):
     assert info["carts"]["3"] == {"actuator": "q3", "axis": [1.0, 0.0, 0.0], "links": ["D", "E", "F"]}
     assert info["home"]["pose"] == [0.6542, 0.7964, 1.0886, 0.0, 0.0] and info["home"]["source"] == "seed"
     assert info["sources"]["links"]["D"]["length"] == "seed"
-    assert info["sources"]["joints"]["A_platform"]["kind"] == "seed, section 2.1 (NOTES erratum 2)"
+    assert info["sources"]["joints"]["A_platform"]["kind"] == "seed, section 2.1 (docs/model.md#erratum-2)"
     assert info["sources"]["home"] == "seed"
 
 

@@ -4,7 +4,7 @@ Each kernel is straight-line code (one CSE over all its outputs), and every outp
 (an index macro in C, a field in Python). The solvers (runtime/c/gantrytau.c, gantrytau/kinematics/python_twin.py)
 call them: the W polynomial (seed eq. 2.42), the arm-3 equations that polish each root
 (eq. 2.38-2.41), the actuators (eq. 2.47-2.51), the Jacobians (eq. 2.55 and its 5x5
-correction, NOTES erratum 8) and the constraints forward kinematics solves.
+correction, docs/model.md#erratum-8) and the constraints forward kinematics solves.
 
 Kernels never divide by zero or take the root of a negative number: divisions go through
 `safe_inverse` and roots through `safe_sqrt`, and the kernel also returns the quantity that was
@@ -197,7 +197,7 @@ def actuators_kernel(geometry: Geometry) -> Kernel:
     xb, rad_b = _cart_terms(geometry, "B")
     cart1 = xa + sign1 * safe_sqrt(rad_a)
     cart2 = xb + sign2 * safe_sqrt(rad_b)
-    # eq. 2.50-2.51 (Appendix B's radicand uses the base offsets: NOTES erratum 1).
+    # eq. 2.50-2.51 (Appendix B's radicand uses the base offsets: docs/model.md#erratum-1).
     vc = model.link_vector(geometry, "C").subs(q2, cart2)
     vf = model.link_vector(geometry, "F")
     values = {"q1": cart1, "q2": cart2, "q4": safe_sqrt(vc.dot(vc)), "q5": safe_sqrt(vf.dot(vf)),
@@ -239,7 +239,7 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
 
     q1, q2, q3 are fixed by links A, B, D; q4 by C (with q2); q5 by F (with q3). Implicit
     differentiation gives the seed's 5x6 matrix (eq. 2.55) without square roots. The true 5x5
-    map adds d(beta)/d(pose) from links D and E (NOTES erratum 8). The derivatives are
+    map adds d(beta)/d(pose) from links D and E (docs/model.md#erratum-8). The derivatives are
     _half_gradients' (the factor 2 of each cancels in the ratios).
     """
     g = _half_gradients(geometry)

@@ -1,7 +1,7 @@
 """The kernels of the general 3-DoF configuration (seed section 2.2.2): the real machine with the
 telescopic links C and F locked at their locked lengths.
 
-With B || C and D || F (the default geometry; NOTES.md) locking C and F keeps the platform at
+With B || C and D || F (the default geometry; docs/model.md#three-dof) locking C and F keeps the platform at
 alpha = gamma = 0, so the 3-DoF model is the 5-DoF one there: the same constraints with
 cos(alpha) = cos(gamma) = 1 and sin(alpha) = sin(gamma) = 0 substituted before the CSE. The
 IK kernels keep the 5-DoF names and arguments (the solver runs over them unchanged; the angle
@@ -10,7 +10,7 @@ the 3x3 Jacobian dq/d(X, Y, Z) (beta implicit through links D and E, as the 5x5)
 constraints of A, B, D, E in (X, Y, Z, beta) that forward kinematics from q1..q3 solves.
 
 Seed 2.2.2 finds beta from an auxiliary link and platform joints 120 degrees apart (eq.
-2.23-2.28), which the Appendix A offsets do not have (NOTES erratum 9); here beta comes from the
+2.23-2.28), which the Appendix A offsets do not have (docs/model.md#erratum-9); here beta comes from the
 exact W polynomial, as in the 5-DoF model.
 """
 from __future__ import annotations

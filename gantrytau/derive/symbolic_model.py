@@ -1,6 +1,6 @@
 """Symbolic model of the 5-DoF Gantry-Tau: joints and the six link-length constraints.
 
-Seed eq. 2.36-2.39 and NOTES.md: platform joint Kp = Rx(alpha) Rz(gamma) Ry(beta) p_k + TCP,
+Seed eq. 2.36-2.39 (docs/model.md#frames): platform joint Kp = Rx(alpha) Rz(gamma) Ry(beta) p_k + TCP,
 base joint Kb = b_k + [q_cart, 0, 0]. Geometry enters as exact rationals.
 
 Two symbol sets are used: angles as symbols (to differentiate), and their cosines and sines

@@ -5,7 +5,7 @@ yet.
 
 The real roots of the W polynomial (seed eq. 2.42, W = tan(beta/2)) with |W| <= 1 are those of
 P itself on [-1, 1] (after dividing out 1 + W^2), the others those of its reverse in 1/W, so
-beta near pi is an ordinary root near 0 (NOTES erratum 10); each is polished by Newton on the
+beta near pi is an ordinary root near 0 (docs/model.md#erratum-10); each is polished by Newton on the
 two length equations in (beta, q3). An Arm3 names where links D and E come from: a generated
 kernels module's arm3_equations over its arm3_coefficients of the pose, or any function of the
 same outputs (Phi_D, Phi_E, x_D, x_E and their d/dbeta at s = q3 - X = 0, from beta's cosine

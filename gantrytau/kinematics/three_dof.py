@@ -76,7 +76,7 @@ SIMPLIFIED_SOURCES = {
     "L1": "link A's length: the seed's L1 = 1.25 m (Appendix A)",
     "L2": "link B's length: the seed's L21 = 1.09 m (Appendix A; B and C are parallel, 2.2.2)",
     "L3": "link D's length: the seed's L31 = 1.25 m (Appendix A)",
-    "base_y, base_z": "the base offsets of links A, B, D in the geometry (assumed, NOTES.md; the seed's "
+    "base_y, base_z": "the base offsets of links A, B, D in the geometry (assumed, docs/model.md#assumed-geometry; the seed's "
                       "Y_i, Z_i of eq. 2.6-2.8 have no values)",
     "y_offset": "0: the seed gives none (Fig. 2.6 is lost), and the geometry's TCP is the platform frame's origin",
 }

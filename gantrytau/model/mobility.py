@@ -6,7 +6,7 @@ n counts the rigid bodies including the ground, j the joints and f_i the freedom
 all taken from the geometry's joint table (`Geometry.joints`). The seed's eq. 2.2 is the same
 count written with the number of legs L = j - n + 2 (one more than the independent loops
 j - n + 1): l = 6 - 6 L + sum f_i. For the default table n = 13, j = 17, L = 6, sum f = 35
-(NOTES erratum 2), so l = 5; with the telescopic links C and F locked, l = 3.
+(docs/model.md#erratum-2), so l = 5; with the telescopic links C and F locked, l = 3.
 
 Locking a joint (the 3-DoF configuration locks the telescopic links' prismatic joints at their
 locked length) makes it rigid: its freedoms leave the sum, it is no longer a joint, and the two

@@ -1,6 +1,6 @@
 """The platform's rotation, in numbers: the one place outside the derivations where it is written.
 
-The seed's r_x - r_z - r_y sequence (eq. 2.37; NOTES.md frames), about the base frame's axes:
+The seed's r_x - r_z - r_y sequence (eq. 2.37; docs/model.md#frames), about the base frame's axes:
 
     R(alpha, beta, gamma) = Rx(alpha) Rz(gamma) Ry(beta),   Kp = R p_k + TCP,
 

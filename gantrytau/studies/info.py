@@ -16,7 +16,7 @@ from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS,
 from gantrytau.model.mobility import SPATIAL, configurations, telescopic_joints
 
 POSE_NAMES = ("X", "Y", "Z", "alpha", "gamma")
-CART_AXIS = [1.0, 0.0, 0.0]  # every cart moves along the global X axis (NOTES.md)
+CART_AXIS = [1.0, 0.0, 0.0]  # every cart moves along the global X axis (docs/model.md#frames)
 LIMITED = ("the geometry's [limits] table: cart strokes (track ends) for q1..q3 and telescopic ranges for "
            "q4, q5, a cone at every joint, links as capsules and the platform's hub as a sphere; the IK refuses "
            "a solution past any of them (joint_limit, collision)")

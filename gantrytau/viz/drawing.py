@@ -1,7 +1,7 @@
 """A drawing of the machine at one pose: tracks, carts, the six links, the platform and the TCP
 (the seed's Figs 2.13 and 2.15), as coordinates (`machine_segments`) and as a PNG (`draw`).
 
-Everything comes from the IK of the pose and the machine's geometry (NOTES.md frames):
+Everything comes from the IK of the pose and the machine's geometry (docs/model.md#frames):
 base joint k is `Kb = base_offset + [q_cart, 0, 0]`, platform joint k is
 `Kp = Rx(alpha) Rz(gamma) Ry(beta) * platform_offset + TCP`, both as the machine's generated
 `joints` kernel gives them (the one the limit checks use).

@@ -149,7 +149,7 @@ static void gt_sort_roots(gt_arm3_root roots[], int n)
 /* All real beta roots of the W polynomial, polished, deduplicated, sorted. trig holds the
  * pose's part (X, Y, Z and the cosines and sines of alpha, gamma). |W| <= 1 from P itself
  * (deflated); |W| > 1 from the reversed polynomial in V = 1/W, so beta near pi (leading
- * coefficient vanishing, NOTES erratum 10) is an ordinary root V near 0. */
+ * coefficient vanishing, docs/model.md#erratum-10) is an ordinary root V near 0. */
 /* The W polynomial of the pose, scaled and divided by (1 + W^2): the quartic terms of eq. 2.42
  * cancel identically, so (1 + W^2) divides P, and the real roots are those of the sextic quotient
  * (synthetic division; the remainder is rounding). 0 when P vanishes identically. */
