@@ -45,7 +45,7 @@ def _camel(name: str) -> str:
 
 
 # A kernel of this few operations is emitted inline: arm3_equations runs once per Newton step, and
-# out of line its outputs went through memory (tracking IK 4.5% slower, in-process A/B of both)
+# out of line its outputs would go through memory on every step
 INLINE_OPS = 40
 
 

@@ -40,8 +40,8 @@ linear in (cos beta, sin beta), so every coefficient is a short product), the ac
 six constraints and the 5x5 Jacobian by the CasADi derivation (`gantrytau/derive/casadi_model.py`). The
 roots of the W polynomial are found and polished by the solvers' own root finder
 (`kinematics/arm3.py`, `kinematics/roots.py`), so the check and the generated IK agree on which
-roots there are. The whole check takes about 0.2 s (most of it importing and building CasADi),
-beside ~1.5 s of rendering.
+roots there are. The check is a small part of a regeneration, most of it importing and building
+CasADi (`bench/geometry_check_time.py` measures it).
 """
 from __future__ import annotations
 

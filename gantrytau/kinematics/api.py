@@ -75,8 +75,9 @@ def mode_to_str(mode: int) -> str:
     return _MODE_NAMES[mode]
 
 
-# the results: plain slotted dataclasses (a frozen one costs 0.5 us more to make, a quarter of the
-# scalar API's budget over its C call); treat them as read-only
+# the results: plain slotted dataclasses (a frozen one sets each field through
+# object.__setattr__, too slow for the scalar API's budget of 2 us over its C call); treat them
+# as read-only
 @dataclass(slots=True)
 class Solution:
     """An IK solution; limit names the first limit it breaks ("q1", "A_base", "B-C", "A-platform",

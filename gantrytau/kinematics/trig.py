@@ -36,8 +36,8 @@ def wrap_angle(angle):
 
 def cos_sin(x, _s=SIN, _c=COS, _quarter_turn=0.25 * math.pi):
     """(cos x, sin x) as C's gt_cos_sin, operation for operation: msun's polynomials on |x| <= pi/4
-    (below 1 ulp), math's elsewhere. (The coefficients bound as defaults: looked up per call, they
-    made this a third slower.)"""
+    (below 1 ulp), math's elsewhere. (The coefficients are bound as defaults, local names, so
+    that a call does not look each one up as a global.)"""
     if not abs(x) <= _quarter_turn:
         return math.cos(x), math.sin(x)
     if abs(x) < 7.450580596923828e-09:  # 2^-27: x^2 / 2 below half an ulp of 1 - 2^-53; sin(-0) = -0

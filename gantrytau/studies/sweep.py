@@ -21,10 +21,9 @@ the generated kernels fold the geometry's exact values into one CSE per kernel, 
 limits and checks are verified for that code. A parametric kernel would be a second derivation,
 a second ABI and a second set of checks to keep in step with the first, and its answers would
 not be those of the machine the design would ship as. Regenerating costs a fixed price per
-design, measured here (two cores, idle): 2.2 to 2.4 s to check, derive, render and compile it
-(`generate_machine(..., fmus=False)`: the four FMUs, which a sweep does not use, would add 7 s).
-The workspace then takes 0.1 s at 0.05 m and 0.9 s at 0.02 m (1.5 million poses). A design study is
-tens to hundreds of designs: minutes on a laptop, less on a cluster, the designs independent
+design, a few seconds to check, derive, render and compile it (`generate_machine(...,
+fmus=False)`: the four FMUs, which a sweep does not use, are not built), and the workspace a
+second or less at the usual steps. A design study is tens to hundreds of designs: minutes on a laptop, less on a cluster, the designs independent
 of each other and spread over the workers as they are.
 
 Where it runs: a local Dask cluster (`distributed.LocalCluster`, `--workers` processes of one

@@ -7,11 +7,11 @@
  * One translation unit (a unity build) in parts by concern, each included below in the order
  * they use each other, and gantrytau_internal.h, which they share. The solvers call each other's
  * static functions on every hot path, and the compiler inlines and specialises them only within
- * a unit: the parts compiled as separate units made gt_ik and gt_ik_all 3-4% slower (gt_ik_all
- * 14% more instructions). One unit also keeps every internal function static, out of the
- * library's symbols, and compiles the generated kernels (static functions) once. So a build
- * compiles this file alone and finds the parts beside it; they end in .inc, so that no build
- * that compiles every .c of a folder compiles them twice.
+ * a unit: compiled as separate units, those calls would stay calls, with their arguments and
+ * results through memory, on the IK's hot paths. One unit also keeps every internal function
+ * static, out of the library's symbols, and compiles the generated kernels (static functions)
+ * once. So a build compiles this file alone and finds the parts beside it; they end in .inc, so
+ * that no build that compiles every .c of a folder compiles them twice.
  */
 #include "gantrytau_internal.h"
 

@@ -8,8 +8,9 @@
 static int gt_arm3_side(const gt_arm3_root *root) { return root->q3 > root->x_d ? 1 : 0; }
 
 /* The actuator kernel at a polished root for cart signs (sign1, sign2). Out of line, and the
- * kernel's one call site: called from three places, gcc left the kernel itself out of line,
- * and tracking was 5-8% slower. */
+ * kernel's one call site, so that the kernel is inlined here and only here: called from three
+ * places, gcc leaves the kernel itself out of line, and its outputs then go through memory on
+ * tracking's path. */
 GT_NOINLINE static void gt_actuators_at(const double pose_trig[9], const gt_arm3_root *root, double sign1, double sign2,
                             double out[GT_ACTUATORS_SIZE])
 {
@@ -77,8 +78,8 @@ static int gt_fill_solution(const double pose_trig[9], const gt_arm3_root *root,
     return gt_solution_from(pose_trig, root, mode, out, out, solution, link);
 }
 
-/* All zero but for the limit: none. Field by field: a copy of a cleared constant made the IK 4%
- * slower (measured old against new in one process). */
+/* All zero but for the limit: none. Field by field, stores of constants, rather than a copy of
+ * a cleared constant, which would load the whole struct from memory each time. */
 static void gt_clear_solution(gt_solution *solution)
 {
     solution->beta = 0.0;
@@ -91,7 +92,7 @@ static void gt_clear_solution(gt_solution *solution)
 }
 
 /* Clears solutions[n..GT_MAX_SOLUTIONS - 1], those gt_ik_all did not fill: one memset for them
- * all (one call per solution cost a tenth of gt_ik_all). */
+ * all, not a call per solution (most of the 32 are unfilled on every gt_ik_all). */
 static void gt_clear_solutions_from(gt_solution solutions[GT_MAX_SOLUTIONS], int n)
 {
     int i;
@@ -110,8 +111,8 @@ static void gt_keep_angles(const double pose5[5], gt_solution *solution)
 
 /* trig for a pose and a solution: the cosines and sines the IK kept when they are those of
  * this pose's alpha and gamma and of this beta (the same values exactly, and unit pairs: a
- * zeroed solution's are not), else computed. Saves three sines and cosines, a third of
- * gt_jacobians. */
+ * zeroed solution's are not), else computed. Saves three sines and cosines, which would
+ * otherwise be a large part of gt_jacobians. */
 static void gt_solution_trig(const double pose5[5], const gt_solution *solution, double trig[9])
 {
     const double *kept = solution->trig;

@@ -10,7 +10,8 @@
  * tiny, and a Taylor series is then exact to rounding and far cheaper than cos and sin: below
  * 1e-4 the first omitted terms are delta^4 / 24 < 5e-18 and delta^5 / 120 < 1e-22, below 1e-2
  * (to delta^7) delta^8 / 40320 < 3e-21. The series multiply by their coefficients' reciprocals:
- * gcc keeps a division by 6.0 a division, and these lie on Newton's chain (tracking -4%). */
+ * gcc keeps a division by 6.0 a division (far slower than a product), and these lie on Newton's
+ * dependency chain, which tracking waits on. */
 static void gt_rotate_pair(double *cosine, double *sine, double delta)
 {
     double c, s;
@@ -161,7 +162,7 @@ static int gt_deflated_w_poly(const double pose_trig[9], double deflated[9])
     for (k = 0; k < 9; ++k) scale = gt_max(scale, fabs(c[k]));
     if (!(scale > 0.0)) return 0;
     {
-        const double inverse = 1.0 / scale; /* nine divisions cost the principal IK 1.6% */
+        const double inverse = 1.0 / scale; /* one division and nine products: not nine divisions */
         for (k = 0; k < 9; ++k) c[k] *= inverse;
     }
     deflated[6] = c[8];

@@ -9,13 +9,13 @@
  * so they run in order in the caller. A thread that cannot be started is not an error: the
  * caller takes its chunks.
  *
- * Linux puts a new thread on its creator's CPU, where it waits until the caller is done (a
- * 1000-pose batch on 2 threads took as long as on 1). So on Linux each worker starts on
+ * Linux puts a new thread on its creator's CPU, where it waits until the caller is done (so a
+ * batch on 2 threads would take as long as on 1). So on Linux each worker starts on
  * another CPU of the process's set and then takes the whole set back, and the caller waits for
  * the workers' end polling (gt_join).
  *
- * Starting a thread costs its creator tens of microseconds on a VM, and the new one starts tens
- * later: a tenth of a 1000-pose batch on 2 threads. A gt_pool keeps its workers between calls,
+ * Starting a thread costs its creator tens of microseconds, and the new one starts tens later:
+ * not small beside a batch of a thousand poses. A gt_pool keeps its workers between calls,
  * asleep on a condition variable; a batch on it wakes them instead. On Linux a waking thread
  * goes to its waker's CPU when it may (so it would wait there as a new one does), so each pool
  * worker is held to another CPU than its caller's, and moved when a call comes from another.

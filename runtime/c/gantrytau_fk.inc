@@ -36,7 +36,7 @@ static int gt_solve6(double a[36], double b[6], double x[6])
                 b[pivot] = swap;
             }
         }
-        inverse[col] = 1.0 / a[col * 6 + col]; /* one division per pivot, not one per row (FK -4%) */
+        inverse[col] = 1.0 / a[col * 6 + col]; /* one (slow) division per pivot, not one per row */
         for (row = col + 1; row < 6; ++row) {
             const double factor = a[row * 6 + col] * inverse[col];
             for (k = col; k < 6; ++k) a[row * 6 + k] -= factor * a[col * 6 + k];
@@ -79,8 +79,8 @@ static int gt_inverse3(const double m[9], double inverse[9])
  * each arm (A, C, D) in X, Y, Z are a tripod's, well conditioned, and the angles follow from the
  * Schur complement of that block: in 6000 reachable poses |det| is above 0.09 and 0.22 of
  * Hadamard's bound, the condition numbers below 22 and 30. Two adjugates, two divisions and no
- * pivot search: a far shorter chain than elimination (warm FK 362 -> 253 ns on the bench's
- * poses). When either block is ill conditioned, gt_solve6. */
+ * pivot search: a far shorter dependency chain than elimination, whose pivots and divisions
+ * follow one another. When either block is ill conditioned, gt_solve6. */
 static int gt_newton_step6(double j[36], double b[6], double x[6])
 {
     static const int top[3] = { 0, 2, 3 }, bottom[3] = { 1, 4, 5 };

@@ -18,14 +18,14 @@
 
 /* The larger of a and b, b ignored where it is NaN (as fmax; a, an accumulator or a checked value,
  * never is): one maxsd instruction. gcc calls the C library's fmax instead (no instruction has its
- * rule for a NaN a), and FK's ~100 calls took a seventh of it. */
+ * rule for a NaN a), a function call where FK makes about a hundred of them per solve. */
 static double gt_max(double a, double b) { return b > a ? b : a; }
 
 /* Before each loop of the limit checks (ranges, links, cones, pairs, hub): unrolled, the
  * compiler folds the machine's tables (ranges, radii, exempt pairs, cone axes and cosines) into
- * each check, and the verdict takes 45% less time (168 -> 93 ns per solution on the bench's
- * poses, with the extents' pre-test). A compiler without the pragma runs the same loops rolled,
- * to the same results. */
+ * each check as constants, so the verdict is a straight run of comparisons with no loads of the
+ * tables and no loop control. A compiler without the pragma runs the same loops rolled, to the
+ * same results. */
 #if defined(__clang__)
 #define GT_UNROLLED _Pragma("clang loop unroll(full)")
 #elif defined(__GNUC__) && __GNUC__ >= 8
@@ -34,9 +34,9 @@ static double gt_max(double a, double b) { return b > a ? b : a; }
 #define GT_UNROLLED
 #endif
 
-/* The exact distances the limit checks fall back on, kept out of line: a pre-test decides every
- * pair at the bench's poses, and inlined into each unrolled check they made it 45 KB of code
- * rather than 32 (the principal IK 2.5% slower). */
+/* The exact distances the limit checks fall back on, kept out of line: a pre-test decides almost
+ * every pair in the workspace, so they are rarely run, and inlined into each unrolled check they
+ * would multiply the code that the common path has to keep in the instruction cache. */
 #if defined(__GNUC__)
 #define GT_NOINLINE __attribute__((noinline))
 #elif defined(_MSC_VER)
@@ -125,10 +125,10 @@ static void gt_put_trig(const double pose5[5], const double cs[6], double trig[9
 
 /* cos and sin of x. Within |x| <= pi/4 (every workspace angle) by the polynomials of FreeBSD's
  * msun k_sin.c and k_cos.c (their coefficients: GT_SIN_*, GT_COS_*, from gantrytau/abi.py),
- * inline: the three angles' polynomials run side by side, where the C library's six calls ran
- * one after another (33 -> 17 ns per pose, a tenth of tracking). Their error is below 1 ulp
- * (0.76 at most over millions of points; 4% of results 1 ulp from glibc's). Elsewhere, and for
- * NaN, the C library's. solver._cos_sin is the same, operation for operation.
+ * inline: the three angles' polynomials are independent and run side by side, where the C
+ * library's six calls would run one after another (on tracking's path, once per pose). Their
+ * error is below 1 ulp (0.76 at most over millions of points; 4% of results 1 ulp from
+ * glibc's). Elsewhere, and for NaN, the C library's. solver._cos_sin is the same, operation for operation.
  *
  * The polynomials' notice: Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
  * Developed at SunSoft, a Sun Microsystems, Inc. business. Permission to use, copy, modify, and

@@ -32,7 +32,7 @@ gt_status gt_jacobians(const double pose5[5], const gt_solution *solution, doubl
     }
     /* Past these checks no entry can overflow: within the input range |Kp - Kb| < 400 m, so a
      * derivative of a constraint is below ~1e4, a 5x6 entry below 1e4 / 2e-6 and a 5x5 one
-     * below ~1e30 (no check of the outputs needed; it would cost a fifth of this function) */
+     * below ~1e30 (so no check of the outputs is needed, which would be a test per entry) */
     for (i = 0; i < GT_JACOBIANS_J5X5_SIZE && j5x5 != NULL; ++i) j5x5[i] = out[GT_JACOBIANS_J5X5 + i];
     for (i = 0; i < GT_JACOBIANS_J5X6_SIZE && j5x6 != NULL; ++i) j5x6[i] = out[GT_JACOBIANS_J5X6 + i];
     return GT_OK;

@@ -34,8 +34,8 @@ static void gt_poly_eval2(const double *p, int degree, double x, double *value, 
  * bounded number of steps. Halley converges cubically: once a step is below 1e-7 the next would
  * be about 1e-21 (times a ratio of p's derivatives), so that step is taken, clamped to the
  * bracket, and ends it. Its step costs one Horner chain more beside the others, not more time
- * per step, and takes fewer: 12 evaluations per gt_ik_all instead of Newton's 20 (principal IK
- * 493 -> 440 ns on the bench's poses, without limits). */
+ * per step, and it takes fewer steps: about 12 evaluations per gt_ik_all where Newton needs
+ * about 20. */
 static double gt_bracketed_root(const double *p, int degree, double a, double b, double fa, double fb, double x_start)
 {
     double x = (x_start > a && x_start < b) ? x_start : a - fa * (b - a) / (fb - fa);
@@ -91,7 +91,8 @@ static int gt_sign_changes(const double *b, int degree)
 }
 
 /* Where the Bernstein control polygon crosses zero: a start for Halley close to the root. The
- * piece's width over the degree does not wait for the crossing's division (1% of the IK). */
+ * piece's width over the degree is computed beside the crossing's division, not after it, so
+ * the two do not wait on each other. */
 static double gt_control_polygon_zero(const gt_bernstein_piece *piece, int degree)
 {
     int k;
@@ -144,8 +145,8 @@ static void gt_first_piece(const double p[9], int degree, gt_bernstein_piece *pi
     double t[9], scale = 1.0;
     int i, j, k;
     /* p(2 s - 1) in powers of s in [0, 1]: the Taylor shift by -1, t_k = sum_j (-1)^(j - k)
-     * C(j, k) p_j, as sums side by side (in place, one subtraction after another, it was a
-     * chain through memory: the principal IK 4% slower); then 2^k / C(n, k) for the Bernstein
+     * C(j, k) p_j, as sums side by side (in place, one subtraction after another, it would be a
+     * chain through memory, each step waiting for the last); then 2^k / C(n, k) for the Bernstein
      * coefficients b_i = sum_j C(i, j) t_j below */
     for (k = 0; k <= degree; ++k) {
         double sum = 0.0, sign = 1.0;
@@ -273,8 +274,8 @@ static int gt_isolate_roots(const double p[9], int degree, gt_root_item items[8]
 
 /* Real roots on [-1, 1] of p (ascending, degree <= 8): every item refined; sorted, each once.
  * The items are refined after the subdivision, one after the other, not as each is found:
- * their Halley chains are independent and then overlap (the principal IK 2-3% faster; refining
- * the nearest first and the others only when needed was 9% slower, for the same reason). */
+ * their Halley chains are independent and then overlap in the processor. Refining the nearest
+ * first and the others only when needed would save work but serialise the chains again. */
 static int gt_unit_interval_roots(const double p[9], int degree, double roots[8])
 {
     gt_root_item items[8];

@@ -179,8 +179,8 @@ static int gt_worker_attributes(gt_share *share, int k, pthread_attr_t *attribut
 }
 
 /* Waits for a worker to end. With glibc the caller polls instead of sleeping in pthread_join:
- * the worker is at most a chunk from done, and a sleeping caller took 30-40 us to be woken
- * (the last chunk to the join's return on 1000 poses, 2 threads; polling: 5-10 us). */
+ * the worker is at most a chunk from done, and waking a caller that sleeps in the kernel takes
+ * several times longer than polling through that last chunk, on every batch. */
 static void gt_join(pthread_t worker)
 {
 #if defined(__GLIBC__)
