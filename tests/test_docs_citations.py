@@ -9,6 +9,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 CITATION = re.compile(r"docs/model\.md#([A-Za-z0-9_-]+)")
 ANCHOR = re.compile(r"^#+ .*\{#([A-Za-z0-9_-]+)\}\s*$", re.MULTILINE)
+OLD_NOTES = "NOTES" + ".md"  # spelt apart, so that this file does not name it either
 # README.md is rewritten on its own branch (issue 26); drop it from here once that has landed
 MAY_NAME_THE_NOTES = {"docs/history.md", "README.md"}
 
@@ -36,5 +37,5 @@ def test_every_cited_section_of_the_model_page_exists():
 
 def test_the_old_notes_file_is_named_only_on_the_history_page():
     naming = sorted(name for name, text in _tracked_text_files()
-                    if "NOTES.md" in text and name not in MAY_NAME_THE_NOTES and name != "tests/test_docs_citations.py")
-    assert not naming, f"files that still cite NOTES.md (cite a section of docs/model.md): {naming}"
+                    if OLD_NOTES in text and name not in MAY_NAME_THE_NOTES)
+    assert not naming, f"files that still cite {OLD_NOTES} (cite a section of docs/model.md): {naming}"
