@@ -100,21 +100,29 @@ $(BENCH_STAMP): $(STAMP)
 	touch $@
 
 ## speed of the generated C (medians; a benchmark, not a test), then every entry point beside its
-## peers (bench/peers.py: bench/results.md, which the README includes)
+## peers (bench/peers.py: bench/results.md and results.json, which docs/benchmarks.md includes).
+## The first part's output goes to bench/results_other.txt too (docs/benchmarks.md includes it).
+## The seed's way with GSL is timed where GSL is installed (gsl-config; apt-get install
+## libgsl-dev), its rows skipped otherwise.
+BENCH_LOG := bench/results_other.txt
+# run a command, print its output and add it to $(BENCH_LOG), keeping its exit status
+LOGGED = > build/bench_part.txt; status=$$?; cat build/bench_part.txt; cat build/bench_part.txt >> $(BENCH_LOG); exit $$status
 bench: $(BENCH_STAMP) build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_path.c bench/bench_timing.h
+	@command -v gsl-config > /dev/null || echo "make bench: GSL not found (no gsl-config): the seed's way with GSL will be skipped; apt-get install libgsl-dev to time it"
 	$(CC) $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -pthread -o build/bench_kinematics
-	./build/bench_kinematics
+	@echo "make bench, $$(date -u '+%Y-%m-%d %H:%M UTC'), $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //') ($$(nproc) cores)" > $(BENCH_LOG)
+	./build/bench_kinematics $(LOGGED)
 	$(BIN)/python bench/emit_path_moves.py paths/long_path.toml build/long_path_moves.h
 	$(CC) $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -Ibuild/lib -Ibuild -Ibench bench/bench_path.c build/lib/libgantrytau.a -lm -pthread -o build/bench_path
-	./build/bench_path
-	$(BIN)/python bench/op_counts.py
-	$(BIN)/python bench/geometry_check_time.py
-	$(BIN)/python bench/stack_usage.py
-	$(BIN)/python bench/run_fmu_bench.py
-	$(BIN)/python bench/peers.py
+	./build/bench_path $(LOGGED)
+	$(BIN)/python bench/op_counts.py $(LOGGED)
+	$(BIN)/python bench/geometry_check_time.py $(LOGGED)
+	$(BIN)/python bench/stack_usage.py $(LOGGED)
+	$(BIN)/python bench/run_fmu_bench.py $(LOGGED)
 	@$(BIN)/python -c "import subprocess, sys, tempfile, time; t = time.perf_counter(); \
 	  subprocess.run([sys.executable, '-m', 'gantrytau.cli', 'regenerate', '--output', tempfile.mkdtemp()], check=True, capture_output=True); \
-	  print(f'gantrytau regenerate: {time.perf_counter() - t:.2f} s')"
+	  print(f'gantrytau regenerate: {time.perf_counter() - t:.2f} s')" $(LOGGED)
+	$(BIN)/python bench/peers.py
 
 ## the C fuzz harnesses under ASan and UBSan, long (the suite runs both short): the library's
 ## (tests/c/fuzz_kinematics.c) for FUZZ_SECONDS (300) or FUZZ_COUNT iterations, then the FMI

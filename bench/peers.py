@@ -1,4 +1,4 @@
-"""make bench (issue 10): this project's entry points beside the peers a user would pick instead.
+"""make bench (issues 10 and 26): this project's entry points beside the peers a user would pick instead.
 
 Same process per language, same 1000 reachable poses, interleaved: each of 21 repeats runs every
 entry once over all poses, in turn, and each figure is the median over the repeats, in ns per
@@ -8,13 +8,17 @@ naming the first that does not.
 C, timed in C (bench/peers/harness.c, gcc -O2, the thread's CPU clock), beside:
   the seed's way        expanded SymPy coefficients printed by SymPy's C printer, the companion
                         matrix's eigenvalues by LAPACK (scipy-openblas32) -- bench/peers/seed.c
+  its strongest form    the same expansion with one SymPy CSE over the nine coefficients, the roots
+                        by GSL's gsl_poly_complex_solve -- bench/peers/seed_gsl.c; the issue-10
+                        targets of the full IK are stated against it. Needs GSL (gsl-config;
+                        apt-get install libgsl-dev): without it, its rows say skipped.
   CasADi's own C        Newton on the generated D/E residual and Jacobian; the generated J5x5
                         and J5x6 -- bench/peers/casadi_newton.c
   each generated kernel with its op count, and a multiply-add loop: the machine's ops per ns.
 Python, timed in Python: numpy.roots (the seed's way in Python), Kinematics("c" | "python").ik,
 Kinematics("c").ik_batch.
 
-Writes bench/results.json and bench/results.md (the table README includes).
+Writes bench/results.json and bench/results.md (the tables docs/benchmarks.md includes).
 """
 from __future__ import annotations
 
@@ -24,6 +28,8 @@ import math
 import os
 import platform
 import re
+import shlex
+import shutil
 import statistics
 import subprocess
 import sys
@@ -39,7 +45,7 @@ import scipy_openblas32
 import sympy as sp
 from sympy.codegen.rewriting import create_expand_pow_optimization
 
-from gantrytau.core.compiler import LIBRARY_CFLAGS
+from gantrytau.core.compiler import CFLAGS
 from gantrytau.kinematics.api import Kinematics
 from gantrytau.kinematics.c_backend import C_SOURCES, GENERATED_C
 from gantrytau.codegen.expressions import count_ops
@@ -60,6 +66,8 @@ TRACKING_DIRECTION = np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0)
 REAL_ROOT = 1e-7  # as bench/peers/seed.c: an eigenvalue with a smaller imaginary part is real
 TIME_LIMIT = 300.0  # s, the whole run
 BIG_BATCH = 50  # the 1000 poses 50 times over: a batch where sharing it among threads pays
+GSL_MISSING = ("GSL not found (no gsl-config): the seed's way with GSL is not timed; "
+               "apt-get install libgsl-dev, then make bench again")
 
 
 # ---------------------------------------------------------------- the poses and our answers
@@ -92,19 +100,51 @@ def seed_coefficients(geometry) -> list:
     return [sp.expand(c) for c in w_polynomial.w_poly_coefficients(geometry)]
 
 
+def seed_cse(expanded: list) -> tuple[list, list]:
+    """The expanded coefficients' common subexpressions, one SymPy CSE over the nine, as
+    bench/op_counts.py counts them: (temporaries, the nine reduced)."""
+    return sp.cse(expanded, symbols=sp.numbered_symbols("t"), order="canonical")
+
+
+def cse_ops(temporaries: list, reduced: list) -> int:
+    return sum(count_ops(e) for _, e in temporaries) + sum(count_ops(e) for e in reduced)
+
+
+def sympy_count_ops(temporaries: list, reduced: list) -> int:
+    """SymPy's own count (x**n one operation), for comparison with figures counted so."""
+    return sum(sp.count_ops(e) for _, e in temporaries) + sum(sp.count_ops(e) for e in reduced)
+
+
 def pose_symbols(expanded: list) -> list[sp.Symbol]:
     """The kernels' pose inputs the expanded coefficients use (X cancels out of them)."""
     return [s for s in TRIG_POSE if any(c.has(s) for c in expanded)]
 
 
+def as_products_of(expressions: list):
+    """x**n written as products (gcc makes pow(x, n) a call for n > 2)."""
+    highest = max((int(p.exp) for e in expressions for p in e.atoms(sp.Pow)), default=2)
+    return create_expand_pow_optimization(highest)
+
+
 def seed_coefficients_c(expanded: list) -> str:
-    """SymPy's C printer, no CSE; x**n written as products (gcc makes pow(x, n) a call for n > 2)."""
-    highest = max(int(p.exp) for c in expanded for p in c.atoms(sp.Pow))
-    as_products = create_expand_pow_optimization(highest)
+    """SymPy's C printer, no CSE."""
+    as_products = as_products_of(expanded)
     lines = [f"    const double {s} = pose[GT_POSE_{s.name.upper()}];" for s in pose_symbols(expanded)]
     lines += [f"    c[{k}] = {sp.ccode(as_products(c))};" for k, c in enumerate(expanded)]
     return ("/* c0..c8 of P(W), expanded into monomials of the pose: written by bench/peers.py */\n"
             "static void seed_w_coefficients(const double pose[9], double c[9])\n{\n" + "\n".join(lines) + "\n}\n")
+
+
+def seed_cse_coefficients_c(expanded: list, temporaries: list, reduced: list) -> str:
+    """SymPy's C printer over the CSE of the expanded coefficients: the temporaries, then c0..c8."""
+    as_products = as_products_of([e for _, e in temporaries] + list(reduced))
+    lines = [f"    const double {s} = pose[GT_POSE_{s.name.upper()}];" for s in pose_symbols(expanded)]
+    lines += [f"    const double {t} = {sp.ccode(as_products(e))};" for t, e in temporaries]
+    lines += [f"    c[{k}] = {sp.ccode(as_products(c))};" for k, c in enumerate(reduced)]
+    return ("/* c0..c8 of P(W), expanded into monomials of the pose, then one CSE over the nine: written by\n"
+            " * bench/peers.py */\n"
+            "static void seed_cse_w_coefficients(const double pose[9], double c[9])\n{\n"
+            + "\n".join(lines) + "\n}\n")
 
 
 def casadi_peer_functions(geometry) -> dict[str, ca.Function]:
@@ -152,14 +192,28 @@ def our_kernel_ops() -> dict[str, int]:
 # ---------------------------------------------------------------- the C harness
 
 def compile_c(arguments: list[str]) -> None:
-    built = subprocess.run(["gcc", *LIBRARY_CFLAGS, *arguments], capture_output=True, text=True)
+    """gcc with the flags that decide what the library computes (runtime/c/cflags.txt), not the
+    shared library's (-fPIC -shared): the harness is a program."""
+    built = subprocess.run(["gcc", *CFLAGS, *arguments], capture_output=True, text=True)
     if built.returncode != 0:
         sys.exit(f"bench/peers.py: the C harness does not build:\n{built.stderr}")
 
 
-def build_harness(expanded: list, functions: dict[str, ca.Function]) -> Path:
+def gsl_flags() -> list[str] | None:
+    """GSL's compile and link flags by gsl-config, or None where GSL is not installed."""
+    if shutil.which("gsl-config") is None:
+        return None
+    asked = [subprocess.run(["gsl-config", option], capture_output=True, text=True) for option in ("--cflags", "--libs")]
+    if any(a.returncode != 0 for a in asked):
+        return None
+    return [flag for a in asked for flag in shlex.split(a.stdout)]
+
+
+def build_harness(expanded: list, cse: tuple[list, list], functions: dict[str, ca.Function],
+                  gsl: list[str] | None) -> Path:
     BUILD.mkdir(parents=True, exist_ok=True)
     (BUILD / "seed_coefficients.h").write_text(seed_coefficients_c(expanded))
+    (BUILD / "seed_cse_coefficients.h").write_text(seed_cse_coefficients_c(expanded, *cse))
     generator = ca.CodeGenerator("casadi_peers.c", {"with_header": True})
     for function in functions.values():
         generator.add(function)
@@ -167,12 +221,14 @@ def build_harness(expanded: list, functions: dict[str, ca.Function]) -> Path:
     binary = BUILD / "harness"
     # CasADi's file as CasADi writes it (its unused parameters warn); ours warning-free
     compile_c(["-c", "-w", str(BUILD / "casadi_peers.c"), "-o", str(BUILD / "casadi_peers.o")])
-    sources = [BENCH / "peers" / name for name in ("harness.c", "seed.c", "casadi_newton.c", "unlimited.c")]
+    names = ["harness.c", "seed.c", "casadi_newton.c", "unlimited.c"] + (["seed_gsl.c"] if gsl is not None else [])
+    sources = [BENCH / "peers" / name for name in names]
     compile_c(["-Wall", "-Wextra", "-Werror", "-Wno-unused-function", "-I", str(GENERATED_C),
                "-I", str(BENCH / "peers"), "-I", str(BUILD), "-I", scipy_openblas32.get_include_dir(),
+               *(["-DBENCH_HAVE_GSL"] if gsl is not None else []),
                *map(str, sources), *map(str, C_SOURCES), str(BUILD / "casadi_peers.o"),
                "-L", scipy_openblas32.get_lib_dir(), "-l" + scipy_openblas32.get_library(),
-               "-Wl,-rpath," + scipy_openblas32.get_lib_dir(), "-pthread", "-lm", "-o", str(binary)])
+               "-Wl,-rpath," + scipy_openblas32.get_lib_dir(), *(gsl or []), "-pthread", "-lm", "-o", str(binary)])
     return binary
 
 
@@ -361,6 +417,11 @@ LABELS = {
     "gt_limit_margins": "`gt_limit_margins` (all 38 margins)",
     "seed_ik": "seed's way in C: expanded coefficients + LAPACK dhseqr",
     "seed_ik_all": "seed's way in C, every solution",
+    "seed_gsl_ik": "seed's way, strongest: expand + CSE coefficients + GSL `gsl_poly_complex_solve`",
+    "seed_gsl_ik_all": "seed's way, strongest, every solution",
+    "seed_roots": "LAPACK `dhseqr` on the companion matrix",
+    "seed_gsl_roots": "GSL `gsl_poly_complex_solve`",
+    "gt_beta_roots": "`gt_beta_roots` (from the pose: coefficients, real roots polished, q3 of each)",
     "casadi_track": "CasADi's C: Newton on the D/E residual + Jacobian",
     "casadi_j5x5": "CasADi's C: J5x5",
     "casadi_j5x5_j5x6": "CasADi's C: J5x5 + J5x6",
@@ -374,6 +435,7 @@ LABELS = {
     "api_c_ik_batch_1_50k": "`Kinematics(\"c\").ik_batch` of 50,000 poses, threads=1 (wall clock)",
     "api_c_ik_batch_2_50k": "`Kinematics(\"c\").ik_batch` of 50,000 poses, threads=2 (wall clock)",
     "seed_coefficients": "seed's coefficients (expanded, SymPy's C printer, no CSE)",
+    "seed_cse_coefficients": "seed's coefficients, strongest (expanded, then one SymPy CSE over the nine)",
     "casadi_de_residual": "CasADi's D/E residual + 2x2 Jacobian (one Newton step)",
     "casadi_actuators": "CasADi's q1, q2, q4, q5",
 }
@@ -410,8 +472,13 @@ class Row:
 
 
 ROWS = (
-    Row("gt_ik", "seed_ik", "speedup", 15),
-    Row("gt_ik_all", "seed_ik_all", "speedup", 6),
+    # issue 10's targets of the full IK, against the strongest form of the seed's way (issue 26);
+    # the seed's own form beside it, and how much faster the strongest form is than it
+    Row("gt_ik", "seed_gsl_ik", "speedup", 15),
+    Row("gt_ik_all", "seed_gsl_ik_all", "speedup", 6),
+    Row("gt_ik", "seed_ik"),
+    Row("gt_ik_all", "seed_ik_all"),
+    Row("seed_gsl_ik", "seed_ik"),
     Row("gt_ik_track", "casadi_track", "speedup", 2),
     Row("gt_jacobians_5x5", "casadi_j5x5", "speedup", 2),
     Row("gt_jacobians_5x5_5x6", "casadi_j5x5_j5x6"),
@@ -420,6 +487,8 @@ ROWS = (
     Row("gt_ik", "gt_ik_unlimited"),
     Row("gt_ik_all", "gt_ik_all_unlimited"),
     Row("gt_ik_track", "gt_ik_track_unlimited"),
+    Row("gt_ik_unlimited", "seed_gsl_ik"),
+    Row("gt_ik_all_unlimited", "seed_gsl_ik_all"),
     Row("gt_ik_track_unlimited", "casadi_track"),
     Row("gt_fk_warm", "gt_ik_track_unlimited"),
     Row("api_c_ik", "ctypes_gt_ik", "overhead_ns", 2000),
@@ -449,11 +518,49 @@ def compare(entries: dict) -> list[dict]:
     return rows
 
 
+# The targets table: each target's pair, and the pair of the kinematics alone (the library built
+# without the machine's limits, -DGT_HAS_LIMITS=0) held to the same target, where there is one
+TARGETS = (
+    ("full IK 15x the seed's way (its strongest form)", ("gt_ik", "seed_gsl_ik"), ("gt_ik_unlimited", "seed_gsl_ik")),
+    ("all solutions 6x the seed's way (its strongest form)", ("gt_ik_all", "seed_gsl_ik_all"),
+     ("gt_ik_all_unlimited", "seed_gsl_ik_all")),
+    ("tracking IK 2x CasADi's C", ("gt_ik_track", "casadi_track"), ("gt_ik_track_unlimited", "casadi_track")),
+    ("J5x5 2x CasADi's C", ("gt_jacobians_5x5", "casadi_j5x5"), None),
+    ("warm FK at most 3 tracking IKs", ("gt_fk_warm", "gt_ik_track"), ("gt_fk_warm", "gt_ik_track_unlimited")),
+    ("`Kinematics(\"c\").ik` at most 2,000 ns over a bare ctypes call", ("api_c_ik", "ctypes_gt_ik"), None),
+    ("numpy batch at most 1.3x the C loop", ("api_c_ik_batch_1", "ctypes_gt_ik_batch"), None),
+    ("2 threads 1.7x 1 (1000 poses)", ("api_c_ik_batch_2", "api_c_ik_batch_1"), None),
+    ("2 threads 1.7x 1 (50,000 poses)", ("api_c_ik_batch_2_50k", "api_c_ik_batch_1_50k"), None),
+)
+
+
+def target_table(rows: list[dict]) -> list[dict]:
+    """Each target as measured with the limit checks, and for the kinematics alone."""
+    found = {(r["ours"], r["peer"]): r for r in rows}
+    goals = {(r.ours, r.peer): r for r in ROWS}
+    table = []
+    for description, pair, alone in TARGETS:
+        row, goal = found[pair], goals[pair]
+        entry = {"target": description, "measured": row.get("measured", row["ratio"]), "met": row["met"]}
+        if alone is not None:
+            other = found[alone]
+            if other["ratio"] == "skipped":
+                entry.update(alone_measured="skipped", alone_met="skipped")
+            else:
+                held = Row(*alone, goal.goal, goal.value)
+                entry.update(alone_measured=held.measure(other["ratio"], other["difference_ns"]),
+                             alone_met=held.met(other["ratio"], other["difference_ns"]))
+        table.append(entry)
+    return table
+
+
 def kernel_table(entries: dict, ops: dict[str, int]) -> tuple[float, list[dict]]:
     """Each kernel's ops per ns beside the multiply-add loop's (the machine's pace)."""
     loop = entries["multiply_add_loop"]
     table = []
     for name, count in ops.items():
+        if "skipped" in entries.get(name, {}):
+            continue
         if name not in entries:
             print(f"{name}: not timed (bench/peers/harness.c has no entry for it)")
             continue
@@ -465,11 +572,28 @@ def kernel_table(entries: dict, ops: dict[str, int]) -> tuple[float, list[dict]]
 
 # ---------------------------------------------------------------- the report
 
+GSL_ENTRIES = ("seed_gsl_ik", "seed_gsl_ik_all", "seed_gsl_roots", "seed_cse_coefficients")
+
+# The IK's steps apart (the second table): what each way spends on the coefficients and on the roots
+STEPS = (
+    ("the nine coefficients of P(W)", ("kernel_w_poly_coefficients", "seed_coefficients", "seed_cse_coefficients")),
+    ("P(W)'s real roots, from the coefficients", ("seed_roots", "seed_gsl_roots")),
+    ("the real roots polished with q3 of each, from the pose", ("gt_beta_roots",)),
+    ("the whole principal IK", ("gt_ik", "seed_ik", "seed_gsl_ik")),
+)
+
+
+def gsl_version() -> str:
+    if shutil.which("gsl-config") is None:
+        return "not installed"
+    return subprocess.run(["gsl-config", "--version"], capture_output=True, text=True).stdout.strip()
+
+
 def machine() -> dict:
     cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                 if line.startswith("model name")), platform.processor())
     gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
-    return {"cpu": cpu, "cores": os.cpu_count(), "gcc": gcc, "python": platform.python_version(),
+    return {"cpu": cpu, "cores": os.cpu_count(), "gcc": gcc, "python": platform.python_version(), "gsl": gsl_version(),
             **{package: version(package) for package in ("numpy", "sympy", "casadi", "scipy-openblas32")}}
 
 
@@ -478,15 +602,28 @@ def ns(value) -> str:
 
 
 def markdown(results: dict) -> str:
-    m = results["machine"]
+    m, ops = results["machine"], results["coefficient_ops"]
     lines = [
-        f"Measured by `bench/peers.py` on {m['cpu']} ({m['cores']} cores), {m['gcc']}, {results['date']}; "
-        f"the whole run took {results['run_time_s']:.0f} s. Medians of {results['repeats']} interleaved repeats "
-        f"over the same {results['poses']} reachable poses (mode 000), ns per pose: C timed in C on the thread's "
-        f"CPU clock, Python in Python. Tracking and FK start from the pose 1 ms before (50 mm/s along a line). "
-        f"Every peer first gave our answers to {tolerance()}. Ratios and differences are taken within each repeat, "
-        f"then their median; the targets are issue 10's (speed-up: peer / ours).",
-        "", "| call | ours ns | peer | peer ns | measured | target | met? |", "|---|---:|---|---:|---:|---|---|"]
+        f"Measured by `bench/peers.py` on {m['cpu']} ({m['cores']} cores), {m['gcc']}, GSL {m['gsl']}, "
+        f"{results['date']}; the whole run took {results['run_time_s']:.0f} s. Medians of {results['repeats']} "
+        f"interleaved repeats over the same {results['poses']} reachable poses (mode 000), ns per pose: C timed in C "
+        f"on the thread's CPU clock, Python in Python. Tracking and FK start from the pose 1 ms before (50 mm/s "
+        f"along a line). Every peer first gave our answers to {tolerance()}. Ratios and differences are taken within "
+        f"each repeat, then their median; the targets are issue 10's (speed-up: peer / ours), those of the full IK "
+        f"stated against the strongest form of the seed's way (issue 26)."]
+    if results.get("gsl_skipped"):
+        lines += ["", f"**The seed's way with GSL: skipped.** {results['gsl_skipped']}."]
+    yes = {True: "yes", False: "no", None: "-"}
+    lines += ["", "The targets (issue 10's), as measured in this run: with the machine's limit checks, as every IK "
+              "runs, and for the kinematics alone (the same library built with `-DGT_HAS_LIMITS=0`, held to the "
+              "same target against the same peer). A speed-up is the peer's time over ours; FK's figure is its "
+              "time over a tracking IK's; the API's is the difference in ns.",
+              "", "| target | with the limit checks | met? | the kinematics alone | met? |", "|---|---:|---|---:|---|"]
+    for t in results["targets"]:
+        lines.append(f"| {t['target']} | {t['measured']} | {yes.get(t['met'], t['met'])} | "
+                     f"{t.get('alone_measured', '-')} | {yes.get(t.get('alone_met'), t.get('alone_met'))} |")
+    lines += ["", "Every pair measured, ns per pose (medians) and the measured figure:"]
+    lines += ["", "| call | ours ns | peer | peer ns | measured | target | met? |", "|---|---:|---|---:|---:|---|---|"]
     for row in results["rows"]:
         met = {True: "yes", False: "no", None: "-"}.get(row["met"], row["met"])
         lines.append(f"| {label(row['ours'])} | {ns(row['ours_ns'])} | {label(row['peer'])} | {ns(row['peer_ns'])} | "
@@ -494,8 +631,23 @@ def markdown(results: dict) -> str:
     deviations = ", ".join(f"`{name}` {off:.0e}" if off else f"`{name}` 0"
                            for name, off in results["deviations"].items())
     lines += [
-        "", f"Largest deviation from our answers (beta, q; Jacobian entries relative): {deviations}.", "",
-        f"Each kernel alone, on the solution's pose, beside a multiply-add loop compiled alike (gcc -O2, scalar, "
+        "", f"Before any timing, at each of the {results['poses']} poses, the seed's ways gave `gt_ik`'s principal "
+        f"solution and all of `gt_ik_all`'s, {results['solutions_compared']:,} in all (the same count, modes and "
+        f"order), within {tolerance()} in beta and q. Largest deviation from our answers (beta, q; Jacobian entries "
+        f"relative): {deviations}.",
+        "", f"The seed's way's coefficient code, in this project's count (x**n is n - 1 products, as the C has it): "
+        f"expanded into {ops['monomials']:,} monomials and printed without CSE, {ops['seed_coefficients']:,} ops; the "
+        f"same expansion after one SymPy CSE over the nine coefficients, {ops['seed_cse_coefficients']:,} ops "
+        f"(SymPy's own `count_ops`, x**n one op: {ops['seed_cse_coefficients_sympy_count']:,}); this project's "
+        f"kernel, the structured derivation after CSE, {ops['kernel_w_poly_coefficients']:,} ops.",
+        "", "The principal IK's steps apart (the same run):", "",
+        "| step | code | ns |", "|---|---|---:|"]
+    for step, names in STEPS:
+        for name in names:
+            entry = results["entries"].get(name, {"skipped": True})
+            lines.append(f"| {step} | {label(name)} | {'skipped' if 'skipped' in entry else ns(entry['median_ns'])} |")
+    lines += [
+        "", f"Each kernel alone, on the solution's pose, beside a multiply-add loop compiled alike (gcc -O2, scalar, "
         f"10 independent chains): {results['multiply_add_ops_per_ns']:.2f} ops per ns. Ops are counted in the "
         f"source; gcc folds some (and the seed's repeated products), so a kernel can outpace the loop.",
         "", "| kernel | ops | ns | ops per ns | of the loop's |", "|---|---:|---:|---:|---:|"]
@@ -505,47 +657,47 @@ def markdown(results: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-README = BENCH.parent / "README.md"
-README_MARKS = ("<!-- bench/results.md: begin (bench/peers.py writes it) -->", "<!-- bench/results.md: end -->")
-
-
-def include_in_readme(table: str) -> None:
-    """The table between the README's marks (the README's copy of bench/results.md)."""
-    text = README.read_text(encoding="utf-8")
-    begin, end = README_MARKS
-    if begin not in text or end not in text:
-        sys.exit(f"bench/peers.py: README.md has no {begin} ... {end} section for the table")
-    head, rest = text.split(begin, 1)
-    README.write_text(head + begin + "\n" + table + rest[rest.index(end):], encoding="utf-8")
-
-
 def main() -> None:
     started = time.perf_counter()
+    gsl = gsl_flags()
+    if gsl is None:
+        print(f"bench/peers.py: {GSL_MISSING}", file=sys.stderr)
     geometry = load_geometry()
     poses, previous, answers = reachable_poses(Kinematics("c"))
     expanded = seed_coefficients(geometry)
+    cse = seed_cse(expanded)
     functions = casadi_peer_functions(geometry)
     ops = {**our_kernel_ops(), "seed_coefficients": sum(count_ops(c) for c in expanded),
-           **{name: casadi_ops(f) for name, f in functions.items()}}
-    harness = run_harness(build_harness(expanded, functions), poses, previous)
+           "seed_cse_coefficients": cse_ops(*cse), **{name: casadi_ops(f) for name, f in functions.items()}}
+    harness = run_harness(build_harness(expanded, cse, functions, gsl), poses, previous)
     entries = {name: figures(samples, "thread") for name, samples in harness["entries"].items()}
+    if gsl is None:
+        entries.update({name: {"skipped": GSL_MISSING} for name in GSL_ENTRIES})
     python_figures, python_deviations = time_python(python_entries(expanded), poses, answers)
     entries.update(python_figures)
     entries = {name: {"label": label(name), **e} for name, e in entries.items()}
     pace, kernels_measured = kernel_table(entries, ops)
+    rows = compare(entries)
     results = {
         "machine": machine(),
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "poses": harness["poses"], "repeats": harness["repeats"], "tolerance": harness["tolerance"],
+        "solutions_compared": harness["solutions_compared"], "gsl_skipped": GSL_MISSING if gsl is None else None,
         "deviations": {**harness["deviations"], **python_deviations},
-        "rows": compare(entries), "kernels": kernels_measured, "multiply_add_ops_per_ns": pace,
+        "coefficient_ops": {
+            "kernel_w_poly_coefficients": ops["kernel_w_poly_coefficients"],
+            "seed_coefficients": ops["seed_coefficients"], "seed_cse_coefficients": ops["seed_cse_coefficients"],
+            "seed_cse_coefficients_sympy_count": sympy_count_ops(*cse),
+            "monomials": sum(len(sp.Add.make_args(c)) for c in expanded)},
+        "rows": rows, "targets": target_table(rows), "kernels": kernels_measured, "multiply_add_ops_per_ns": pace,
         "entries": entries, "run_time_s": time.perf_counter() - started,
     }
     (BENCH / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     table = markdown(results)
     (BENCH / "results.md").write_text(table)
-    include_in_readme(table)
     print(table)
+    if gsl is None:
+        print(f"bench/peers.py: {GSL_MISSING}", file=sys.stderr)
     if results["run_time_s"] > TIME_LIMIT:
         sys.exit(f"bench/peers.py: the run took {results['run_time_s']:.0f} s, more than {TIME_LIMIT:.0f} s")
 

@@ -1,6 +1,7 @@
 /*
  * bench/peers.py's C harness: this project's C entry points and kernels beside the peers'
- * (seed.c, casadi_newton.c) on the poses of the file given, all at mode 000.
+ * (seed.c, seed_gsl.c, casadi_newton.c) on the poses of the file given, all at mode 000.
+ * seed_gsl.c's entries are built with -DBENCH_HAVE_GSL only (where GSL is installed).
  *
  * First every peer is checked to give our answers to 1e-9 (beta and q; Jacobian entries
  * relative to max(1, |entry|)); the first that does not is named and the run stops (exit 1).
@@ -36,9 +37,11 @@ static int n_poses;
 static gt_solution *solution, *before; /* gt_ik at each pose and at the pose before it */
 static double (*trig)[9];              /* the kernels' pose input at each solution */
 static double (*arm3)[GT_ARM3_COEFFICIENTS_SIZE]; /* links D and E in beta at each pose */
+static double (*w_coefficients)[9];    /* c0..c8 of P(W) at each pose (the seed's, expanded) */
 double kernel_rows[KERNEL_ROWS][KERNEL_ROW]; /* not static: for all gcc knows, it is read, so no output is dead code */
 static const double right_hand[3] = { -1.0, -1.0, -1.0 };
 static volatile double sink;
+static long solutions_compared; /* gt_ik_all's solutions over all poses, each checked against each peer's */
 static volatile double multiply_add_factor = 0.999, multiply_add_term = 1e-3;
 
 /* ---------------------------------------------------------------- the entries */
@@ -189,6 +192,61 @@ static double run_seed_ik_all(void)
     return n_poses;
 }
 
+#ifdef BENCH_HAVE_GSL
+static double run_seed_gsl_ik(void)
+{
+    gt_solution s;
+    int i;
+    for (i = 0; i < n_poses; ++i) {
+        seed_gsl_ik(poses[i].pose, 0, &s);
+        sink = s.q[0];
+    }
+    return n_poses;
+}
+
+static double run_seed_gsl_ik_all(void)
+{
+    gt_solution all[GT_MAX_SOLUTIONS];
+    int i, count;
+    for (i = 0; i < n_poses; ++i) {
+        seed_gsl_ik_all(poses[i].pose, all, &count);
+        sink = all[0].q[0];
+    }
+    return n_poses;
+}
+#endif
+
+/* The steps of the IK apart: P(W)'s real roots from its coefficients by each peer's solver, and
+ * ours from the pose (the coefficients, the roots, each polished with its q3) */
+static double run_seed_roots(void)
+{
+    double w[8];
+    int i;
+    for (i = 0; i < n_poses; ++i) sink = seed_real_roots(w_coefficients[i], w) > 0 ? w[0] : 0.0;
+    return n_poses;
+}
+
+#ifdef BENCH_HAVE_GSL
+static double run_seed_gsl_roots(void)
+{
+    double w[8];
+    int i;
+    for (i = 0; i < n_poses; ++i) sink = seed_gsl_real_roots(w_coefficients[i], w) > 0 ? w[0] : 0.0;
+    return n_poses;
+}
+#endif
+
+static double run_gt_beta_roots(void)
+{
+    double beta[GT_MAX_BETA_ROOTS], q3[GT_MAX_BETA_ROOTS];
+    int i, count;
+    for (i = 0; i < n_poses; ++i) {
+        gt_beta_roots(poses[i].pose, beta, q3, &count);
+        sink = beta[0];
+    }
+    return n_poses;
+}
+
 static double run_casadi_track(void)
 {
     gt_solution s;
@@ -293,6 +351,15 @@ static double run_seed_coefficients(void)
     return n_poses;
 }
 
+#ifdef BENCH_HAVE_GSL
+static double run_seed_cse_coefficients(void)
+{
+    int i;
+    for (i = 0; i < n_poses; ++i) seed_cse_coefficients(trig[i], kernel_rows[i % KERNEL_ROWS]);
+    return n_poses;
+}
+#endif
+
 static double run_casadi_de_residual(void)
 {
     int i;
@@ -354,6 +421,14 @@ static const bench_entry entries[] = {
     { "gt_limit_margins", run_gt_limit_margins },
     { "seed_ik", run_seed_ik },
     { "seed_ik_all", run_seed_ik_all },
+#ifdef BENCH_HAVE_GSL
+    { "seed_gsl_ik", run_seed_gsl_ik },
+    { "seed_gsl_ik_all", run_seed_gsl_ik_all },
+    { "seed_gsl_roots", run_seed_gsl_roots },
+    { "seed_cse_coefficients", run_seed_cse_coefficients },
+#endif
+    { "seed_roots", run_seed_roots },
+    { "gt_beta_roots", run_gt_beta_roots },
     { "casadi_track", run_casadi_track },
     { "casadi_j5x5", run_casadi_j5x5 },
     { "casadi_j5x5_j5x6", run_casadi_j5x5_j5x6 },
@@ -382,8 +457,15 @@ typedef struct {
 static deviation deviations[] = {
     { "seed_ik", 0.0 }, { "seed_ik_all", 0.0 }, { "casadi_track", 0.0 }, { "casadi_j5x5", 0.0 },
     { "casadi_j5x5_j5x6", 0.0 }, { "gt_ik_track", 0.0 }, { "gt_fk_warm", 0.0 },
+#ifdef BENCH_HAVE_GSL
+    { "seed_gsl_ik", 0.0 }, { "seed_gsl_ik_all", 0.0 },
+#endif
 };
-enum { SEED_IK, SEED_IK_ALL, CASADI_TRACK, CASADI_J5X5, CASADI_J5X5_J5X6, GT_IK_TRACK, GT_FK_WARM, N_CHECKS };
+enum { SEED_IK, SEED_IK_ALL, CASADI_TRACK, CASADI_J5X5, CASADI_J5X5_J5X6, GT_IK_TRACK, GT_FK_WARM,
+#ifdef BENCH_HAVE_GSL
+       SEED_GSL_IK, SEED_GSL_IK_ALL,
+#endif
+       N_CHECKS };
 
 /* the run stops at the first answer off by more than TOLERANCE */
 static void agree(int check, int i, double off)
@@ -420,17 +502,29 @@ static double matrix_off(const double *ours, const double *theirs, int rows, int
     return off;
 }
 
+/* every solution of a peer against gt_ik_all's, in the same order (both sort by beta) */
+static double all_off(const gt_solution *ours, int n_ours, const gt_solution *theirs, int n_theirs)
+{
+    double off = n_ours == n_theirs ? 0.0 : INFINITY;
+    int k;
+    for (k = 0; k < n_ours && k < n_theirs; ++k) off = fmax(off, solution_off(&ours[k], &theirs[k]));
+    return off;
+}
+
 static void check_ik(int i)
 {
     gt_solution s, ours[GT_MAX_SOLUTIONS], theirs[GT_MAX_SOLUTIONS];
-    int k, n_ours, n_theirs, link;
-    double off = 0.0;
+    int n_ours, n_theirs, link;
     agree(SEED_IK, i, seed_ik(poses[i].pose, 0, &s) ? solution_off(&solution[i], &s) : INFINITY);
     gt_ik_all(poses[i].pose, ours, &n_ours, &link);
+    solutions_compared += n_ours;
     seed_ik_all(poses[i].pose, theirs, &n_theirs);
-    if (n_ours != n_theirs) off = INFINITY;
-    for (k = 0; k < n_ours && k < n_theirs; ++k) off = fmax(off, solution_off(&ours[k], &theirs[k]));
-    agree(SEED_IK_ALL, i, off);
+    agree(SEED_IK_ALL, i, all_off(ours, n_ours, theirs, n_theirs));
+#ifdef BENCH_HAVE_GSL
+    agree(SEED_GSL_IK, i, seed_gsl_ik(poses[i].pose, 0, &s) ? solution_off(&solution[i], &s) : INFINITY);
+    seed_gsl_ik_all(poses[i].pose, theirs, &n_theirs);
+    agree(SEED_GSL_IK_ALL, i, all_off(ours, n_ours, theirs, n_theirs));
+#endif
 }
 
 static void check_tracking(int i)
@@ -487,7 +581,10 @@ static void solve_poses(void)
     before = malloc((size_t)n_poses * sizeof *before);
     trig = malloc((size_t)n_poses * sizeof *trig);
     arm3 = malloc((size_t)n_poses * sizeof *arm3);
-    if (solution == NULL || before == NULL || trig == NULL || arm3 == NULL) fail("out of memory");
+    w_coefficients = malloc((size_t)n_poses * sizeof *w_coefficients);
+    if (solution == NULL || before == NULL || trig == NULL || arm3 == NULL || w_coefficients == NULL) {
+        fail("out of memory");
+    }
     for (i = 0; i < n_poses; ++i) {
         const double *p = poses[i].pose;
         if (gt_ik(p, 0, &solution[i], &link) != GT_OK || gt_ik(poses[i].previous, 0, &before[i], &link) != GT_OK) {
@@ -503,6 +600,7 @@ static void solve_poses(void)
         trig[i][GT_POSE_CB] = cos(solution[i].beta);
         trig[i][GT_POSE_SB] = sin(solution[i].beta);
         gt_kernel_arm3_coefficients(trig[i], arm3[i]);
+        seed_coefficients(trig[i], w_coefficients[i]);
     }
 }
 
@@ -519,6 +617,9 @@ int main(int argc, char **argv)
     int i, e, r;
     if (argc != 2) fail("usage: harness POSES_FILE");
     if (!casadi_ready()) fail("a CasADi function needs more work space than casadi_newton.c has");
+#ifdef BENCH_HAVE_GSL
+    if (!seed_gsl_ready()) fail("GSL's polynomial workspace cannot be allocated");
+#endif
     read_poses(argv[1]);
     solve_poses();
     for (i = 0; i < n_poses; ++i) {
@@ -533,7 +634,8 @@ int main(int argc, char **argv)
             times[e][r] = (cpu_ns() - start) / units;
         }
     }
-    printf("{\"poses\": %d, \"repeats\": %d, \"tolerance\": %g,\n \"deviations\": {", n_poses, REPEATS, TOLERANCE);
+    printf("{\"poses\": %d, \"repeats\": %d, \"tolerance\": %g, \"solutions_compared\": %ld,\n \"deviations\": {",
+           n_poses, REPEATS, TOLERANCE, solutions_compared);
     for (i = 0; i < N_CHECKS; ++i) printf("%s\"%s\": %.3e", i ? ", " : "", deviations[i].name, deviations[i].worst);
     printf("},\n \"entries\": {\n");
     for (e = 0; e < N_ENTRIES; ++e) {

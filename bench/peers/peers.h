@@ -4,11 +4,21 @@
 
 #include "gantrytau.h"
 
-/* The seed's way (seed.c). Each returns 1 when it found the solution, else 0. */
+/* The seed's way as the seed had it (seed.c: expanded, LAPACK's dhseqr). Each returns 1 when it found the solution, else 0. */
 int seed_ik(const double pose5[5], int mode, gt_solution *solution);
 int seed_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTIONS], int *count);
-/* its coefficients alone, from the kernels' pose input (X, Y, Z, ca, sa, cg, sg, ...) */
+/* its coefficients alone, from the kernels' pose input (X, Y, Z, ca, sa, cg, sg, ...), and its
+ * root finder alone: the real roots of c0 + ... + c8 W^8 into w, their count (-1 on failure) */
 void seed_coefficients(const double pose[9], double c[9]);
+int seed_real_roots(const double c[9], double w[8]);
+
+/* The seed's way in its strongest form (seed_gsl.c: expand and CSE, GSL's gsl_poly_complex_solve),
+ * built where GSL is (BENCH_HAVE_GSL); seed_gsl_ready first (1 when GSL's workspace is made). */
+int seed_gsl_ready(void);
+int seed_gsl_ik(const double pose5[5], int mode, gt_solution *solution);
+int seed_gsl_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTIONS], int *count);
+void seed_cse_coefficients(const double pose[9], double c[9]);
+int seed_gsl_real_roots(const double c[9], double w[8]);
 
 /* CasADi's generated C (casadi_newton.c): 1 when its work arrays fit every generated function */
 int casadi_ready(void);
