@@ -262,7 +262,7 @@ def test_a_folder_generated_again_in_place_serves_its_new_library_in_the_same_pr
         if length != "1.26":
             geometry_file = tmp_path / f"links_{length}.toml"
             geometry_file.write_text(DEFAULT_GEOMETRY_FILE.read_text().replace("length = 1.25", f"length = {length}"))
-            generate_machine(geometry_file, out)
+            generate_machine(geometry_file, out, fmus=False)  # the library is the point here
         answers.append(Kinematics("c", machine=out).ik(HOME).solutions[0].q)
         assert Kinematics("python", machine=out).ik(HOME).solutions[0].q == pytest.approx(answers[-1], abs=1e-12)
     assert max(abs(a - b) for a, b in zip(*answers)) > 1e-3

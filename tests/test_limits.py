@@ -319,7 +319,7 @@ def thick_links(tmp_path_factory):
     text = text.replace("platform_radius = 0.04", "platform_radius = 0.005")
     folder = tmp_path_factory.mktemp("thick")
     (folder / "thick.toml").write_text(text, encoding="utf-8")
-    generate_machine(folder / "thick.toml", folder / "machine", DEFAULT_DRIVE_TRAIN_FILE)
+    generate_machine(folder / "thick.toml", folder / "machine", DEFAULT_DRIVE_TRAIN_FILE, fmus=False)
     return folder / "machine"
 
 

@@ -64,7 +64,7 @@ def kinematics(tmp_path_factory):
 
     folder = tmp_path_factory.mktemp("limited")
     (folder / "limited.toml").write_text(toml_text(geometry_data()), encoding="utf-8")
-    generate_machine(folder / "limited.toml", folder / "machine")
+    generate_machine(folder / "limited.toml", folder / "machine", fmus=False)  # the kinematics only
     return Kinematics("c", machine=folder / "machine")
 
 

@@ -54,7 +54,8 @@ def cmd_fmu(args) -> int:
     with tempfile.TemporaryDirectory(prefix="gantrytau-fmu-") as work:
         if args.geometry is not None:
             folder = Path(work) / "machine"
-            generate_machine(args.geometry, folder, DEFAULT_DRIVE_TRAIN_FILE)
+            # the kinematics only: the folder's own FMUs would be built without the path, then dropped
+            generate_machine(args.geometry, folder, DEFAULT_DRIVE_TRAIN_FILE, fmus=False)
             machine = load_machine(folder)
         else:
             machine = resolve(args.machine)
