@@ -112,6 +112,18 @@ ARM3_COEFFICIENTS = tuple(sp.symbols(" ".join(f"{quantity}_{link}_{part}" for li
                                               for part in ("0", "cos", "sin")), real=True))
 
 
+# cos^2 + sin^2 = 1 for alpha and gamma: a Groebner basis (the leading terms sa^2 and sg^2 are
+# coprime), so the remainder of a polynomial in the four is unique, and it is 0 exactly when the
+# polynomial vanishes for every alpha and gamma
+_PYTHAGORAS = (ca ** 2 + sa ** 2 - 1, cg ** 2 + sg ** 2 - 1)
+
+
+def _on_the_circles(polynomial):
+    """The normal form of a polynomial in (ca, sa, cg, sg) on cos^2 + sin^2 = 1 (exact; the
+    geometry's numbers are rationals), where sp.simplify would search trig identities for seconds."""
+    return sp.reduced(sp.expand(polynomial), _PYTHAGORAS, sa, sg, ca, cg)[1]
+
+
 def _in_beta(link_vector: sp.Matrix, length) -> tuple[list, list]:
     """x and Phi = |u|^2 - L^2 of a link vector u as (c0, c_cos, c_sin) in beta.
 
@@ -123,11 +135,10 @@ def _in_beta(link_vector: sp.Matrix, length) -> tuple[list, list]:
     u = model.to_trig_symbols(link_vector)
     a, b, c = u.xreplace({cb: 0, sb: 0}), u.diff(cb), u.diff(sb)
     model.require(sp.expand(a + cb * b + sb * c - u) == sp.zeros(3, 1), "u is not affine in (cos beta, sin beta)")
-    angles = {ca: sp.cos(alpha), sa: sp.sin(alpha), cg: sp.cos(gamma), sg: sp.sin(gamma)}
-    b_squared = sp.simplify(b.dot(b).xreplace(angles))
+    b_squared = _on_the_circles(b.dot(b))
     model.require(b_squared.free_symbols == set(), "|b| depends on the pose")
-    model.require(sp.simplify((c.dot(c) - b.dot(b)).xreplace(angles)) == 0, "|c| != |b|")
-    model.require(sp.simplify(b.dot(c).xreplace(angles)) == 0, "b and c are not orthogonal")
+    model.require(_on_the_circles(c.dot(c) - b.dot(b)) == 0, "|c| != |b|")
+    model.require(_on_the_circles(b.dot(c)) == 0, "b and c are not orthogonal")
     return [a[0], b[0], c[0]], [a.dot(a) + b_squared - length ** 2, 2 * a.dot(b), 2 * a.dot(c)]
 
 
