@@ -30,6 +30,16 @@ plugins:
             docstring_style: sphinx
 nav:
   - Home: index.md
+  - User guides:
+      - Kinematics from the command line, Python and C: guides/kinematics.md
+      - Your own machine: guides/own-machine.md
+      - Paths: guides/paths.md
+      - FMUs and co-simulation: guides/fmus.md
+      - Limits and workspace: guides/limits-workspace.md
+      - Pictures: guides/pictures.md
+      - MuJoCo: guides/mujoco.md
+      - How it solves: guides/how-it-solves.md
+      - Errors and hostile input: guides/errors.md
   - Benchmarks: benchmarks.md
   - API reference:
       - The package: reference/package.md
