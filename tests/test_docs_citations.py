@@ -10,8 +10,7 @@ ROOT = Path(__file__).resolve().parent.parent
 CITATION = re.compile(r"docs/model\.md#([A-Za-z0-9_-]+)")
 ANCHOR = re.compile(r"^#+ .*\{#([A-Za-z0-9_-]+)\}\s*$", re.MULTILINE)
 OLD_NOTES = "NOTES" + ".md"  # spelt apart, so that this file does not name it either
-# README.md is rewritten on its own branch (issue 26); drop it from here once that has landed
-MAY_NAME_THE_NOTES = {"docs/history.md", "README.md"}
+MAY_NAME_THE_NOTES = {"docs/history.md"}
 
 
 def _tracked_text_files():
