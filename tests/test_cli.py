@@ -353,6 +353,26 @@ def test_shipped_paths_and_the_default_geometry_by_name(tmp_path):
     assert geometry_argument(str(tmp_path / "mine.toml")) == str(tmp_path / "mine.toml")
 
 
+def test_the_python_api_takes_the_same_shipped_names(tmp_path, monkeypatch):
+    """plan_and_check("short_path"), load_geometry("default") and load_drive_train("default") from
+    a folder that holds none of them; a file of that name in the folder is the user's, and wins."""
+    from gantrytau import plan_and_check
+    from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE, load_drive_train
+    from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry
+    from gantrytau.path.program import load_path_program
+
+    monkeypatch.chdir(tmp_path)
+    assert plan_and_check("short_path", dt=0.1).program == load_path_program(PATHS / "short_path.toml")
+    assert load_path_program("long_path.toml") == load_path_program(PATHS / "long_path.toml")
+    assert load_geometry("default") == load_geometry(DEFAULT_GEOMETRY_FILE) == load_geometry("gantry_tau_default")
+    assert load_drive_train("default") == load_drive_train(DEFAULT_DRIVE_TRAIN_FILE)
+    (tmp_path / "default").write_text("not = [a geometry")
+    with pytest.raises(Exception, match="default"):
+        load_geometry("default")
+    with pytest.raises(Exception, match="no_such_path"):
+        load_path_program("no_such_path")
+
+
 def test_init_writes_editable_copies_and_keeps_what_is_there(tmp_path):
     from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE
     from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE, load_geometry

@@ -4,19 +4,17 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from pathlib import Path
 
 from gantrytau.core.errors import UsageError  # noqa: F401 - the commands' error, raised from here too
 from gantrytau.core.numbers import NEGATIVE_NUMBER, parse_number  # noqa: F401
 from gantrytau.kinematics.api import Kinematics, limit_text
 from gantrytau.machine.folder import resolve
-from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE
-from gantrytau.model.geometry import DEFAULT_GEOMETRY_FILE
-from gantrytau.path.program import PATHS
+from gantrytau.core import resources
+from gantrytau.model.drive_train import SHIPPED_DRIVE_TRAINS
+from gantrytau.model.geometry import SHIPPED_GEOMETRIES
+from gantrytau.path.program import shipped_path_programs
 
 # what a user may name instead of a file: the package's own, found wherever it is installed
-SHIPPED_GEOMETRIES = {"default": DEFAULT_GEOMETRY_FILE, DEFAULT_GEOMETRY_FILE.stem: DEFAULT_GEOMETRY_FILE}
-SHIPPED_DRIVE_TRAINS = {"default": DEFAULT_DRIVE_TRAIN_FILE, DEFAULT_DRIVE_TRAIN_FILE.stem: DEFAULT_DRIVE_TRAIN_FILE}
 
 EXIT_NOT_SOLVED = 3  # the one pose of ik, jacobian or fk has no solution
 
@@ -75,17 +73,14 @@ def print_ik_text(result, prefix: str = "") -> None:
 
 
 def _file_or_shipped(text: str, shipped: dict) -> str:
-    """argparse's type for an input file: the file when it exists, else the shipped one of that
-    name; else the text as given, so that the command's own message names the missing file."""
-    if Path(text).exists() or text not in shipped:
-        return text
-    return str(shipped[text])
+    """argparse's type for an input file: the loaders' own rule (resources.file_or_shipped), as
+    text, so that the command's messages and JSON name what it read."""
+    return str(resources.file_or_shipped(text, shipped))
 
 
 def path_program_argument(text: str) -> str:
     """A path program: a file, or a shipped one by name (short_path, long_path)."""
-    shipped = {p.stem: p for p in sorted(PATHS.glob("*.toml"))}
-    return _file_or_shipped(text, {**shipped, **{p.name: p for p in shipped.values()}})
+    return _file_or_shipped(text, shipped_path_programs())
 
 
 def geometry_argument(text: str) -> str:

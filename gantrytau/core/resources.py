@@ -59,3 +59,13 @@ def is_checkout() -> bool:
     """The resources are a source checkout's own folders (generated/ beside pyproject.toml), so
     that `gantrytau regenerate` may rewrite them; an installed package is never written to."""
     return not (PACKAGE / "resources").is_dir() and (PACKAGE.parent / "pyproject.toml").is_file()
+
+
+def file_or_shipped(path: str | Path, shipped: dict[str, Path]) -> Path:
+    """An input file as the user named it: the file when it exists, else the shipped one of that
+    name (`short_path`, `default`); else the path as given, so that the loader's own message
+    names the missing file. The command line and the Python API take the same names."""
+    if Path(path).exists() or str(path) not in shipped:
+        return Path(path)
+    return shipped[str(path)]
+

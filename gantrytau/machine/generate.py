@@ -31,7 +31,7 @@ from pathlib import Path
 from gantrytau import __version__
 from gantrytau.core import resources
 from gantrytau.core.compiler import CFLAGS, LIBRARY_CFLAGS, c_compiler, run_compiler
-from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE, load_drive_train
+from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE, SHIPPED_DRIVE_TRAINS, load_drive_train
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import load_geometry
 from gantrytau.machine.folder import file_hashes, folder_machine
@@ -103,7 +103,7 @@ def generate_machine(geometry_file: str | Path, out: str | Path,
     out the four FMUs (two thirds of the time; a design sweep needs only the kinematics).
     progress (if given) is told each step as it starts: the run takes a minute."""
     say = progress or (lambda step: None)
-    out, drive_train_file = Path(out), Path(drive_train_file)
+    out, drive_train_file = Path(out), resources.file_or_shipped(drive_train_file, SHIPPED_DRIVE_TRAINS)
     geometry = load_geometry(geometry_file)
     load_drive_train(drive_train_file)  # refused here, before anything is written
     if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / MANIFEST).exists())):

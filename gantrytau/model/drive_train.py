@@ -35,8 +35,13 @@ class DriveTrain:
         return tuple(motor / gain for gain in self.motor_speed_per_actuator_speed())
 
 
+# the shipped drive train by name, wherever a drive-train file is taken
+SHIPPED_DRIVE_TRAINS = {"default": DEFAULT_DRIVE_TRAIN_FILE, DEFAULT_DRIVE_TRAIN_FILE.stem: DEFAULT_DRIVE_TRAIN_FILE}
+
+
 def load_drive_train(path: str | Path = DEFAULT_DRIVE_TRAIN_FILE) -> DriveTrain:
-    path = Path(path)
+    """The drive train in a TOML file, or the shipped one by name (`default`, `drive_train`)."""
+    path = resources.file_or_shipped(path, SHIPPED_DRIVE_TRAINS)
     data = read_toml(path, DriveTrainError, "drive train")
     values = {}
     for table in sorted(set(data) | set(_KEYS)):

@@ -411,8 +411,13 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
                     joints=joints, home_source=home_source, limits=limits)
 
 
+# the shipped geometry by name, wherever a geometry file is taken
+SHIPPED_GEOMETRIES = {"default": DEFAULT_GEOMETRY_FILE, DEFAULT_GEOMETRY_FILE.stem: DEFAULT_GEOMETRY_FILE}
+
+
 def load_geometry(path: str | Path = DEFAULT_GEOMETRY_FILE) -> Geometry:
-    path = Path(path)
+    """The geometry in a TOML file, or the shipped one by name (`default`, `gantry_tau_default`)."""
+    path = resources.file_or_shipped(path, SHIPPED_GEOMETRIES)
     data = read_toml(path, GeometryError, "geometry file")
     geometry = geometry_from_dict(data, source_file=path.name)
     return dataclasses.replace(geometry, source_text=path.read_text(encoding="utf-8"))

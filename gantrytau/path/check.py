@@ -43,9 +43,10 @@ class PlannedPath:
     trajectory: Trajectory | SeedTrajectory
     report: PreflightReport
 
+
 def plan_and_check(pathfile: str | Path, *, dt: float = 0.01, seed_compatible: bool = False, backend: str = "c",
                    csv: str | Path | None = None, plot: str | Path | None = None, machine=None) -> PlannedPath:
-    """Plan the path program in `pathfile` and check every sample, `dt` s apart, through the IK
+    """Plan the path program in `pathfile` (a file, or a shipped one by name: `short_path`) and check every sample, `dt` s apart, through the IK
     and the Jacobian against the drives; only a path that passes is written (samples to `csv`,
     their plot to `plot`). `seed_compatible` forces Appendix C as written; otherwise the
     program's own `seed_compatible` decides. `machine`: a machine folder (default: the package's)."""

@@ -176,6 +176,13 @@ def path_program_from_dict(data, name: str = "<dict>") -> PathProgram:
     return PathProgram(moves=tuple(moves), loops=loops, seed_compatible=seed_compatible, name=name, **options)
 
 
+def shipped_path_programs() -> dict[str, Path]:
+    """The shipped path programs by name, with and without .toml (short_path, long_path.toml)."""
+    shipped = {p.stem: p for p in sorted(PATHS.glob("*.toml"))}
+    return {**shipped, **{p.name: p for p in shipped.values()}}
+
+
 def load_path_program(path: str | Path) -> PathProgram:
-    path = Path(path)
+    """The path program in a TOML file, or a shipped one by name (`short_path`, `long_path`)."""
+    path = resources.file_or_shipped(path, shipped_path_programs())
     return path_program_from_dict(read_toml(path, PathProgramError, "path program"), name=path.name)
