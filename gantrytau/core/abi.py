@@ -226,7 +226,8 @@ FUNCTIONS = {
                  "exist, sorted by beta, then mode."),
         Function("gt_ik", "gt_status", (_pose(), Param("mode", "int"), Param("solution", "gt_solution", pointer=True),
                                          _LINK_OUT),
-                 "Principal branch: among the roots with the requested arm-3 side, smallest |beta| < pi/2."),
+                 "Principal solution of the mode: of its complete solutions with |beta| < pi/2, one inside the limits "
+                 "first, then the smallest |beta|, a tie within GT_PRINCIPAL_TIE_BETA to beta > 0 (docs/model.md#roots)."),
         Function("gt_ik_track", "gt_status",
                  (_pose(), Param("mode", "int"), Param("beta_previous", "double"),
                   Param("solution", "gt_solution", pointer=True), _LINK_OUT),
@@ -452,8 +453,10 @@ SETTINGS = (
     Setting("POLISH_ROUNDING", 1e-17, "rad or m: the error a last step may leave (s^3 / s0^2 for steps s0, s)"),
     Setting("LENGTH_TOLERANCE", 1e-11, "m: a polished root must satisfy D and E to this"),
     Setting("ROOT_MERGE", 1e-9, "rad: roots closer than this are one root"),
-    Setting("PRINCIPAL_TIE", 1e-6, "in |W|: the principal branch polishes the roots this close to the first one on "
-            "the requested side too, and takes the smallest polished |beta|"),
+    Setting("PRINCIPAL_TIE", 1e-6, "in |W|: once a root gives the principal solution, the roots this close to it are "
+            "polished too (one of them may be preferred), and no others"),
+    Setting("PRINCIPAL_TIE_BETA", 1e-9, "rad: two candidates whose |beta| differ by less are a tie, taken by the sign "
+            "of beta (+ first), so that rounding cannot decide the principal solution"),
     Setting("TRACK_MAX_JUMP", 0.25, "rad: a tracking step that moves beta more falls back to a full solve"),
     Setting("SINGULAR_PIVOT", 1e-6, "m: |dPhi_k/dq_k| / 2 below this (Jacobian entries ~1e6) is singular"),
     Setting("SINGULAR_DETERMINANT", 1e-12, "arm-3 (beta, q3) determinant below this is singular"),

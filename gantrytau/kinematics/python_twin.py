@@ -40,9 +40,49 @@ TRACK_MAX_JUMP = SETTING["TRACK_MAX_JUMP"]
 SINGULAR_PIVOT = SETTING["SINGULAR_PIVOT"]
 SINGULAR_DETERMINANT = SETTING["SINGULAR_DETERMINANT"]
 PRINCIPAL_TIE = SETTING["PRINCIPAL_TIE"]
+PRINCIPAL_TIE_BETA = SETTING["PRINCIPAL_TIE_BETA"]
 FK_RESIDUAL_TOLERANCE = SETTING["FK_RESIDUAL_TOLERANCE"]
 FK_MAX_STEP = SETTING["FK_MAX_STEP"]
 FK_FINAL_RATE = SETTING["FK_FINAL_RATE"]
+
+
+def _preferred(a, b) -> bool:
+    """Root a before root b as the principal solution: the smaller |beta|, and of two within
+    PRINCIPAL_TIE_BETA the positive beta (as gt_preferred; docs/model.md#roots)."""
+    size_a, size_b = abs(a.beta), abs(b.beta)
+    if abs(size_a - size_b) < PRINCIPAL_TIE_BETA:
+        return a.beta > b.beta
+    return size_a < size_b
+
+
+def _principal_candidate(root, mode) -> bool:
+    return arm3_side(root) == (mode & 1) and abs(root.beta) < 0.5 * math.pi
+
+
+class _PrincipalChoice:
+    """The choice among candidates offered in any order (as gt_principal_choice): the best that
+    finishes inside the limits, else the best complete one's refusal, else the best one's failure."""
+
+    def __init__(self):
+        self.ok = self.refused = self.failed = None
+        self.answer = self.refused_answer = self.failed_answer = None
+
+    def offer(self, solver, trig, root, mode):
+        if self.ok is not None and not _preferred(root, self.ok):
+            return
+        answer = solver._finish(trig, root, mode)
+        if answer[0] == OK:
+            self.ok, self.answer = root, answer
+        elif answer[0] != UNREACHABLE:
+            if self.refused is None or _preferred(root, self.refused):
+                self.refused, self.refused_answer = root, answer
+        elif self.failed is None or _preferred(root, self.failed):
+            self.failed, self.failed_answer = root, answer
+
+    def chosen(self):
+        if self.ok is not None:
+            return self.answer
+        return self.refused_answer if self.refused is not None else self.failed_answer
 
 
 def _finite(values):
@@ -259,17 +299,22 @@ class PythonSolver:
         return OK, LINK_NONE, solution
 
     def _select(self, trig, mode, beta_previous):
+        """Among every polished root: the principal solution when beta_previous is None, else the
+        root nearest beta_previous (as gt_select)."""
         roots = self.arm3_roots(trig)
         if not roots:
             return UNREACHABLE, LINK_ARM3, None
-        tracking = beta_previous is not None
+        if beta_previous is None:
+            choice = _PrincipalChoice()
+            candidates = [root for root in roots if _principal_candidate(root, mode)]
+            for root in candidates:
+                choice.offer(self, trig, root, mode)
+            return choice.chosen() if candidates else (NO_SOLUTION_FOR_MODE, LINK_NONE, None)
         best, best_distance = None, 0.0
         for root in roots:
             if arm3_side(root) != (mode & 1):
                 continue
-            distance = abs(wrap_angle(root.beta - beta_previous)) if tracking else abs(root.beta)
-            if not tracking and distance >= 0.5 * math.pi:
-                continue
+            distance = abs(wrap_angle(root.beta - beta_previous))
             if best is None or distance < best_distance:
                 best, best_distance = root, distance
         if best is None:
@@ -277,24 +322,26 @@ class PythonSolver:
         return self._finish(trig, best, mode)
 
     def _principal(self, trig, mode):
-        """The principal branch from the roots it can choose (|beta| < pi/2: |W| < 1), polished
-        nearest W = 0 first; the full search when there is none (as gt_principal)."""
+        """The principal solution from the roots of the deflated polynomial (|beta| < pi/2: |W| <
+        1), polished nearest W = 0 first, until one inside the limits leaves no root within
+        PRINCIPAL_TIE of it in |W|; the full search when there is no candidate (as gt_principal)."""
         deflated = self._deflated_w_poly(trig)
         ws = sorted(unit_interval_roots(deflated, 6) if deflated is not None else [], key=abs)
         arm3 = self._arm3(trig) if ws else None
-        best, first_w = None, 0.0
+        choice, offered, ok_w = _PrincipalChoice(), False, 0.0
         for w in ws:
-            if best is not None and abs(w) > first_w + PRINCIPAL_TIE:
+            had_ok = choice.ok is not None
+            if had_ok and abs(w) > ok_w + PRINCIPAL_TIE:
                 break
             root = polish_w_root(arm3, trig, w, 0)
-            if root is None or arm3_side(root) != (mode & 1) or abs(root.beta) >= 0.5 * math.pi:
+            if root is None or not _principal_candidate(root, mode):
                 continue
-            if best is None:
-                first_w = abs(w)
-            if best is None or abs(root.beta) < abs(best.beta):
-                best = root
-        if best is not None:
-            return self._finish(trig, best, mode)
+            choice.offer(self, trig, root, mode)
+            offered = True
+            if choice.ok is not None and not had_ok:
+                ok_w = abs(w)
+        if offered:
+            return choice.chosen()
         return self._select(trig, mode, None)
 
     def ik(self, pose5, mode=0):

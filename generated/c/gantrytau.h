@@ -123,7 +123,11 @@ typedef struct {
  */
 gt_status gt_ik_all(const double pose5[5], gt_solution solutions[GT_MAX_SOLUTIONS], int *count, int *link);
 
-/* Principal branch: among the roots with the requested arm-3 side, smallest |beta| < pi/2. */
+/*
+ * Principal solution of the mode: of its complete solutions with |beta| < pi/2, one inside the
+ * limits first, then the smallest |beta|, a tie within GT_PRINCIPAL_TIE_BETA to beta > 0
+ * (docs/model.md#roots).
+ */
 gt_status gt_ik(const double pose5[5], int mode, gt_solution *solution, int *link);
 
 /*

@@ -49,7 +49,10 @@
 #define GT_ROOT_MERGE 1e-09  /* rad: roots closer than this are one root */
 #endif
 #ifndef GT_PRINCIPAL_TIE
-#define GT_PRINCIPAL_TIE 1e-06  /* in |W|: the principal branch polishes the roots this close to the first one on the requested side too, and takes the smallest polished |beta| */
+#define GT_PRINCIPAL_TIE 1e-06  /* in |W|: once a root gives the principal solution, the roots this close to it are polished too (one of them may be preferred), and no others */
+#endif
+#ifndef GT_PRINCIPAL_TIE_BETA
+#define GT_PRINCIPAL_TIE_BETA 1e-09  /* rad: two candidates whose |beta| differ by less are a tie, taken by the sign of beta (+ first), so that rounding cannot decide the principal solution */
 #endif
 #ifndef GT_TRACK_MAX_JUMP
 #define GT_TRACK_MAX_JUMP 0.25  /* rad: a tracking step that moves beta more falls back to a full solve */

@@ -108,24 +108,103 @@ static gt_status gt_finish(const double trig[9], const gt_arm3_root *root, int m
     return status;
 }
 
-/* Branch selection among the polished roots: principal (smallest |beta| below pi/2) when
- * beta_previous is NaN, else the nearest to beta_previous. */
+/* The principal solution of a mode is defined so that it exists whenever the mode has a usable
+ * solution with |beta| < pi/2, and so that rounding cannot decide it. Its candidates are the
+ * polished roots on the mode's arm-3 side with |beta| < pi/2. A complete one (carts A and B
+ * reach) inside the limits is taken before any outside them, and one outside them before none;
+ * among equals, the smallest |beta|. Two roots whose |beta| differ by less than
+ * GT_PRINCIPAL_TIE_BETA are a tie, taken by the sign of beta, + first (the default machine's
+ * home beta is +0.63): where the D/E equation is even in beta (alpha = gamma = 0 of the default
+ * geometry) the roots come in +-beta pairs, and a pose 1e-12 away must not flip the choice. */
+static int gt_preferred(const gt_arm3_root *a, const gt_arm3_root *b)
+{
+    const double size_a = fabs(a->beta), size_b = fabs(b->beta);
+    if (fabs(size_a - size_b) < GT_PRINCIPAL_TIE_BETA) return a->beta > b->beta;
+    return size_a < size_b;
+}
+
+/* The choice among candidates, offered in any order: the best that finishes inside the limits,
+ * else the best complete one's refusal (which limit, by how much), else the best one's failure. */
+typedef struct {
+    int have_ok, have_refused, have_failed;
+    gt_arm3_root ok, refused, failed;
+    gt_solution refused_solution;
+    gt_status refused_status;
+    int failed_link;
+} gt_principal_choice;
+
+static void gt_offer(const double trig[9], const gt_arm3_root *root, int mode, gt_principal_choice *choice,
+                     gt_solution *solution)
+{
+    gt_solution attempt;
+    int link = GT_LINK_NONE;
+    gt_status status;
+    if (choice->have_ok && !gt_preferred(root, &choice->ok)) return;
+    memset(&attempt, 0, sizeof attempt); /* its padding too: a solution is copied whole */
+    status = gt_finish(trig, root, mode, &attempt, &link);
+    if (status == GT_OK) {
+        choice->have_ok = 1;
+        choice->ok = *root;
+        *solution = attempt;
+    } else if (status != GT_UNREACHABLE) {
+        if (!choice->have_refused || gt_preferred(root, &choice->refused)) {
+            choice->have_refused = 1;
+            choice->refused = *root;
+            choice->refused_solution = attempt;
+            choice->refused_status = status;
+        }
+    } else if (!choice->have_failed || gt_preferred(root, &choice->failed)) {
+        choice->have_failed = 1;
+        choice->failed = *root;
+        choice->failed_link = link;
+    }
+}
+
+static gt_status gt_chosen(const gt_principal_choice *choice, gt_solution *solution, int *link)
+{
+    if (choice->have_ok) return GT_OK;
+    if (choice->have_refused) {
+        *solution = choice->refused_solution;
+        return choice->refused_status;
+    }
+    gt_clear_solution(solution);
+    gt_set_link(link, choice->failed_link);
+    return GT_UNREACHABLE;
+}
+
+static int gt_principal_candidate(const gt_arm3_root *root, int mode)
+{
+    return gt_arm3_side(root) == (mode & 1) && fabs(root->beta) < 0.5 * GT_PI;
+}
+
+/* Branch selection among every polished root: the principal solution (above) when beta_previous
+ * is NaN, else the root nearest beta_previous. */
 static gt_status gt_select(const double trig[9], int mode, double beta_previous, gt_solution *solution, int *link)
 {
     gt_arm3_root roots[GT_MAX_BETA_ROOTS];
     int n_roots, i, best = -1;
     double best_distance = 0.0;
-    const int tracking = !isnan(beta_previous);
     n_roots = gt_arm3_roots(trig, roots);
     if (n_roots == 0) {
         gt_set_link(link, GT_LINK_ARM3);
         return GT_UNREACHABLE;
     }
+    if (isnan(beta_previous)) {
+        gt_principal_choice choice;
+        int offered = 0;
+        memset(&choice, 0, sizeof choice);
+        for (i = 0; i < n_roots; ++i) {
+            if (!gt_principal_candidate(&roots[i], mode)) continue;
+            gt_offer(trig, &roots[i], mode, &choice, solution);
+            offered = 1;
+        }
+        if (!offered) return GT_NO_SOLUTION_FOR_MODE;
+        return gt_chosen(&choice, solution, link);
+    }
     for (i = 0; i < n_roots; ++i) {
         double distance;
         if (gt_arm3_side(&roots[i]) != (mode & 1)) continue;
-        distance = tracking ? fabs(gt_wrap_angle(roots[i].beta - beta_previous)) : fabs(roots[i].beta);
-        if (!tracking && distance >= 0.5 * GT_PI) continue;
+        distance = fabs(gt_wrap_angle(roots[i].beta - beta_previous));
         if (best < 0 || distance < best_distance) {
             best = i;
             best_distance = distance;
@@ -135,35 +214,35 @@ static gt_status gt_select(const double trig[9], int mode, double beta_previous,
     return gt_finish(trig, &roots[best], mode, solution, link);
 }
 
-/* The principal branch without the roots it cannot choose: |beta| < pi/2 is |W| < 1, the roots
- * of the deflated polynomial itself, polished nearest W = 0 first. The first on the requested
- * arm-3 side is the answer, unless a root within GT_PRINCIPAL_TIE of it in |W| polishes to a
- * smaller |beta| (so the choice is gt_select's). When there is none, the full search says why
- * (unreachable or no solution for the mode). */
+/* The principal solution from the roots of the deflated polynomial itself (|beta| < pi/2 is
+ * |W| < 1), polished nearest W = 0 first. |W| grows with |beta|, so once a candidate finishes
+ * inside the limits, only a root within GT_PRINCIPAL_TIE of it in |W| can still be preferred, and
+ * the rest are never polished: the usual pose costs one root. When there is no candidate, the
+ * full search says why (unreachable or no solution for the mode). */
 static gt_status gt_principal(const double pose_trig[9], int mode, gt_solution *solution, int *link)
 {
     double deflated[9], w[8], arm3[GT_ARM3_COEFFICIENTS_SIZE];
-    gt_arm3_root best;
-    int order[8], count, i, j, found = 0;
-    double first_w = 0.0;
+    gt_principal_choice choice;
+    int order[8], count, i, j, offered = 0;
+    double ok_w = 0.0;
     count = gt_deflated_w_poly(pose_trig, deflated) ? gt_unit_interval_roots(deflated, 6, w) : 0;
     if (count > 0) gt_kernel_arm3_coefficients(pose_trig, arm3);
     for (i = 0; i < count; ++i) { /* by |w|, the ascending order kept among equals */
         for (j = i - 1; j >= 0 && fabs(w[order[j]]) > fabs(w[i]); --j) order[j + 1] = order[j];
         order[j + 1] = i;
     }
+    memset(&choice, 0, sizeof choice);
     for (i = 0; i < count; ++i) {
         gt_arm3_root root;
         const double w_i = w[order[i]];
-        if (found && fabs(w_i) > first_w + GT_PRINCIPAL_TIE) break;
-        if (!gt_polish_w_root(pose_trig, arm3, w_i, 0, &root) || gt_arm3_side(&root) != (mode & 1)
-            || fabs(root.beta) >= 0.5 * GT_PI)
-            continue;
-        if (!found) first_w = fabs(w_i);
-        if (!found || fabs(root.beta) < fabs(best.beta)) best = root;
-        found = 1;
+        const int had_ok = choice.have_ok;
+        if (choice.have_ok && fabs(w_i) > ok_w + GT_PRINCIPAL_TIE) break;
+        if (!gt_polish_w_root(pose_trig, arm3, w_i, 0, &root) || !gt_principal_candidate(&root, mode)) continue;
+        gt_offer(pose_trig, &root, mode, &choice, solution);
+        offered = 1;
+        if (choice.have_ok && !had_ok) ok_w = fabs(w_i);
     }
-    if (found) return gt_finish(pose_trig, &best, mode, solution, link);
+    if (offered) return gt_chosen(&choice, solution, link);
     return gt_select(pose_trig, mode, NAN, solution, link);
 }
 
