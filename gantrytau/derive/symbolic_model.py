@@ -1,7 +1,10 @@
 """Symbolic model of the 5-DoF Gantry-Tau: joints and the six link-length constraints.
 
 Seed eq. 2.36-2.39 (docs/model.md#frames): platform joint Kp = Rx(alpha) Rz(gamma) Ry(beta) p_k + TCP,
-base joint Kb = b_k + [q_cart, 0, 0]. Geometry enters as exact rationals.
+base joint Kb = b_k + (q_cart + o_cart) d_cart, with d_cart the exactly unit direction of the cart's
+track and o the encoder offsets (q is what the encoders read; a telescopic link's length is
+q4 + o4, q5 + o5). The ideal machine has d = (1, 0, 0) and o = 0, where these expressions are
+structurally the seed's b_k + [q_cart, 0, 0] and q4, q5. Geometry enters as exact rationals.
 
 Two symbol sets are used: angles as symbols (to differentiate), and their cosines and sines
 as independent symbols (what the generated code takes, so each trig function is evaluated
@@ -11,7 +14,8 @@ from __future__ import annotations
 
 import sympy as sp
 
-from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, Geometry
+from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, Geometry
+from gantrytau.model.geometry import track_frame as _track_frame_columns
 
 X, Y, Z = sp.symbols("X Y Z", real=True)
 alpha, beta, gamma = sp.symbols("alpha beta gamma", real=True)
@@ -62,15 +66,41 @@ def platform_joint(geometry: Geometry, name: str) -> sp.Matrix:
     return rotation() * exact_vector(geometry.link(name).platform_offset) + sp.Matrix([X, Y, Z])
 
 
+def _rational(value) -> sp.Rational:
+    return sp.Rational(value.numerator, value.denominator)
+
+
+def track_direction(geometry: Geometry, cart: int) -> sp.Matrix:
+    """d_cart, the exactly unit direction of the cart's track (exactly (1, 0, 0) when ideal)."""
+    return exact_vector(geometry.direction(cart))
+
+
+def track_frame(geometry: Geometry, cart: int) -> sp.Matrix:
+    """R_cart = (d, e2, e3) as columns: the track's rational orthonormal frame (det 1, exactly the
+    identity for d = (1, 0, 0)); R^T v gives v's components along the track and across it."""
+    return sp.Matrix.hstack(*(exact_vector(column) for column in _track_frame_columns(geometry.direction(cart))))
+
+
+def encoder_offset(geometry: Geometry, actuator: int) -> sp.Rational:
+    """o of actuator q`actuator` (1..5), m (0 when ideal)."""
+    return _rational(geometry.encoder_offset(actuator))
+
+
+def cart_position(geometry: Geometry, cart: int):
+    """How far the cart's base joints are along its track from their offsets: q_cart + o_cart."""
+    return CART_POSITION[cart] + encoder_offset(geometry, cart)
+
+
 def base_joint(geometry: Geometry, name: str) -> sp.Matrix:
-    return exact_vector(geometry.link(name).base_offset) + sp.Matrix([CART_POSITION[CART_OF_LINK[name]], 0, 0])
+    cart = CART_OF_LINK[name]
+    return exact_vector(geometry.link(name).base_offset) + cart_position(geometry, cart) * track_direction(geometry, cart)
 
 
 def link_length(geometry: Geometry, name: str):
     link = geometry.link(name)
     if link.telescopic:
-        return TELESCOPIC_LENGTH[name]
-    return sp.Rational(link.length.numerator, link.length.denominator)
+        return TELESCOPIC_LENGTH[name] + encoder_offset(geometry, TELESCOPIC_LINKS[name])
+    return _rational(link.length)
 
 
 def link_vector(geometry: Geometry, name: str) -> sp.Matrix:

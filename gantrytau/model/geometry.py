@@ -21,6 +21,14 @@ before (`Geometry.joints` is None) and hashes as before.
 
 The optional `[limits]` table (gantrytau.geometry_limits) holds the actuator ranges, the joint
 cones and the collision radii; without it the machine has no limits (`Geometry.limits` is None).
+
+The optional `[tracks]` table (issue 27, design/general-geometry.md) gives each cart's track its
+own direction and each actuator an encoder offset: base joint k is
+`Kb = base_offset + (q_cart + offset_cart) * direction_cart` and a telescopic link's length is
+`q4 + offset_q4` (q5 likewise); q is what the encoders read. Without the table (or with the
+ideal values written out) the machine is ideal: every direction exactly +X, every offset 0, and
+it hashes as before. Each direction is normalised on load into an exactly unit rational vector
+(`unit_direction`), and must be within `TRACK_TILT_LIMIT` of +X (q increases along +X).
 """
 from __future__ import annotations
 
@@ -43,6 +51,13 @@ LINK_NAMES = ("A", "B", "C", "D", "E", "F")
 CART_OF_LINK = {"A": 1, "B": 2, "C": 2, "D": 3, "E": 3, "F": 3}
 TELESCOPIC_LINKS = {"C": 4, "F": 5}
 SOURCES = ("seed", "assumed")
+# the [tracks] table: the three carts' tracks and the five encoders
+TRACK_NAMES = ("q1", "q2", "q3")
+IDEAL_DIRECTION = (Fraction(1), Fraction(0), Fraction(0))
+IDEAL_DIRECTIONS = (IDEAL_DIRECTION,) * 3
+IDEAL_ENCODER_OFFSETS = (Fraction(0),) * 5
+TRACK_TILT_LIMIT = 0.2                    # rad: a track's largest angle to +X
+ENCODER_OFFSET_LIMIT = Fraction(10)       # m: every encoder offset in [-10, 10] m
 
 # The joint table: each kind and the freedoms (f_i of seed eq. 2.1) it allows.
 JOINT_FREEDOMS = {"prismatic": 1, "revolute": 1, "universal": 2, "spherical": 3}
@@ -108,9 +123,32 @@ class Geometry:
     joints: tuple[Joint, ...] | None = None  # the joint table in file order, None when the file has none
     home_source: str | None = field(default=None, compare=False)  # the home pose's source note
     limits: Limits | None = None  # the [limits] table (gantrytau.geometry_limits), None when the file has none
+    # the [tracks] table: each track's exactly unit direction (q1..q3) and each encoder's offset
+    # (q1..q5, m); the ideal machine (no table) has +X and 0
+    directions: tuple[Vector3, Vector3, Vector3] = IDEAL_DIRECTIONS
+    encoder_offsets: tuple[Fraction, ...] = IDEAL_ENCODER_OFFSETS
+    tracks_source: tuple[tuple[str, str], ...] | None = field(default=None, compare=False)
 
     def link(self, name: str) -> Link:
         return self.links[LINK_NAMES.index(name)]
+
+    def direction(self, cart: int) -> Vector3:
+        """The exactly unit direction of cart `cart`'s track (1, 2, 3)."""
+        return self.directions[cart - 1]
+
+    def encoder_offset(self, actuator: int) -> Fraction:
+        """The encoder offset of actuator q`actuator` (1..5), m: the modelled value is q + offset."""
+        return self.encoder_offsets[actuator - 1]
+
+    @property
+    def tracks_along_x(self) -> bool:
+        """Every track exactly along +X (the encoder offsets aside)."""
+        return self.directions == IDEAL_DIRECTIONS
+
+    @property
+    def ideal_tracks(self) -> bool:
+        """The ideal machine: every track exactly along +X and every encoder offset 0."""
+        return self.tracks_along_x and self.encoder_offsets == IDEAL_ENCODER_OFFSETS
 
     def canonical_text(self) -> str:
         """The geometry's values in one fixed textual form (for content-derived identifiers)."""
@@ -128,6 +166,10 @@ class Geometry:
         # the limits likewise (a geometry without them keeps its hash)
         if self.limits is not None:
             rows += self.limits.canonical_rows()
+        # the tracks only when not ideal (an ideal machine, with or without the table, keeps its hash)
+        if not self.ideal_tracks:
+            rows.append(f"tracks d={[list(map(str, d)) for d in self.directions]} "
+                        f"o={list(map(str, self.encoder_offsets))}")
         return "\n".join(rows) + "\n"
 
     def content_hash(self) -> str:
@@ -230,13 +272,111 @@ def _parse_link(name: str, table, prefix: str) -> Link:
     )
 
 
-def _check_arm3_triangle(links: dict[str, Link]) -> None:
+def _check_arm3_triangle(links: dict[str, Link], d3: Vector3 = IDEAL_DIRECTION) -> None:
     # D and E together fix beta (seed eq. 2.38-2.42): they must be distinct links.
     d, e = links["D"], links["E"]
     if d.platform_offset == e.platform_offset:
         raise GeometryError("links.E.platform_offset: equals links.D.platform_offset; D and E cannot fix beta")
-    if d.base_offset[1:] == e.base_offset[1:]:
-        raise GeometryError("links.E.base_offset: same (y, z) as links.D.base_offset; D and E cannot fix beta")
+    # their base joints must not lie on one line along track 3 (exact: (b_D - b_E) x d3 = 0);
+    # for the ideal track this is "the same (y, z)"
+    w = [a - b for a, b in zip(d.base_offset, e.base_offset)]
+    cross = (w[1] * d3[2] - w[2] * d3[1], w[2] * d3[0] - w[0] * d3[2], w[0] * d3[1] - w[1] * d3[0])
+    # (with a tilted track, within rounding of the file's decimals: 1e-12 of |b_D - b_E|)
+    if not any(cross) or (any(w) and math.sqrt(sum(float(c) ** 2 for c in cross))
+                          <= 1e-12 * math.sqrt(sum(float(c) ** 2 for c in w))):
+        where = "(y, z)" if d3 == IDEAL_DIRECTION else "position across track 3"
+        raise GeometryError(f"links.E.base_offset: same {where} as links.D.base_offset; D and E cannot fix beta")
+
+
+def unit_direction(value: tuple[float, float, float]) -> Vector3:
+    """An exactly unit rational vector within about 1e-16 of value / |value| (value near +X).
+
+    u = v / |v| in floats; a = u_y / (1 + u_x), b = u_z / (1 + u_x) as the exact Fractions of the
+    doubles; d = (1 - a^2 - b^2, 2a, 2b) / (1 + a^2 + b^2) (the inverse stereographic map from -X).
+    [1, 0, 0] and [2, 0, 0] give exactly (1, 0, 0). `track_frame` recovers (a, b) from d exactly.
+    """
+    norm = math.sqrt(sum(float(c) ** 2 for c in value))
+    u = [float(c) / norm for c in value]
+    a, b = Fraction(u[1] / (1 + u[0])), Fraction(u[2] / (1 + u[0]))
+    n = 1 + a * a + b * b
+    return ((1 - a * a - b * b) / n, 2 * a / n, 2 * b / n)
+
+
+def track_frame(direction: Vector3) -> tuple[Vector3, Vector3, Vector3]:
+    """The rows of R^T for the rational orthonormal frame (d, e2, e3) of a track (det 1): R is the
+    rotation of the quaternion (1, 0, -b, a) / (1 + a^2 + b^2) with (a, b) the stereographic
+    coordinates of d (so R's first column is d). Exactly the identity for d = (1, 0, 0).
+    Returned as the three columns d, e2, e3."""
+    dx, dy, dz = direction
+    a, b = dy / (1 + dx), dz / (1 + dx)
+    w, x, y, z = Fraction(1), Fraction(0), -b, a
+    n = w * w + x * x + y * y + z * z
+    rows = ((w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z))
+    return tuple(tuple(rows[i][j] / n for i in range(3)) for j in range(3))
+
+
+_TRACKS_KEYS = ("direction", "encoder_offset", "source")
+
+
+def _parse_tracks(table) -> tuple[tuple[Vector3, ...], tuple[Fraction, ...], tuple[tuple[str, str], ...]]:
+    if not isinstance(table, dict):
+        raise GeometryError("tracks: expected a table with direction, encoder_offset and source")
+    _check_keys(table, "tracks")
+    for key in sorted(table):
+        if key not in _TRACKS_KEYS:
+            raise GeometryError(f"tracks.{key}: unknown key (allowed: {', '.join(_TRACKS_KEYS)})")
+    directions, offsets = IDEAL_DIRECTIONS, IDEAL_ENCODER_OFFSETS
+    if "direction" in table:
+        given = table["direction"]
+        if not isinstance(given, dict):
+            raise GeometryError(f"tracks.direction: expected a table {{ q1 = [x, y, z], q2 = ..., q3 = ... }}, "
+                                f"got {_shown(given)}")
+        _check_keys(given, "tracks.direction")
+        for key in sorted(given):
+            if key not in TRACK_NAMES:
+                raise GeometryError(f"tracks.direction.{key}: unknown track (the carts' tracks are "
+                                    f"{', '.join(TRACK_NAMES)})")
+        directions = tuple(_track_direction(given.get(name), f"tracks.direction.{name}") for name in TRACK_NAMES)
+    if "encoder_offset" in table:
+        given = table["encoder_offset"]
+        if not isinstance(given, dict):
+            raise GeometryError(f"tracks.encoder_offset: expected a table {{ q1 = m, ..., q5 = m }}, "
+                                f"got {_shown(given)}")
+        _check_keys(given, "tracks.encoder_offset")
+        for key in sorted(given):
+            if key not in ACTUATORS:
+                raise GeometryError(f"tracks.encoder_offset.{key}: unknown actuator (the encoders are "
+                                    f"{', '.join(ACTUATORS)})")
+        for name in ACTUATORS:
+            if name not in given:
+                raise GeometryError(f"tracks.encoder_offset.{name}: missing")
+        offsets = tuple(_in_range(given[name], f"tracks.encoder_offset.{name}", ENCODER_OFFSET_LIMIT, "m",
+                                  str(ENCODER_OFFSET_LIMIT)) for name in ACTUATORS)
+    value_keys = [key for key in ("direction", "encoder_offset") if key in table]
+    if "source" not in table:
+        raise GeometryError("tracks.source: missing (every value needs its source)")
+    source = _sources(table["source"], value_keys, "tracks", "table", _link_source)
+    return directions, offsets, tuple(sorted(source.items()))
+
+
+def _track_direction(value, field: str) -> Vector3:
+    if value is None:
+        raise GeometryError(f"{field}: missing")
+    if not isinstance(value, list) or len(value) != 3:
+        raise GeometryError(f"{field}: expected a list of 3 numbers [x, y, z], got {_shown(value)}")
+    numbers = [_exact_number(v, f"{field}[{i}]") for i, v in enumerate(value)]
+    largest = max(abs(c) for c in numbers)
+    if largest == 0:
+        raise GeometryError(f"{field}: a direction must not be zero, got {_shown(value)}")
+    numbers = [c / largest for c in numbers]  # exact; the length no longer matters
+    floats = [float(c) for c in numbers]
+    tilt = math.atan2(math.hypot(floats[1], floats[2]), floats[0])
+    if tilt > TRACK_TILT_LIMIT:
+        raise GeometryError(f"{field}: {_shown(value)} is {tilt:.3g} rad from +X; a track must be within "
+                            f"{TRACK_TILT_LIMIT} rad of +X (the carts move along X)")
+    return unit_direction(tuple(numbers))
 
 
 def _parse_home(table) -> tuple[tuple[Fraction, ...], str]:
@@ -388,8 +528,8 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
             raise GeometryError("top level: expected a table")
         _check_keys(data, "top level")
         for key in sorted(data):
-            if key not in ("links", "home", "joints", "limits"):
-                raise GeometryError(f"{key}: unknown key (allowed: home, joints, limits, links)")
+            if key not in ("links", "home", "joints", "limits", "tracks"):
+                raise GeometryError(f"{key}: unknown key (allowed: home, joints, limits, links, tracks)")
         if "links" not in data or not isinstance(data["links"], dict):
             raise GeometryError("links: missing (expected tables links.A .. links.F)")
         table = data["links"]
@@ -401,14 +541,19 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
             if name not in table:
                 raise GeometryError(f"links.{name}: missing joint")
         links = {name: _parse_link(name, table[name], f"links.{name}") for name in LINK_NAMES}
-        _check_arm3_triangle(links)
+        if "tracks" in data:
+            directions, offsets, tracks_source = _parse_tracks(data["tracks"])
+        else:
+            directions, offsets, tracks_source = IDEAL_DIRECTIONS, IDEAL_ENCODER_OFFSETS, None
+        _check_arm3_triangle(links, directions[2])
         home, home_source = _parse_home(data.get("home"))
         joints = _parse_joints(data["joints"]) if "joints" in data else None
         limits = parse_limits(data["limits"], _LIMITS_READER) if "limits" in data else None
     except GeometryError as error:
         raise GeometryError(where + str(error)) from None
     return Geometry(links=tuple(links[n] for n in LINK_NAMES), home_pose=home, source_file=source_file,
-                    joints=joints, home_source=home_source, limits=limits)
+                    joints=joints, home_source=home_source, limits=limits, directions=directions,
+                    encoder_offsets=offsets, tracks_source=tracks_source)
 
 
 # the shipped geometry by name, wherever a geometry file is taken
