@@ -360,14 +360,15 @@ def _check_home_limits(geometry: Geometry, home, beta: float, q, shown_home: str
 
 
 def _check_supported_tracks(geometry: Geometry) -> None:
-    # Temporary (issue 27, design/general-geometry.md section 4): the parser and the symbolic model
-    # take the [tracks] table, but the kernels, solvers and runtime are not general yet; refuse a
-    # non-ideal machine rather than generate code that silently ignores its tracks. Remove this
-    # check once the Python twin and the C runtime support them.
+    # Temporary (issue 27, design/general-geometry.md section 4): the parser, the symbolic model and
+    # the kernels take the [tracks] table, but the solvers (the Python twin's and the C runtime's
+    # q3 = s' + q3_at_s0), the CasADi model, this module's own checks, the 3-DoF model, the FMUs and
+    # the drawings are not general yet; refuse a non-ideal machine rather than generate code that
+    # would get it wrong. Remove this check once they support it (steps 3 to 6).
     if not geometry.ideal_tracks:
         _fail(geometry, CHECK_TRACKS, "tilted tracks / encoder offsets ([tracks] direction other than "
                                       "[1, 0, 0] or encoder_offset other than 0) are not supported by the "
-                                      "kernels yet; the code would ignore them")
+                                      "solvers and runtime yet (the kernels are general; design/general-geometry.md)")
 
 
 def check_geometry_model(geometry: Geometry) -> HomeSolution:

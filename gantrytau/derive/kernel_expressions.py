@@ -147,23 +147,46 @@ def arm3_coefficients_kernel(geometry: Geometry) -> Kernel:
     + c_sin sin(beta) (_in_beta). Every Newton step on beta then costs the few operations of
     arm3_equations instead of the links' rotation again.
 
-    X and q3 enter D and E only as X - q3 (X moves the platform and cart 3 alike), so the
-    coefficients are taken at q3 = X, where X drops out, and the solvers polish s = q3 - X.
+    Cart 3 moves D's and E's base joints along d3 (track 3's direction), and so does a move of
+    the TCP along d3: split the TCP in track 3's frame (d3, e2, e3) into xi = TCP . d3,
+    eta = TCP . e2, zeta = TCP . e3, and the link vectors depend on xi and q3 only through
+    s' = q3 + o3 - xi. The coefficients are taken at s' = 0, in track 3's frame:
+    u_k = R3^T (R p_k - b_k) + (0, eta, zeta), where xi drops out, and the solvers polish s';
+    q3 = s' + q3_at_s0 with q3_at_s0 = xi - o3 (an output only for a non-ideal machine; for
+    the ideal one it is X, and the frame is the identity: eta = Y, zeta = Z, s' = q3 - X).
     At q3 = 0 instead, Phi(0) ~ X^2 would cancel against q3 (q3 - 2 x), and far from the
     workspace (|X| up to 100 m is accepted) a root's residual would lose X^2 times the rounding.
     """
+    frame = model.track_frame(geometry, 3)
+    d3, e2, e3 = frame[:, 0], frame[:, 1], frame[:, 2]
+    tcp = sp.Matrix([X, Y, Z])
+    xi, eta, zeta = d3.dot(tcp), e2.dot(tcp), e3.dot(tcp)
+    q3_at_s0 = xi - model.encoder_offset(geometry, 3)
+    model.require(e2.dot(d3) == 0 and e3.dot(d3) == 0, "track 3's frame is not orthonormal")
     values = []
     for name in "DE":
-        link_vector = model.link_vector(geometry, name).subs(q3, X)
-        model.require(not link_vector.has(X), f"link {name} depends on X other than through X - q3")
+        relative = model.rotation() * model.exact_vector(geometry.link(name).platform_offset) \
+            - model.exact_vector(geometry.link(name).base_offset)
+        link_vector = frame.T * relative + sp.Matrix([0, eta, zeta])
+        # the same vector as the model's at s' = 0, only in track 3's frame; it depends on the TCP
+        # through (eta, zeta) alone, which a move along d3 leaves (e2 . d3 = e3 . d3 = 0 above)
+        world = model.link_vector(geometry, name).subs(q3, q3_at_s0)
+        model.require(sp.expand(model.to_trig_symbols(frame.T * world - link_vector)) == sp.zeros(3, 1),
+                      f"link {name} at s' = 0 is not R3^T (R p - b) + (0, eta, zeta)")
+        if geometry.tracks_along_x:
+            model.require(not link_vector.has(X), f"link {name} depends on X other than through X - q3")
         x, phi = _in_beta(link_vector, model.link_length(geometry, name))
         values += x + phi
+    extra = () if geometry.ideal_tracks else (scalar("q3_at_s0", q3_at_s0),)
     return Kernel(
         name="arm3_coefficients",
-        doc="Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + "
-            "c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's.",
+        doc=("Links D, E at q3 = X in beta: x (of Kp - Kb without q3 - X) and Phi as c0 + c_cos cos(beta) + "
+             "c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then E's." if geometry.ideal_tracks else
+             "Links D, E at s' = q3 + o3 - TCP.d3 = 0 in beta, in track 3's frame: x (of Kp - Kb along d3, without "
+             "s') and Phi as c0 + c_cos cos(beta) + c_sin sin(beta); x_d_0, x_d_cos, x_d_sin, phi_d_0, ..., then "
+             "E's; q3_at_s0 = TCP.d3 - o3, the q3 at s' = 0."),
         inputs=(("pose", TRIG_POSE),),
-        outputs=(vector("coefficients", values),),
+        outputs=(vector("coefficients", values), *extra),
     )
 
 
@@ -196,22 +219,29 @@ def arm3_kernel(geometry: Geometry) -> Kernel:
 
 
 def _cart_terms(geometry: Geometry, name: str):
-    """x of Kp - b (without the cart position) and the radicand of eq. 2.47-2.49."""
-    link = model.link_vector(geometry, name)
-    x = link[0].subs(model.CART_POSITION[geometry.link(name).cart], 0)
+    """x of Kp - b (without the cart position q + o) and the radicand of eq. 2.47-2.49, in the
+    frame (d, e2, e3) of the link's track: |u - t d|^2 = L^2 with u = Kp - b gives
+    t = u.d +- sqrt(L^2 - (u.e2)^2 - (u.e3)^2) (the radicand without the cancellation of
+    (u.d)^2 - |u|^2). For the ideal track the frame is the identity: today's x and radicand."""
+    frame = model.track_frame(geometry, geometry.link(name).cart)
+    relative = model.platform_joint(geometry, name) - model.exact_vector(geometry.link(name).base_offset)
+    link = frame.T * relative
     radicand = model.link_length(geometry, name) ** 2 - link[1] ** 2 - link[2] ** 2
-    return x, radicand
+    return link[0], radicand
 
 
 def actuators_kernel(geometry: Geometry) -> Kernel:
     xa, rad_a = _cart_terms(geometry, "A")
     xb, rad_b = _cart_terms(geometry, "B")
-    cart1 = xa + sign1 * safe_sqrt(rad_a)
-    cart2 = xb + sign2 * safe_sqrt(rad_b)
-    # eq. 2.50-2.51 (Appendix B's radicand uses the base offsets: docs/model.md#erratum-1).
+    # the encoder readings: the cart positions along their tracks minus the encoder offsets
+    cart1 = xa + sign1 * safe_sqrt(rad_a) - model.encoder_offset(geometry, 1)
+    cart2 = xb + sign2 * safe_sqrt(rad_b) - model.encoder_offset(geometry, 2)
+    # eq. 2.50-2.51 (Appendix B's radicand uses the base offsets: docs/model.md#erratum-1); q3 is
+    # the reading, the telescopic readings are the lengths minus their offsets
     vc = model.link_vector(geometry, "C").subs(q2, cart2)
     vf = model.link_vector(geometry, "F")
-    values = {"q1": cart1, "q2": cart2, "q4": safe_sqrt(vc.dot(vc)), "q5": safe_sqrt(vf.dot(vf)),
+    values = {"q1": cart1, "q2": cart2, "q4": safe_sqrt(vc.dot(vc)) - model.encoder_offset(geometry, 4),
+              "q5": safe_sqrt(vf.dot(vf)) - model.encoder_offset(geometry, 5),
               "radicand_a": rad_a, "radicand_b": rad_b}
     return Kernel(
         name="actuators",
@@ -227,7 +257,8 @@ def _half_gradients(geometry: Geometry) -> dict[str, list]:
 
     With u = Kp - Kb and r = R p_k (so Kp = TCP + r), each turn moves Kp by omega x r, so
     (1/2) dPhi/dangle = u . (omega x r) = omega . (r x u): omega is x for alpha, Rx z for gamma and
-    Rx Rz y for beta (R = Rx Rz Ry). The cart moves Kb along x: (1/2) dPhi/dq_cart = -u_x. The same
+    Rx Rz y for beta (R = Rx Rz Ry). The cart moves Kb along its track's d: (1/2) dPhi/dq_cart = -u . d
+(-u_x for the ideal track). The same
     derivatives as sp.diff of Phi (tests/test_sympy_vs_casadi.py holds them to CasADi's), in
     fewer operations: one r x u per link serves all three angles.
     """
@@ -241,7 +272,7 @@ def _half_gradients(geometry: Geometry) -> dict[str, list]:
         u = r + tcp - model.base_joint(geometry, name)
         moment = r.cross(u)
         gradients[name] = [u[0], u[1], u[2], *(axes[angle].dot(moment) for angle in (alpha, beta, gamma))]
-        gradients[name + "_cart"] = -u[0]
+        gradients[name + "_cart"] = -u.dot(model.track_direction(geometry, CART_OF_LINK[name]))
     return gradients
 
 
@@ -254,14 +285,17 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
     _half_gradients' (the factor 2 of each cancels in the ratios).
     """
     g = _half_gradients(geometry)
-    # (1/2) dPhi/d(the actuator it fixes): the carts' -u_x, the telescopic links' -q. Each
-    # derivative below is written with -1/pivot (the carts' 1/u_x, 1/q4, 1/q5): no negation left.
-    half_pivots = {"A": g["A_cart"], "B": g["B_cart"], "C": -q4, "D": g["D_cart"], "F": -q5}
+    # (1/2) dPhi/d(the actuator it fixes): the carts' -u.d, the telescopic links' -(q + o). Each
+    # derivative below is written with -1/pivot (the carts' 1/u.d, 1/(q4 + o4), 1/(q5 + o5)): no
+    # negation left.
+    half_pivots = {"A": g["A_cart"], "B": g["B_cart"], "C": -model.link_length(geometry, "C"), "D": g["D_cart"],
+                   "F": -model.link_length(geometry, "F")}
     minus_inv = {name: safe_inverse(-p) for name, p in half_pivots.items()}
     # X moves the platform and every cart alike, so dq/dX = (1, 1, 1, 0, 0) and d(beta)/dX = 0
     # exactly where the pivots are regular (as the caller checks); implicit differentiation
-    # would give them as u_x / u_x and its rounding, at the cost of 26 operations
-    x_col = POSE6.index(X)
+    # would give them as u_x / u_x and its rounding, at the cost of 26 operations. Only when every
+    # track is exactly along X: a tilted track makes them implicit like the other columns
+    x_col = POSE6.index(X) if geometry.tracks_along_x else None
     j6 = []
     for col in range(len(POSE6)):
         if col == x_col:
@@ -281,7 +315,7 @@ def jacobians_kernel(geometry: Geometry) -> Kernel:
     j5x5 = [[None] * 5 for _ in range(5)]
     for col, var in enumerate((X, Y, Z, alpha, gamma)):
         pose6_col = POSE6.index(var)
-        dbeta = (0 if var == X else
+        dbeta = (0 if var == X and geometry.tracks_along_x else
                  (g["D_cart"] * g["E"][pose6_col] - g["D"][pose6_col] * g["E_cart"]) * safe_inverse(half_det))
         for row in range(5):
             j5x5[row][col] = j5x6[row][pose6_col] + j5x6[row][beta_col] * dbeta
@@ -304,7 +338,8 @@ def link_velocities_kernel(geometry: Geometry) -> Kernel:
     beta_dot = d(beta)/d(pose5) . rate, with d(beta)/d(pose5) from links D and E as in
     jacobians_kernel (Cramer's rule on Phi_D = Phi_E = 0 in (beta, q3)); the pose6 rate is then
     (VX, VY, VZ, alpha_dot, beta_dot, gamma_dot), and q_dot = J5x6 . pose6_dot (= J5x5 . rate).
-    Platform joint velocity: dKp/dpose6 . pose6_dot; base joint velocity: (q_cart_dot, 0, 0).
+    Platform joint velocity: dKp/dpose6 . pose6_dot; base joint velocity: q_cart_dot d_cart (the
+    track's direction; (q_cart_dot, 0, 0) for the ideal machine).
     Each link vector u = Kp - Kb has u_dot = dKp/dt - dKb/dt; its length rate is u . u_dot / |u|
     (0 for A, B, D, E by construction, q4_dot, q5_dot for C, F) and its angular velocity
     omega = (u x u_dot) / |u|^2: the component perpendicular to the link, as a link between two
@@ -342,7 +377,7 @@ def link_velocities_kernel(geometry: Geometry) -> Kernel:
     for name in LINK_NAMES:
         kp = model.platform_joint(geometry, name)
         kp_dot = [rate_of(c) for c in kp]
-        kb_dot = [cart_dot[CART_OF_LINK[name]], sp.Integer(0), sp.Integer(0)]
+        kb_dot = list(cart_dot[CART_OF_LINK[name]] * model.track_direction(geometry, CART_OF_LINK[name]))
         u = [model.to_trig_symbols(c) for c in model.link_vector(geometry, name)]
         u_dot = [a - b for a, b in zip(kp_dot, kb_dot)]
         uu = sum(c * c for c in u)

@@ -5,7 +5,8 @@ equations (eq. 2.41 into 2.42) and multiplying by 4 (xE - xD)^2 gives
 
     P = (d^2 + v - u)^2 + 4 u d^2 = 0,    d = xE - xD,  u = U - L31^2,  v = V - L32^2,
 
-with x, y, z the components of Kp - Kb (without q3) of D and E, U = yD^2 + zD^2 and
+with x, y, z the components of Kp - Kb (without the cart position q3 + o3) of D and E in track 3's
+frame (x along d3; the world components for the ideal machine), U = yD^2 + zD^2 and
 V = yE^2 + zE^2 as in the seed. Every joint coordinate is linear in (cos beta, sin beta), so
 after the Weierstrass substitution (eq. 2.43-2.45) and multiplication by (1 + W^2) each one is a
 quadratic in W. P is then built by multiplying short polynomials whose coefficients stay
@@ -54,8 +55,14 @@ def homogenised_quadratic(linear_form) -> Polynomial:
 
 
 def _arm3_components(geometry: Geometry, name: str):
-    """(x, y, z) of Kp - Kb for link D or E, with the cart position q3 left out."""
-    vector = model.link_vector(geometry, name).subs(model.q3, 0)
+    """(x, y, z) of Kp - Kb for link D or E, with the cart position q3 + o3 left out, in track 3's
+    frame (d3, e2, e3): x along the track, (y, z) across it. Kb moves along d3 only, so
+    Phi_k = (x_k - s)^2 + y_k^2 + z_k^2 - L_k^2 with s = q3 + o3, exactly as the seed's with the
+    world components for the ideal track (where the frame is the identity and these expressions
+    are structurally today's). docs/model.md#one-plus-w-squared: the (1 + W^2) factor survives any d3."""
+    frame = model.track_frame(geometry, 3)
+    relative = model.platform_joint(geometry, name) - model.exact_vector(geometry.link(name).base_offset)
+    vector = frame.T * relative
     return [homogenised_quadratic(component) for component in vector]
 
 
