@@ -1,6 +1,6 @@
 """The SymPy kernels on a machine with tilted tracks and encoder offsets (issue 27 item 1,
 design/general-geometry.md; geometry/tilted_example.toml), against a direct numeric evaluation of
-the six tilted constraints written here in numpy from the geometry's floats:
+the six tilted constraints in numpy from the geometry's floats (tests/tilted_reference.py):
 
     Kp = Rx(alpha) Rz(gamma) Ry(beta) p + TCP,  Kb = b + (q_cart + o_cart) d_cart,
     Phi = |Kp - Kb|^2 - L^2,  L_C = q4 + o4,  L_F = q5 + o5.
@@ -22,56 +22,10 @@ from gantrytau.derive.kernel_expressions import (actuators_kernel, arm3_coeffici
                                                  joints_kernel, link_velocities_kernel, w_poly_kernel)
 from gantrytau.derive.kernel_expressions_3dof import constraints3_kernel
 from gantrytau.kinematics.arm3 import deflate_w_poly
-from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, load_geometry
+from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, load_geometry
+from tilted_reference import B, D, GEOMETRY, O, brute_force_betas, phi, phis, platform, base
 
-ROOT = Path(__file__).resolve().parent.parent
-GEOMETRY = load_geometry(ROOT / "geometry" / "tilted_example.toml")
 W = sp.Symbol("W")
-
-
-# --- the direct numeric model -------------------------------------------------------------------
-
-def _f(vector):
-    return np.array([float(c) for c in vector])
-
-
-D = {k: _f(GEOMETRY.direction(k)) for k in (1, 2, 3)}
-O = {k: float(GEOMETRY.encoder_offset(k)) for k in range(1, 6)}
-P = {n: _f(GEOMETRY.link(n).platform_offset) for n in LINK_NAMES}
-B = {n: _f(GEOMETRY.link(n).base_offset) for n in LINK_NAMES}
-
-
-def rotation(a, b, g):
-    rx = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
-    rz = np.array([[math.cos(g), -math.sin(g), 0], [math.sin(g), math.cos(g), 0], [0, 0, 1]])
-    ry = np.array([[math.cos(b), 0, math.sin(b)], [0, 1, 0], [-math.sin(b), 0, math.cos(b)]])
-    return rx @ rz @ ry
-
-
-def platform(pose6, name):
-    x, y, z, a, b, g = pose6
-    return rotation(a, b, g) @ P[name] + np.array([x, y, z])
-
-
-def base(q, name):
-    cart = CART_OF_LINK[name]
-    return B[name] + (q[cart - 1] + O[cart]) * D[cart]
-
-
-def length(q, name):
-    if name in TELESCOPIC_LINKS:
-        actuator = TELESCOPIC_LINKS[name]
-        return q[actuator - 1] + O[actuator]
-    return float(GEOMETRY.link(name).length)
-
-
-def phi(pose6, q, name):
-    u = platform(pose6, name) - base(q, name)
-    return u @ u - length(q, name) ** 2
-
-
-def phis(pose6, q):
-    return np.array([phi(pose6, q, n) for n in LINK_NAMES])
 
 
 # --- the kernels as numeric functions -----------------------------------------------------------
@@ -110,41 +64,6 @@ def random_poses(seed, count):
     rng = random.Random(seed)
     return [[rng.uniform(0.6, 1.7), rng.uniform(0.70, 0.90), rng.uniform(0.74, 1.10),
              rng.uniform(-0.25, 0.25), rng.uniform(-0.25, 0.25)] for _ in range(count)]
-
-
-def s_linear(p5, b):
-    """s = q3 + o3 from Phi_D(s) = Phi_E(s), numerically (the difference is linear in s)."""
-    def diff(s):
-        q = [0.0, 0.0, s - O[3], 0.0, 0.0]
-        return phi(p5[:3] + [p5[3], b, p5[4]], q, "D") - phi(p5[:3] + [p5[3], b, p5[4]], q, "E")
-    f0, f1 = diff(0.0), diff(1.0)
-    return -f0 / (f1 - f0)
-
-
-def phi_d_along(p5, b):
-    """Phi_D with q3 eliminated through D and E: its zeros in beta are the arm-3 solutions."""
-    s = s_linear(p5, b)
-    return phi(p5[:3] + [p5[3], b, p5[4]], [0.0, 0.0, s - O[3], 0.0, 0.0], "D")
-
-
-def brute_force_betas(p5, points=20001):
-    grid = np.linspace(-math.pi, math.pi, points)
-    values = [phi_d_along(p5, b) for b in grid]
-    roots = []
-    for i in range(points - 1):
-        if values[i] == 0.0 or values[i] * values[i + 1] < 0.0:
-            lo, hi, flo = grid[i], grid[i + 1], values[i]
-            for _ in range(200):
-                mid = 0.5 * (lo + hi)
-                fm = phi_d_along(p5, mid)
-                if (fm < 0) == (flo < 0):
-                    lo, flo = mid, fm
-                else:
-                    hi = mid
-                if hi - lo < 1e-15:
-                    break
-            roots.append(0.5 * (lo + hi))
-    return roots
 
 
 def kernel_betas(kernels, p5):

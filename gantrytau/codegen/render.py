@@ -151,9 +151,16 @@ def _constants_context(constants: list[GeometryConstant]) -> list[dict]:
 
 
 def _locked_lengths(geometry: Geometry) -> list[GeometryConstant]:
-    """What the 3-DoF model takes besides its kernels: the lengths C and F are locked at."""
-    return [GeometryConstant(f"locked_length_{name.lower()}", (float(geometry.link(name).locked_length),),
-                             f"m, link {name} in the 3-DoF configuration") for name in "CF"]
+    """What the 3-DoF model takes besides its kernels: the lengths C and F are locked at (and, for
+    a machine with encoder offsets, what their encoders read there: the length minus the offset)."""
+    constants = [GeometryConstant(f"locked_length_{name.lower()}", (float(geometry.link(name).locked_length),),
+                                  f"m, link {name} in the 3-DoF configuration") for name in "CF"]
+    if not geometry.ideal_tracks:
+        constants += [GeometryConstant(f"locked_reading_{name.lower()}",
+                                       (float(geometry.link(name).locked_length - geometry.encoder_offset(actuator)),),
+                                       f"m, q{actuator} when link {name} is locked (its length minus the encoder offset)")
+                      for name, actuator in (("C", 4), ("F", 5))]
+    return constants
 
 
 def render_all(geometry: Geometry) -> dict[str, str]:

@@ -10,6 +10,11 @@ two length equations in (beta, q3). An Arm3 names where links D and E come from:
 kernels module's arm3_equations over its arm3_coefficients of the pose, or any function of the
 same outputs (Phi_D, Phi_E, x_D, x_E and their d/dbeta at s = q3 - X = 0, from beta's cosine
 and sine).
+
+With tilted tracks or encoder offsets (issue 27) s is s' = q3 + o3 - TCP.d3 (cart 3's position
+along its track d3 relative to the TCP's), and the arm3_coefficients kernel also gives the q3 at
+s' = 0, q3_at_s0 = TCP.d3 - o3 (Arm3.q3_at_s0); for the ideal machine that is X, and the kernel
+has no such output (Arm3.q3_at_s0 is None: the shift is trig[POSE_X] as before).
 """
 import math
 from typing import Any, Callable, NamedTuple
@@ -33,6 +38,7 @@ class Arm3(NamedTuple):
     coefficients: Any
     length_d: float
     length_e: float
+    q3_at_s0: float | None = None   # q3 at s = 0 when it is not X (tilted tracks, encoder offsets)
 
 
 def arm3_at(arm3, trig):
@@ -117,8 +123,10 @@ def polish_arm3(arm3, trig, k, root):
         k = arm3_at(arm3, trig)
     if not converged:
         r = arm3_residuals(k, root.q3)
-    root.q3 += trig[POSE_X]  # s = q3 - X back to the cart's position, and x_D with it
-    root.x_d = k.x_d + trig[POSE_X]
+    # s = q3 - X (s' = q3 + o3 - TCP.d3) back to the cart's reading, and x_D with it
+    shift = trig[POSE_X] if arm3.q3_at_s0 is None else arm3.q3_at_s0
+    root.q3 += shift
+    root.x_d = k.x_d + shift
     root.beta = wrap_angle(root.beta)
     root.cb, root.sb = trig[POSE_CB], trig[POSE_SB]
     # a cart beyond MAX_LENGTH is outside the model's range: no root

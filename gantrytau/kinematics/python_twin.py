@@ -203,8 +203,10 @@ class PythonSolver:
         """Links D and E of this pose as functions of beta (the arm3_coefficients kernel; its
         arm3_equations at each beta)."""
         k = self.kernels
-        return Arm3(k.arm3_equations, list(k.arm3_coefficients(pose_trig[:POSE_CB]).coefficients),
-                    k.LINK_LENGTH_D, k.LINK_LENGTH_E)
+        out = k.arm3_coefficients(pose_trig[:POSE_CB])
+        # q3_at_s0: only a non-ideal machine's kernels have it (else the shift is X)
+        return Arm3(k.arm3_equations, list(out.coefficients), k.LINK_LENGTH_D, k.LINK_LENGTH_E,
+                    getattr(out, "q3_at_s0", None))
 
     def _deflated_w_poly(self, pose_trig):
         """The W polynomial of this pose divided by (1 + W^2), as C's gt_deflated_w_poly."""

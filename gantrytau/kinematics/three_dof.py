@@ -62,6 +62,11 @@ class SimplifiedParameters:
 
     @classmethod
     def from_geometry(cls, geometry: Geometry, y_offset: float = 0.0) -> "SimplifiedParameters":
+        if not geometry.ideal_tracks:
+            # the seed's simplified model (2.2.1) has its carts along X and no encoder offsets
+            raise UserError(f"{geometry.source_file}: the simplified 3-DoF model (seed 2.2.1) is the ideal machine's: "
+                            "its tracks along X and no encoder offsets; this geometry's [tracks] table has others "
+                            "(use the general model)")
         links = [geometry.link(name) for name in "ABD"]
         return cls(tuple(float(link.length) for link in links),
                    tuple((float(link.base_offset[1]), float(link.base_offset[2])) for link in links), float(y_offset))
@@ -144,7 +149,9 @@ class General3DoF:
         self.kernels = kernels
         # limits=False: the mechanism alone, nothing refused past the geometry's [limits]
         self.solver = PythonSolver(kernels, limits=limits)
-        self.locked = (kernels.LOCKED_LENGTH_C, kernels.LOCKED_LENGTH_F)
+        # what q4, q5 read when C and F are locked (the lengths, less any encoder offsets)
+        self.locked = (getattr(kernels, "LOCKED_READING_C", kernels.LOCKED_LENGTH_C),
+                       getattr(kernels, "LOCKED_READING_F", kernels.LOCKED_LENGTH_F))
         home = self.ik(kernels.HOME_POSE5[:3])
         if home.status != "ok":
             raise UserError(f"3-DoF model: the home pose {kernels.HOME_POSE5[:3]} has no solution ({home.status})")
@@ -153,7 +160,7 @@ class General3DoF:
         beta, q, mode = raw
         # locked C and F keep alpha = gamma = 0 only if B || C and D || F (the geometry's design)
         if max(abs(q[3] - self.locked[0]), abs(q[4] - self.locked[1])) > LOCKING_TOLERANCE:
-            raise UserError(f"3-DoF model: at alpha = gamma = 0 links C and F have lengths {q[3]:.9g}, {q[4]:.9g} m, "
+            raise UserError(f"3-DoF model: at alpha = gamma = 0 links C and F read q4, q5 = {q[3]:.9g}, {q[4]:.9g} m, "
                             f"not their locked {self.locked[0]:.9g}, {self.locked[1]:.9g} m: in this geometry B and C "
                             "(or D and F) are not parallel, so locking them does not keep the platform level")
         return Solution(mode_to_str(mode), beta, tuple(q[:3]), abi.LIMIT_LABELS[mark[0]], mark[1])
