@@ -102,8 +102,17 @@ static int gt_polish_arm3(const double arm3[GT_ARM3_COEFFICIENTS_SIZE], double t
         gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k);
     }
     if (!converged) r = gt_arm3_residuals(k, root->q3);
-    root->q3 += trig[GT_POSE_X]; /* s = q3 - X back to the cart's position, and x_D with it */
-    root->x_d = k[GT_ARM3_EQUATIONS_X_D] + trig[GT_POSE_X];
+    {
+        /* s = q3 - X back to the cart's reading, and x_D with it; with tilted tracks or encoder
+         * offsets s is s' = q3 + o3 - TCP.d3 and the kernel gives the q3 at s' = 0 (issue 27) */
+#ifdef GT_ARM3_COEFFICIENTS_Q3_AT_S0
+        const double shift = arm3[GT_ARM3_COEFFICIENTS_Q3_AT_S0];
+#else
+        const double shift = trig[GT_POSE_X];
+#endif
+        root->q3 += shift;
+        root->x_d = k[GT_ARM3_EQUATIONS_X_D] + shift;
+    }
     root->beta = gt_wrap_angle(root->beta);
     root->cb = trig[GT_POSE_CB];
     root->sb = trig[GT_POSE_SB];
