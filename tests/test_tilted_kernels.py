@@ -268,3 +268,65 @@ def test_degree_and_the_one_plus_w_squared_factor_on_tilted_tracks():
             # the tilt breaks the +-beta symmetry of the ideal machine at alpha = gamma = 0
             expr = rest.as_expr()
             assert sp.expand(expr - expr.subs(W, -W)) != 0
+
+
+# --- against CasADi's independent derivation (design step 5's part) ------------------------------
+
+@pytest.fixture(scope="module")
+def casadi_model():
+    from gantrytau.derive.casadi_model import casadi_functions
+    return casadi_functions(GEOMETRY)
+
+
+def _relative(a, b):
+    a, b = np.asarray(a, dtype=float).ravel(), np.asarray(b, dtype=float).ravel()
+    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+
+def test_sympy_kernels_against_casadi_on_tilted_tracks(kernels, casadi_model):
+    worst = {"w": 0.0, "phi": 0.0, "q": 0.0, "J5x6": 0.0, "J5x5": 0.0, "velocities": 0.0}
+    rng = np.random.default_rng(8)
+    for p5 in random_poses(9, 8):
+        ours = kernels["w_poly_coefficients"](*trig5(p5))["coefficients"]
+        worst["w"] = max(worst["w"], _relative(ours, casadi_model["w_poly_coefficients"](p5)))
+        for pose6, q in ik_all(kernels, p5):
+            beta = pose6[4]
+            # away from the solution too, so the residuals are not all zero
+            off6 = np.array(pose6) + rng.uniform(-0.05, 0.05, 6)
+            offq = np.array(q) + rng.uniform(-0.05, 0.05, 5)
+            trig_off = trig6([off6[0], off6[1], off6[2], off6[3], off6[5]], off6[4])
+            c = kernels["constraints"](*trig_off, *offq)
+            worst["phi"] = max(worst["phi"], _relative(c["phi"], casadi_model["phi"](off6, offq)),
+                               _relative(c["dphi_dpose"], casadi_model["dphi_dpose"](off6, offq)),
+                               _relative(kernels["constraints_dq"](*trig_off, *offq)["dphi_dq"],
+                                         casadi_model["dphi_dq"](off6, offq)))
+            # CasADi's signs: carts 1 and 2 from the kernels' q, cart 3's side from D
+            candidates = []
+            for s1 in (-1.0, 1.0):
+                for s2 in (-1.0, 1.0):
+                    for s3 in (-1.0, 1.0):
+                        theirs = np.asarray(casadi_model["actuators"](p5, beta, [s1, s2, s3])).ravel()
+                        candidates.append((_relative(q, theirs), [s1, s2, s3], theirs))
+            error, signs, theirs = min(candidates, key=lambda t: t[0])
+            worst["q"] = max(worst["q"], error)
+            j = kernels["jacobians"](*trig6(p5, beta), *q)
+            worst["J5x6"] = max(worst["J5x6"], _relative(j["j5x6"], casadi_model["jacobian_5x6"](p5, beta, signs)))
+            worst["J5x5"] = max(worst["J5x5"], _relative(j["j5x5"], casadi_model["jacobian_5x5"](p5, beta, signs)))
+            rates = rng.uniform(-0.5, 0.5, 5)
+            v = kernels["link_velocities"](*trig6(p5, beta), *q, *rates)
+            ours = np.concatenate([v["beta_dot"], v["q_dot"], v["platform_joint_velocity"], v["base_joint_velocity"],
+                                   v["link_angular_velocity"], v["link_length_rate"]])
+            theirs = np.concatenate([np.ravel(np.asarray(x)) for x in
+                                     casadi_model["link_velocities"](p5, beta, signs, rates)])
+            worst["velocities"] = max(worst["velocities"], _relative(ours, theirs))
+    assert worst["w"] <= 1e-12 and worst["phi"] <= 1e-12 and worst["q"] <= 1e-12, worst
+    # relative to max(1, |J|) (seen: about 1e-14 on these poses)
+    assert worst["J5x6"] <= 1e-12 and worst["J5x5"] <= 1e-12 and worst["velocities"] <= 1e-11, worst
+
+
+def test_casadi_w_polynomial_keeps_the_one_plus_w_squared_factor(casadi_model):
+    # N(i) = 0: the quartic terms cancel for a tilted d3 as for the ideal track
+    for p5 in random_poses(10, 20):
+        c = np.asarray(casadi_model["w_poly_coefficients"](p5)).ravel()
+        value = sum(ck * 1j ** k for k, ck in enumerate(c))
+        assert abs(value) <= 1e-12 * max(abs(c))

@@ -5,6 +5,12 @@ eq. 2.36-2.37, the beta equation by eq. 2.41-2.42 with the Weierstrass substitut
 (eq. 2.43-2.45), actuators by eq. 2.47-2.51 (base offsets inside the square root: Appendix B
 erratum), and every derivative by CasADi's algorithmic differentiation, so that it can be
 compared against the SymPy derivation without sharing any code with it.
+
+Tilted tracks and encoder offsets (issue 27): cart k moves its base joints along the unit d_k,
+Kb = b + (q_k + o_k) d_k, and the telescopic lengths are q4 + o4, q5 + o5. Written here in world
+coordinates with dot and cross products (x = u . d, the distance to the track |u x d|), not in
+the track frames of the SymPy derivation; for the ideal machine (d = X, o = 0) these are the
+seed's formulas.
 """
 from __future__ import annotations
 
@@ -39,18 +45,30 @@ def platform_joint(link: Link, tcp, rot) -> ca.SX:
     return rot @ _column(link.platform_offset) + tcp
 
 
-def base_joint(link: Link, q_cart) -> ca.SX:
-    """Kb = base_offset + [q_cart, 0, 0]: the cart slides the base joint along X."""
-    return _column(link.base_offset) + ca.vertcat(q_cart, 0, 0)
+def _direction(geometry: Geometry, link: Link) -> ca.DM:
+    """d of the link's cart's track (a float unit vector)."""
+    return _column(geometry.direction(link.cart))
+
+
+def _offset(geometry: Geometry, actuator: int) -> float:
+    return float(geometry.encoder_offset(actuator))
+
+
+def base_joint(geometry: Geometry, link: Link, q_cart) -> ca.SX:
+    """Kb = base_offset + (q_cart + o_cart) d_cart: the cart slides the base joint along its track."""
+    return _column(link.base_offset) + (q_cart + _offset(geometry, link.cart)) * _direction(geometry, link)
 
 
 def cart_of(link: Link, q) -> ca.SX:
     return q[link.cart - 1]
 
 
-def link_length(link: Link, q) -> ca.SX:
-    """Fixed length, or q4 / q5 for the telescopic links C / F."""
-    return q[TELESCOPIC_LINKS[link.name] - 1] if link.telescopic else float(link.length)
+def link_length(geometry: Geometry, link: Link, q) -> ca.SX:
+    """Fixed length, or q4 + o4 / q5 + o5 for the telescopic links C / F."""
+    if link.telescopic:
+        actuator = TELESCOPIC_LINKS[link.name]
+        return q[actuator - 1] + _offset(geometry, actuator)
+    return float(link.length)
 
 
 def constraints(geometry: Geometry, tcp, rot, q) -> ca.SX:
@@ -58,28 +76,29 @@ def constraints(geometry: Geometry, tcp, rot, q) -> ca.SX:
     phi = []
     for name in LINK_NAMES:
         link = geometry.link(name)
-        leg = platform_joint(link, tcp, rot) - base_joint(link, cart_of(link, q))
-        phi.append(ca.sumsqr(leg) - link_length(link, q) ** 2)
+        leg = platform_joint(link, tcp, rot) - base_joint(geometry, link, cart_of(link, q))
+        phi.append(ca.sumsqr(leg) - link_length(geometry, link, q) ** 2)
     return ca.vertcat(*phi)
 
 
-def _arm3_terms(link: Link, tcp, rot):
-    """x = X_Kp - bx_K (the cart-relative X distance, q3 still to subtract) and the squared
-    Y-Z distance (U for D, V for E) of eq. 2.41."""
-    kp = platform_joint(link, tcp, rot)
-    b = [float(v) for v in link.base_offset]
-    return kp[0] - b[0], (kp[1] - b[1]) ** 2 + (kp[2] - b[2]) ** 2
+def _arm3_terms(geometry: Geometry, link: Link, tcp, rot):
+    """x = (Kp - b) . d3 (the distance along track 3, q3 + o3 still to subtract) and the squared
+    distance from track 3's line |(Kp - b) x d3|^2 (U for D, V for E) of eq. 2.41; for the ideal
+    track X_Kp - bx and the Y-Z distance."""
+    a = platform_joint(link, tcp, rot) - _column(link.base_offset)
+    d = _direction(geometry, link)
+    return ca.dot(a, d), ca.sumsqr(ca.cross(a, d))
 
 
 def beta_equation(geometry: Geometry, tcp, rot):
     """(LHS of eq. 2.42, xE - xD). q3 is eliminated by eq. 2.41 (difference of the D and E
     length equations), leaving one equation in beta."""
     d, e = geometry.link("D"), geometry.link("E")
-    x_d, u = _arm3_terms(d, tcp, rot)
-    x_e, v = _arm3_terms(e, tcp, rot)
+    x_d, u = _arm3_terms(geometry, d, tcp, rot)
+    x_e, v = _arm3_terms(geometry, e, tcp, rot)
     l_d2, l_e2 = float(d.length) ** 2, float(e.length) ** 2
-    q3 = (l_d2 - l_e2 - x_d**2 + x_e**2 - u + v) / (2 * (x_e - x_d))
-    return (x_d - q3) ** 2 + u - l_d2, x_e - x_d
+    s = (l_d2 - l_e2 - x_d**2 + x_e**2 - u + v) / (2 * (x_e - x_d))  # s = q3 + o3
+    return (x_d - s) ** 2 + u - l_d2, x_e - x_d
 
 
 def w_polynomial(geometry: Geometry, p5, w, about_pi: bool = False) -> ca.SX:
@@ -122,25 +141,29 @@ def w_poly_coefficients(geometry: Geometry, p5) -> ca.SX:
     return ca.cse(ca.vertcat(*low, *reversed(high)))
 
 
-def cart_displacement(link: Link, tcp, rot, sign) -> ca.SX:
-    """q1, q2, q3 (eq. 2.47-2.49): the cart position that puts the fixed-length link's base
-    joint on the platform joint's sphere; sign -1 right-hand, +1 left-hand."""
-    kp = platform_joint(link, tcp, rot)
-    bx, by, bz = (float(v) for v in link.base_offset)
-    return kp[0] - bx + sign * ca.sqrt(float(link.length) ** 2 - (kp[1] - by) ** 2 - (kp[2] - bz) ** 2)
+def cart_displacement(geometry: Geometry, link: Link, tcp, rot, sign) -> ca.SX:
+    """q1, q2, q3 (eq. 2.47-2.49): the cart reading that puts the fixed-length link's base
+    joint on the platform joint's sphere; sign -1 right-hand, +1 left-hand. With u = Kp - b:
+    q + o = u . d +- sqrt(L^2 - |u x d|^2)."""
+    u = platform_joint(link, tcp, rot) - _column(link.base_offset)
+    d = _direction(geometry, link)
+    return (ca.dot(u, d) + sign * ca.sqrt(float(link.length) ** 2 - ca.sumsqr(ca.cross(u, d)))
+            - _offset(geometry, link.cart))
 
 
-def telescopic_length(link: Link, tcp, rot, q_cart) -> ca.SX:
-    """q4, q5 (eq. 2.50-2.51): distance between the joints once the cart is placed."""
-    return ca.norm_2(platform_joint(link, tcp, rot) - base_joint(link, q_cart))
+def telescopic_length(geometry: Geometry, link: Link, tcp, rot, q_cart) -> ca.SX:
+    """q4, q5 (eq. 2.50-2.51): distance between the joints once the cart is placed, less the
+    encoder offset."""
+    return (ca.norm_2(platform_joint(link, tcp, rot) - base_joint(geometry, link, q_cart))
+            - _offset(geometry, TELESCOPIC_LINKS[link.name]))
 
 
 def actuators(geometry: Geometry, tcp, rot, signs) -> ca.SX:
-    q1 = cart_displacement(geometry.link("A"), tcp, rot, signs[0])
-    q2 = cart_displacement(geometry.link("B"), tcp, rot, signs[1])
-    q3 = cart_displacement(geometry.link("D"), tcp, rot, signs[2])
-    q4 = telescopic_length(geometry.link("C"), tcp, rot, q2)
-    q5 = telescopic_length(geometry.link("F"), tcp, rot, q3)
+    q1 = cart_displacement(geometry, geometry.link("A"), tcp, rot, signs[0])
+    q2 = cart_displacement(geometry, geometry.link("B"), tcp, rot, signs[1])
+    q3 = cart_displacement(geometry, geometry.link("D"), tcp, rot, signs[2])
+    q4 = telescopic_length(geometry, geometry.link("C"), tcp, rot, q2)
+    q5 = telescopic_length(geometry, geometry.link("F"), tcp, rot, q3)
     return ca.vertcat(q1, q2, q3, q4, q5)
 
 
@@ -192,7 +215,7 @@ def casadi_functions(geometry: Geometry) -> dict[str, ca.Function]:
     for name in LINK_NAMES:
         link = geometry.link(name)
         kp = platform_joint(link, tcp, rot)
-        kb = base_joint(link, cart_of(link, q_of_pose))
+        kb = base_joint(geometry, link, cart_of(link, q_of_pose))
         u = kp - kb
         u_dot = ca.jacobian(u, pose6) @ pose6_dot
         platform_v.append(ca.jacobian(kp, pose6) @ pose6_dot)
