@@ -177,6 +177,6 @@ def test_symbolic_model_general_form():
 
 
 def test_code_generation_refuses_a_non_ideal_machine_for_now():
-    with pytest.raises(ModelCheckError, match="not supported by the solvers and runtime yet"):
+    with pytest.raises(ModelCheckError, match="not supported for code generation yet"):
         check_geometry_model(load_geometry(TILTED_FILE))
     check_geometry_model(geometry_from_dict(_with_tracks(IDEAL_TABLE)))  # the explicit ideal table is fine

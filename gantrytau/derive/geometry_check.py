@@ -56,7 +56,7 @@ from numpy.polynomial import polynomial as npoly
 
 from gantrytau.kinematics.arm3 import Arm3, arm3_roots, arm3_side, deflate_w_poly
 from gantrytau.model.geometry import (CART_OF_LINK, LINK_LENGTH_MAX, LINK_LENGTH_MIN, LINK_NAMES, TELESCOPIC_LINKS, Geometry,
-                       GeometryError)
+                       GeometryError, track_frame)
 from gantrytau.model.rotation import rotation_matrix
 
 MIN_JOINT_SEPARATION = Fraction(1, 100)   # m, between platform joints, and between base joints of one cart
@@ -149,13 +149,34 @@ def _vector(values) -> np.ndarray:
     return np.array([float(v) for v in values])
 
 
+def _frame(geometry: Geometry, cart: int) -> np.ndarray:
+    """The cart's track frame (d, e2, e3) as columns, floats of the exact rational frame (exactly
+    the identity for the ideal track): frame.T @ v is v along the track and across it."""
+    return np.array([[float(c) for c in column] for column in track_frame(geometry.direction(cart))]).T
+
+
+def _base_joint(geometry: Geometry, name: str, q) -> np.ndarray:
+    """Kb = b + (q_cart + o_cart) d_cart (b + [q_cart, 0, 0] for the ideal machine, exactly)."""
+    cart = CART_OF_LINK[name]
+    if geometry.ideal_tracks:
+        return _vector(geometry.link(name).base_offset) + np.array([q[cart - 1], 0.0, 0.0])
+    return (_vector(geometry.link(name).base_offset)
+            + (q[cart - 1] + float(geometry.encoder_offset(cart))) * _vector(geometry.direction(cart)))
+
+
+def _across_track(geometry: Geometry, name: str, point) -> float:
+    """The distance of a point from the line of the link's track through its base offset."""
+    across = _frame(geometry, geometry.link(name).cart).T @ (np.asarray(point) - _vector(geometry.link(name).base_offset))
+    return math.hypot(across[1], across[2])
+
+
 def _check_reach(geometry: Geometry) -> None:
     home = [float(v) for v in geometry.home_pose]
     for name in LINK_NAMES:
         link = geometry.link(name)
         if link.telescopic:
             continue
-        track = math.hypot(home[1] - float(link.base_offset[1]), home[2] - float(link.base_offset[2]))
+        track = _across_track(geometry, name, home[:3])
         needed = track - float(np.linalg.norm(_vector(link.platform_offset)))
         if float(link.length) < needed:
             _fail(geometry, CHECK_REACH,
@@ -185,18 +206,27 @@ class _Arm3Equations(NamedTuple):
 class _Arm3:
     """Links D and E at the home position and orientation (alpha, gamma), as functions of beta:
     Kp - Kb without s = q3 - X is f0 + f1 cos(beta) + f2 sin(beta) (each of f0, f1, f2 a 3-vector),
-    as the generated arm-3 kernels have them."""
+    as the generated arm-3 kernels have them. With tilted tracks or encoder offsets the vectors
+    are in track 3's frame and s is s' = q3 + o3 - TCP.d3 (the TCP's part along d3 left out);
+    q3_at_s0 = TCP.d3 - o3 (None for the ideal machine, where it is X)."""
 
     def __init__(self, geometry: Geometry):
         x, y, z, alpha, gamma = (float(v) for v in geometry.home_pose)
         r_xz = _rotation(alpha, 0.0, gamma)
         self.pose_trig = [x, y, z, math.cos(alpha), math.sin(alpha), math.cos(gamma), math.sin(gamma)]
+        frame = _frame(geometry, 3)
+        tcp = np.array([x, y, z])
+        if geometry.ideal_tracks:
+            across, self.q3_at_s0 = np.array([0.0, y, z]), None
+        else:
+            xi = float(tcp @ frame[:, 0])
+            across, self.q3_at_s0 = tcp - xi * frame[:, 0], xi - float(geometry.encoder_offset(3))
         self.terms = {}
         for name in "DE":
             link = geometry.link(name)
             px, py, pz = _vector(link.platform_offset)
-            f0 = r_xz @ np.array([0.0, py, 0.0]) + np.array([0.0, y, z]) - _vector(link.base_offset)
-            self.terms[name] = (f0, r_xz @ np.array([px, 0.0, pz]), r_xz @ np.array([pz, 0.0, -px]),
+            f0 = frame.T @ (r_xz @ np.array([0.0, py, 0.0]) + across - _vector(link.base_offset))
+            self.terms[name] = (f0, frame.T @ (r_xz @ np.array([px, 0.0, pz])), frame.T @ (r_xz @ np.array([pz, 0.0, -px])),
                                 float(link.length))
 
     def w_polynomial(self) -> np.ndarray:
@@ -233,7 +263,7 @@ class _Arm3:
         return _Arm3Equations(phi_d, phi_e, dphi_d, dphi_e, x_d, x_e, dx_d, dx_e)
 
     def model(self) -> Arm3:
-        return Arm3(_Arm3.equations, self, self.terms["D"][3], self.terms["E"][3])
+        return Arm3(_Arm3.equations, self, self.terms["D"][3], self.terms["E"][3], self.q3_at_s0)
 
 
 def _beta_roots(arm3: _Arm3):
@@ -277,7 +307,7 @@ def _solve_home(geometry: Geometry) -> HomeSolution:
     for name in ("A", "B"):
         link = geometry.link(name)
         joint = rotation @ _vector(link.platform_offset) + np.array(home[:3])
-        distance = math.hypot(joint[1] - float(link.base_offset[1]), joint[2] - float(link.base_offset[2]))
+        distance = _across_track(geometry, name, joint)
         if distance > float(link.length):
             _fail(geometry, CHECK_HOME,
                   f"link {name} (links.{name}.length = {_m(link.length)}) cannot reach at the home pose "
@@ -288,8 +318,8 @@ def _solve_home(geometry: Geometry) -> HomeSolution:
     q = np.array(f["actuators"](p5, beta, signs), dtype=float).ravel()
     pose6 = np.array([*home[:4], beta, home[4]])
     phi = np.array(f["phi"](pose6, q), dtype=float).ravel()
-    lengths = [float(geometry.link(n).length) if not geometry.link(n).telescopic else q[TELESCOPIC_LINKS[n] - 1]
-               for n in LINK_NAMES]
+    lengths = [float(geometry.link(n).length) if not geometry.link(n).telescopic
+               else q[TELESCOPIC_LINKS[n] - 1] + float(geometry.encoder_offset(TELESCOPIC_LINKS[n])) for n in LINK_NAMES]
     bad = [n for n, value, length in zip(LINK_NAMES, phi, lengths)
            if not (math.isfinite(value) and abs(value) <= 2.0 * abs(length) * _RESIDUAL_TOLERANCE)]
     if bad or not np.all(np.isfinite(q)):
@@ -298,7 +328,7 @@ def _solve_home(geometry: Geometry) -> HomeSolution:
               f"{', '.join(bad) or '?'} (residuals {np.round(phi, 12).tolist()})")
 
     for name, index in TELESCOPIC_LINKS.items():
-        length = q[index - 1]
+        length = q[index - 1] + float(geometry.encoder_offset(index))  # the length, not the reading
         if not float(LINK_LENGTH_MIN) <= length <= float(LINK_LENGTH_MAX):
             _fail(geometry, CHECK_HOME_LENGTHS,
                   f"telescopic link {name} would be {_m(length)} long at the home pose (q{index}), outside "
@@ -331,8 +361,7 @@ def _check_home_limits(geometry: Geometry, home, beta: float, q, shown_home: str
     rotation = _rotation(home[3], beta, home[4])
     tcp = np.array(home[:3])
     platform = {n: rotation @ _vector(geometry.link(n).platform_offset) + tcp for n in LINK_NAMES}
-    base = {n: _vector(geometry.link(n).base_offset) + np.array([q[CART_OF_LINK[n] - 1], 0.0, 0.0])
-            for n in LINK_NAMES}
+    base = {n: _base_joint(geometry, n, q) for n in LINK_NAMES}
     for cone in limits.cones:
         name, end = cone.joint.split("_")
         u = platform[name] - base[name]
@@ -360,15 +389,17 @@ def _check_home_limits(geometry: Geometry, home, beta: float, q, shown_home: str
 
 
 def _check_supported_tracks(geometry: Geometry) -> None:
-    # Temporary (issue 27, design/general-geometry.md section 4): the parser, the symbolic model and
-    # the kernels take the [tracks] table, but the solvers (the Python twin's and the C runtime's
-    # q3 = s' + q3_at_s0), the CasADi model, this module's own checks, the 3-DoF model, the FMUs and
-    # the drawings are not general yet; refuse a non-ideal machine rather than generate code that
-    # would get it wrong. Remove this check once they support it (steps 3 to 6).
+    # Temporary (issue 27, design/general-geometry.md section 4): the parser, the symbolic model, the
+    # kernels, the Python twin, the C runtime, the CasADi model and these checks take the [tracks]
+    # table, but the drawings, the MuJoCo model, `gantrytau info`, the workspace study and the
+    # machine folder's format do not yet (step 6); refuse a non-ideal machine rather than write a
+    # folder whose parts disagree. Remove this check with step 6.
     if not geometry.ideal_tracks:
         _fail(geometry, CHECK_TRACKS, "tilted tracks / encoder offsets ([tracks] direction other than "
-                                      "[1, 0, 0] or encoder_offset other than 0) are not supported by the "
-                                      "solvers and runtime yet (the kernels are general; design/general-geometry.md)")
+                                      "[1, 0, 0] or encoder_offset other than 0) are not supported for code "
+                                      "generation yet: the kinematics are general, but the drawings, the MuJoCo "
+                                      "model, info, the workspace and the machine folder format are not "
+                                      "(design/general-geometry.md, step 6)")
 
 
 def check_geometry_model(geometry: Geometry) -> HomeSolution:
