@@ -320,6 +320,18 @@ def track_frame(direction: Vector3) -> tuple[Vector3, Vector3, Vector3]:
 _TRACKS_KEYS = ("direction", "encoder_offset", "source")
 
 
+def _tracks_subtable(table, key: str, shape: str, names, unknown: str) -> dict:
+    """tracks.<key>: a table whose keys are among `names`; each refusal names the field."""
+    given = table[key]
+    if not isinstance(given, dict):
+        raise GeometryError(f"tracks.{key}: expected a table {shape}, got {_shown(given)}")
+    _check_keys(given, f"tracks.{key}")
+    for name in sorted(given):
+        if name not in names:
+            raise GeometryError(f"tracks.{key}.{name}: unknown {unknown} {', '.join(names)})")
+    return given
+
+
 def _parse_tracks(table) -> tuple[tuple[Vector3, ...], tuple[Fraction, ...], tuple[tuple[str, str], ...]]:
     if not isinstance(table, dict):
         raise GeometryError("tracks: expected a table with direction, encoder_offset and source")
@@ -329,26 +341,12 @@ def _parse_tracks(table) -> tuple[tuple[Vector3, ...], tuple[Fraction, ...], tup
             raise GeometryError(f"tracks.{key}: unknown key (allowed: {', '.join(_TRACKS_KEYS)})")
     directions, offsets = IDEAL_DIRECTIONS, IDEAL_ENCODER_OFFSETS
     if "direction" in table:
-        given = table["direction"]
-        if not isinstance(given, dict):
-            raise GeometryError(f"tracks.direction: expected a table {{ q1 = [x, y, z], q2 = ..., q3 = ... }}, "
-                                f"got {_shown(given)}")
-        _check_keys(given, "tracks.direction")
-        for key in sorted(given):
-            if key not in TRACK_NAMES:
-                raise GeometryError(f"tracks.direction.{key}: unknown track (the carts' tracks are "
-                                    f"{', '.join(TRACK_NAMES)})")
+        given = _tracks_subtable(table, "direction", "{ q1 = [x, y, z], q2 = ..., q3 = ... }", TRACK_NAMES,
+                                 "track (the carts' tracks are")
         directions = tuple(_track_direction(given.get(name), f"tracks.direction.{name}") for name in TRACK_NAMES)
     if "encoder_offset" in table:
-        given = table["encoder_offset"]
-        if not isinstance(given, dict):
-            raise GeometryError(f"tracks.encoder_offset: expected a table {{ q1 = m, ..., q5 = m }}, "
-                                f"got {_shown(given)}")
-        _check_keys(given, "tracks.encoder_offset")
-        for key in sorted(given):
-            if key not in ACTUATORS:
-                raise GeometryError(f"tracks.encoder_offset.{key}: unknown actuator (the encoders are "
-                                    f"{', '.join(ACTUATORS)})")
+        given = _tracks_subtable(table, "encoder_offset", "{ q1 = m, ..., q5 = m }", ACTUATORS,
+                                 "actuator (the encoders are")
         for name in ACTUATORS:
             if name not in given:
                 raise GeometryError(f"tracks.encoder_offset.{name}: missing")
