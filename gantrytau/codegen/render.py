@@ -10,12 +10,14 @@ intact.
 from __future__ import annotations
 
 import textwrap
+from functools import lru_cache
 from pathlib import Path
 
 from gantrytau.core import abi
 from gantrytau.core import resources
 from gantrytau.derive.kernel_expressions import TRIG_POSE_BETA, GeometryConstant, Kernel, all_kernels, geometry_constants
 from gantrytau.derive.kernel_expressions_3dof import all_kernels_3dof
+from gantrytau.derive.identification_expressions import identification_kernel
 from gantrytau.core.files import write_atomically
 from gantrytau.model.geometry import Geometry
 from gantrytau.derive.geometry_check import check_geometry_model
@@ -37,6 +39,9 @@ OUTPUTS = (
     ("python/__init__.py", "python/__init__.py.jinja", {}),
     ("python/kernels.py", "python/kernels.py.jinja", {}),
     ("python/kernels_3dof.py", "python/kernels.py.jinja", {"model": "3dof"}),
+    # the calibration's kernel, the geometry its argument (the same for every machine)
+    ("c/gantrytau_identification.h", "c/identification.h.jinja", {"model": "identification"}),
+    ("python/identification.py", "python/identification.py.jinja", {"model": "identification"}),
 )
 
 
@@ -85,6 +90,11 @@ def _kernel_context(line: StraightLine) -> dict:
         "temporaries": [{"symbol": str(t), "c": print_c(e), "py": print_python(e)} for t, e in line.temporaries],
         "outs": outs,
     }
+
+
+@lru_cache(maxsize=1)
+def _identification_context() -> dict:
+    return _kernel_context(straight_line(identification_kernel()))
 
 
 def _c_dims(shape) -> str:
@@ -170,6 +180,7 @@ def render_all(geometry: Geometry) -> dict[str, str]:
                "geometry_constants": _constants_context(geometry_constants(geometry))},
         "3dof": {"kernels": [_kernel_context(straight_line(k)) for k in all_kernels_3dof(geometry)],
                  "geometry_constants": _constants_context(geometry_constants(geometry) + _locked_lengths(geometry))},
+        "identification": {"kernels": [_identification_context()], "geometry_constants": []},
     }
     context = {
         "geometry_file": geometry.source_file,

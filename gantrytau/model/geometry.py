@@ -67,6 +67,8 @@ MAX_JOINTS = 100                          # far more than the 17 of this machine
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
 # a joint's source note: "seed", "assumed", or "seed, <where in the seed>" (section, equation)
 _SEED_WHERE = re.compile(r"seed, [ -~]{1,80}")
+# a value `gantrytau calibrate` estimated: the sha256 of the measurements it came from, and a note
+CALIBRATED_SOURCE = re.compile(r"calibrated, sha256 [0-9a-f]{64}(, [ -~]{1,120})?")
 
 DEFAULT_GEOMETRY_FILE = resources.folder("geometry") / "gantry_tau_default.toml"
 
@@ -417,8 +419,9 @@ def _sources(source, value_keys, prefix: str, what: str, check_one) -> dict:
 
 
 def _link_source(value, field: str) -> str:
-    if not isinstance(value, str) or value not in SOURCES:
-        raise GeometryError(f"{field}: must be one of {SOURCES}, got {value!r}")
+    if not isinstance(value, str) or not (value in SOURCES or CALIBRATED_SOURCE.fullmatch(value)):
+        raise GeometryError(f"{field}: must be one of {SOURCES} or \"calibrated, sha256 <64 hex digits of the "
+                            f"measurements> ...\", got {value!r}")
     return value
 
 
