@@ -8,13 +8,13 @@ P itself on [-1, 1] (after dividing out 1 + W^2), the others those of its revers
 beta near pi is an ordinary root near 0 (docs/model.md#erratum-10); each is polished by Newton on the
 two length equations in (beta, q3). An Arm3 names where links D and E come from: a generated
 kernels module's arm3_equations over its arm3_coefficients of the pose, or any function of the
-same outputs (Phi_D, Phi_E, x_D, x_E and their d/dbeta at s = q3 - X = 0, from beta's cosine
-and sine).
+same outputs (Phi_D, Phi_E, x_D, x_E and their d/dbeta at s' = 0, from beta's cosine and sine).
 
-With tilted tracks or encoder offsets (issue 27) s is s' = q3 + o3 - TCP.d3 (cart 3's position
-along its track d3 relative to the TCP's), and the arm3_coefficients kernel also gives the q3 at
-s' = 0, q3_at_s0 = TCP.d3 - o3 (Arm3.q3_at_s0); for the ideal machine that is X, and the kernel
-has no such output (Arm3.q3_at_s0 is None: the shift is trig[POSE_X] as before).
+Here and below s is s' = q3 + o3 - TCP.d3: cart 3's position along its track d3 relative to the
+TCP's (docs/model.md#q3-elimination); on the ideal machine (tracks along X, no encoder offsets)
+it is q3 - X. With tilted tracks or encoder offsets (issue 27) the arm3_coefficients kernel also
+gives the q3 at s' = 0, q3_at_s0 = TCP.d3 - o3 (Arm3.q3_at_s0); for the ideal machine that is X,
+and the kernel has no such output (Arm3.q3_at_s0 is None: the shift is trig[POSE_X] as before).
 """
 import math
 from typing import Any, Callable, NamedTuple
@@ -47,7 +47,9 @@ def arm3_at(arm3, trig):
 
 
 class Root:
-    """A polished root: beta with its cosine and sine, q3, and x of Dp - Db without q3."""
+    """A polished root: beta with its cosine and sine, q3, and x_D, the cart-3 reading at which
+    link D is square to its track, (Dp - b_D).d3 - o3 (x of Dp - Db without q3 on the ideal
+    machine)."""
     __slots__ = ("beta", "cb", "sb", "q3", "x_d")
 
     def __init__(self, beta, q3):
@@ -71,15 +73,17 @@ class Arm3Residual(NamedTuple):
 
 
 def arm3_residuals(k, s):
-    """The residuals at s = q3 - X from the arm-3 kernel's values at s = 0 (k), in closed form
-    (the arm-3 kernels see X and q3 only as q3 - X: nothing of size X^2 cancels)."""
+    """The residuals at s' = q3 + o3 - TCP.d3 from the arm-3 kernel's values at s' = 0 (k), in
+    closed form (the arm-3 kernels see the TCP's part along d3 and q3 only as s': nothing of size
+    X^2 cancels)."""
     return Arm3Residual(k.phi_d + s * (s - 2.0 * k.x_d), k.phi_e + s * (s - 2.0 * k.x_e),
                         k.dphi_d_dbeta - 2.0 * s * k.dx_d_dbeta, k.dphi_e_dbeta - 2.0 * s * k.dx_e_dbeta,
                         2.0 * (s - k.x_d), 2.0 * (s - k.x_e))
 
 
 def q3_estimate(k, side):
-    """q3 for a beta estimate, as s = q3 - X (eq. 2.41, or eq. 2.49 on the given side): value or None."""
+    """q3 for a beta estimate, as s' = q3 + o3 - TCP.d3 (eq. 2.41, or eq. 2.49 on the given side):
+    value or None."""
     if side == 0 and abs(2.0 * (k.x_d - k.x_e)) > 1e-9:
         return (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))
     radicand = k.x_d * k.x_d - k.phi_d
@@ -94,7 +98,7 @@ def q3_estimate(k, side):
 
 def polish_arm3(arm3, trig, k, root):
     """Newton on D and E in (beta, q3) from root (the cosine and sine of root.beta in trig, k
-    links D and E there; root.q3 given as s = q3 - X and left as q3), stopping at the fewest
+    links D and E there; root.q3 given as s' and left as the reading q3), stopping at the fewest
     steps the precision allows, as C's gt_polish_arm3: whether the result keeps both lengths."""
     converged, previous_step, shrink = False, 0.0, 1.0
     for it in range(POLISH_MAX_ITERATIONS):
@@ -123,7 +127,8 @@ def polish_arm3(arm3, trig, k, root):
         k = arm3_at(arm3, trig)
     if not converged:
         r = arm3_residuals(k, root.q3)
-    # s = q3 - X (s' = q3 + o3 - TCP.d3) back to the cart's reading, and x_D with it
+    # s' = q3 + o3 - TCP.d3 back to the cart's reading, and x_D with it: the shift is the q3 at
+    # s' = 0, TCP.d3 - o3 (X on the ideal machine)
     shift = trig[POSE_X] if arm3.q3_at_s0 is None else arm3.q3_at_s0
     root.q3 += shift
     root.x_d = k.x_d + shift
@@ -159,7 +164,7 @@ def polish_w_root(arm3, pose_trig, w, half):
     trig = trig_with_beta(pose_trig, ((1.0 - w2) if half == 0 else (w2 - 1.0)) / (1.0 + w2), 2.0 * w / (1.0 + w2))
     beta = 2.0 * math.atan(w) if half == 0 else (math.pi if w >= 0.0 else -math.pi) - 2.0 * math.atan(w)
     k = arm3_at(arm3, trig)
-    s = q3_estimate(k, 0)  # q3 - X: the polish's start, and q3 when it is done
+    s = q3_estimate(k, 0)  # s' = q3 + o3 - TCP.d3: the polish's start, and q3 when it is done
     if s is None:
         return None
     root = Root(beta, s)

@@ -362,7 +362,7 @@ class PythonSolver:
         trig = trig_pose(pose5, beta_previous)
         arm3 = self._arm3(trig)
         k = arm3_at(arm3, trig)
-        s = q3_estimate(k, 1 if mode & 1 else -1)  # q3 - X, as the polish takes it
+        s = q3_estimate(k, 1 if mode & 1 else -1)  # s' = q3 + o3 - TCP.d3, as the polish takes it
         if s is not None:
             root = Root(beta_previous, s)
             if (polish_arm3(arm3, trig, k, root) and arm3_side(root) == (mode & 1)

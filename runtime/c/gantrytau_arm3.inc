@@ -34,13 +34,15 @@ static void gt_rotate_pair(double *cosine, double *sine, double delta)
 static void gt_rotate(double trig[9], double delta) { gt_rotate_pair(&trig[GT_POSE_CB], &trig[GT_POSE_SB], delta); }
 
 /* Links D and E at some q3: Phi_D, Phi_E and their derivatives in beta and in q3. The arm-3
- * kernels see X and q3 only as s = q3 - X (arm3_coefficients), so the polish runs on s: far from
- * the workspace nothing of size X^2 cancels there. */
+ * kernels see the TCP's part along track 3 and q3 only as s' = q3 + o3 - TCP.d3 (q3 - X on the
+ * ideal machine; arm3_coefficients, docs/model.md#q3-elimination), so the polish runs on s': far
+ * from the workspace nothing of size X^2 cancels there. */
 typedef struct {
     double phi_d, phi_e, dphi_d_dbeta, dphi_e_dbeta, dphi_d_dq3, dphi_e_dq3;
 } gt_arm3_residual;
 
-/* The residuals at s = q3 - X from the arm-3 kernel's values at s = 0 (k), in closed form. */
+/* The residuals at s' = q3 + o3 - TCP.d3 from the arm-3 kernel's values at s' = 0 (k), in closed
+ * form. */
 static inline gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATIONS_SIZE], double s)
 {
     gt_arm3_residual r;
@@ -54,9 +56,10 @@ static inline gt_arm3_residual gt_arm3_residuals(const double k[GT_ARM3_EQUATION
 }
 
 /* Newton on the length equations of D and E in (beta, q3), from root->beta (its cosine and
- * sine in trig; k the arm-3 kernel there) and root->q3, given as s = q3 - X (gt_q3_estimate's)
- * and left as q3. Returns 1 when the result satisfies both to GT_LENGTH_TOLERANCE with q3 within
- * GT_MAX_LENGTH; trig then holds the result's cosine and sine.
+ * sine in trig; k the arm-3 kernel there) and root->q3, given as s' = q3 + o3 - TCP.d3
+ * (gt_q3_estimate's) and left as the cart-3 reading q3. Returns 1 when the result satisfies
+ * both to GT_LENGTH_TOLERANCE with q3 within GT_MAX_LENGTH; trig then holds the result's cosine
+ * and sine.
  *
  * It stops at the fewest steps the precision allows. Newton converges quadratically: a step h
  * after a step h0 leaves an error about h^3 / h0^2 and residuals shrunk by (h / h0)^2 (the
@@ -103,8 +106,9 @@ static int gt_polish_arm3(const double arm3[GT_ARM3_COEFFICIENTS_SIZE], double t
     }
     if (!converged) r = gt_arm3_residuals(k, root->q3);
     {
-        /* s = q3 - X back to the cart's reading, and x_D with it; with tilted tracks or encoder
-         * offsets s is s' = q3 + o3 - TCP.d3 and the kernel gives the q3 at s' = 0 (issue 27) */
+        /* s' = q3 + o3 - TCP.d3 back to the cart's reading, and x_D with it: the shift is the q3
+         * at s' = 0, TCP.d3 - o3, which the kernels of a machine with tilted tracks or encoder
+         * offsets give (issue 27); on the ideal machine it is X */
 #ifdef GT_ARM3_COEFFICIENTS_Q3_AT_S0
         const double shift = arm3[GT_ARM3_COEFFICIENTS_Q3_AT_S0];
 #else
@@ -121,9 +125,9 @@ static int gt_polish_arm3(const double arm3[GT_ARM3_COEFFICIENTS_SIZE], double t
         && shrink * fabs(r.phi_e) <= 2.0 * GT_LINK_LENGTH_E * GT_LENGTH_TOLERANCE && fabs(root->q3) <= GT_MAX_LENGTH;
 }
 
-/* q3 for a beta estimate, as s = q3 - X, from the arm-3 kernel there (k): eq. 2.41 (Phi_D =
- * Phi_E, linear in q3), or where its denominator vanishes the D solution (eq. 2.49) with the
- * smaller E residual. side < 0: right-hand, > 0: left-hand, 0: either. */
+/* q3 for a beta estimate, as s' = q3 + o3 - TCP.d3, from the arm-3 kernel there (k): eq. 2.41
+ * (Phi_D = Phi_E, linear in q3), or where its denominator vanishes the D solution (eq. 2.49)
+ * with the smaller E residual. side < 0: right-hand, > 0: left-hand, 0: either. */
 static int gt_q3_estimate(const double k[GT_ARM3_EQUATIONS_SIZE], int side, double *q3)
 {
     const double x_d = k[GT_ARM3_EQUATIONS_X_D], x_e = k[GT_ARM3_EQUATIONS_X_E];
@@ -133,7 +137,7 @@ static int gt_q3_estimate(const double k[GT_ARM3_EQUATIONS_SIZE], int side, doub
         *q3 = (k[GT_ARM3_EQUATIONS_PHI_D] - k[GT_ARM3_EQUATIONS_PHI_E]) / (2.0 * (x_d - x_e));
         return 1;
     }
-    radicand = x_d * x_d - k[GT_ARM3_EQUATIONS_PHI_D]; /* Phi_D(s = 0) = x_D^2 + U - L^2 */
+    radicand = x_d * x_d - k[GT_ARM3_EQUATIONS_PHI_D]; /* Phi_D(s' = 0) = x_D^2 + U - L^2 */
     if (radicand < 0.0) return 0;
     candidates[0] = x_d - sqrt(radicand);
     candidates[1] = x_d + sqrt(radicand);
