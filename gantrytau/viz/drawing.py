@@ -2,23 +2,28 @@
 (the seed's Figs 2.13 and 2.15), as coordinates (`machine_segments`) and as a PNG (`draw`).
 
 Everything comes from the IK of the pose and the machine's geometry (docs/model.md#frames):
-base joint k is `Kb = base_offset + [q_cart, 0, 0]`, platform joint k is
+base joint k is `Kb = base_offset + (q_cart + o_cart) * d_cart` (d the track's direction and o
+the encoder's offset, the geometry's [tracks]; d = +X and o = 0 on the ideal machine, so
+`base_offset + [q_cart, 0, 0]`), platform joint k is
 `Kp = Rx(alpha) Rz(gamma) Ry(beta) * platform_offset + TCP`, both as the machine's generated
-`joints` kernel gives them (the one the limit checks use).
+`joints` kernel gives them (the one the limit checks use). q is what the encoders read.
 
 The segments, each {"name", "kind", "start", "end"} with coordinates as plain floats (m):
 
 - "link A" .. "link F" (kind "link"): base joint to platform joint, with "cart", "telescopic"
-  and "length" (the fixed link length, or q4 / q5 for the telescopic C / F).
-- "track 1" .. "track 3" (kind "track"): the line along X through the centroid, in (y, z), of
-  the cart's base joints (track 1: y = 0, z = 1.6; track 2: y = 0.3, z = 1.4; track 3: y = 0.125,
-  z = 0.188 with the default geometry). The drawn extent is the same for all three tracks: from
-  the smallest to the largest X of the global origin (the right end of track 3), the carts and
-  every joint, widened by TRACK_MARGIN on each side. The real tracks' length is not in the seed.
-- "cart 1" .. "cart 3" (kind "cart"): a CART_LENGTH long bar on its track centred at
-  x = q_cart (plus the mean X base offset of its joints, 0 in the default geometry), with
-  "q" and "position" (the bar's centre); and "cart k - link X" (kind "cart"): the cart's
-  crossbar from that centre to each of its base joints.
+  and "length" (the fixed link length, or q4 + o4 / q5 + o5 for the telescopic C / F: the
+  reading plus its encoder's offset).
+- "track 1" .. "track 3" (kind "track"): the line along the track's direction through the
+  centroid of the cart's base offsets (along X on the ideal machine; track 1: y = 0, z = 1.6;
+  track 2: y = 0.3, z = 1.4; track 3: y = 0.125, z = 0.188 with the default geometry). The drawn
+  extent in X is the same for all three tracks: from the smallest to the largest X of the global
+  origin (the right end of track 3), the carts and every joint, widened by TRACK_MARGIN on each
+  side. The real tracks' length is not in the seed.
+- "cart 1" .. "cart 3" (kind "cart"): a CART_LENGTH long bar along its track centred at the
+  centroid + (q_cart + o_cart) * d_cart (on the ideal machine x = q_cart plus the mean X base
+  offset of its joints, 0 in the default geometry), with "q" (the reading) and "position" (the
+  bar's centre); and "cart k - link X" (kind "cart"): the cart's crossbar from that centre to
+  each of its base joints.
 - "platform X-Y" (kind "platform"): the platform's outline, the triangle of the upper joints
   A-B-C and the triangle of the lower joints D-E-F, and its spokes "platform TCP-X" from the
   tool point to each joint (the platform is one rigid body with the TCP at its origin).
@@ -26,14 +31,17 @@ The segments, each {"name", "kind", "start", "end"} with coordinates as plain fl
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from gantrytau.core.errors import UserError
 from gantrytau.kinematics.trig import trig_pose
 from gantrytau.model.geometry import LINK_NAMES, TELESCOPIC_LINKS
+from gantrytau.viz.tracks import cart_centre, encoder_offset, point_at_x, track_direction
 
 TRACK_MARGIN = 0.25     # m beyond the outermost cart, joint or origin on each end of the drawn tracks
 CART_LENGTH = 0.15      # m, the drawn length of a cart along its track
+END_ON_LENGTH = 0.005   # m: a track or cart whose projection in a view is shorter is seen end on
 VIEWS = ("3d", "front", "side", "top")
 # a view's two axes (indices into x, y, z) and title; the 3D view is set apart
 _PLANES = {"front": (0, 2, "front (XZ plane, looking along +Y)"),
@@ -59,13 +67,19 @@ def unsolved(result) -> str:
 
 
 def joint_positions(kernels, pose5, beta: float, q) -> tuple[dict, dict]:
-    """Every base joint (on its cart at q) and platform joint (R p + TCP, R = Rx Rz Ry) in world
-    coordinates at an IK solution, by the `joints` kernel of `kernels` (a machine's generated
-    kernels module, `machine.kernels`): ({link: [x, y, z]}, {link: [x, y, z]})."""
+    """Every base joint (on its cart, at q + o along its track) and platform joint (R p + TCP,
+    R = Rx Rz Ry) in world coordinates at an IK solution, by the `joints` kernel of `kernels` (a
+    machine's generated kernels module, `machine.kernels`): ({link: [x, y, z]}, {link: [x, y, z]})."""
     out = kernels.joints(trig_pose([float(v) for v in pose5], float(beta)), [float(v) for v in q])
     base = {name: list(out.base_joints[3 * i:3 * i + 3]) for i, name in enumerate(LINK_NAMES)}
     platform = {name: list(out.platform_joints[3 * i:3 * i + 3]) for i, name in enumerate(LINK_NAMES)}
     return base, platform
+
+
+def telescopic_length(geometry, name: str, q) -> float:
+    """The length of telescopic link C or F: its reading q4 / q5 plus the encoder's offset."""
+    actuator = TELESCOPIC_LINKS[name]
+    return q[actuator - 1] + encoder_offset(geometry, actuator)
 
 
 def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c", near_beta: float | None = None) -> dict:
@@ -93,7 +107,7 @@ def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c",
     links = []
     for name in LINK_NAMES:
         link = geometry.link(name)
-        length = q[TELESCOPIC_LINKS[name] - 1] if link.telescopic else float(link.length)
+        length = telescopic_length(geometry, name, q) if link.telescopic else float(link.length)
         links.append(_segment(f"link {name}", "link", base[name], platform[name], link=name, cart=link.cart,
                               telescopic=link.telescopic, length=length))
 
@@ -103,12 +117,14 @@ def machine_segments(pose5, mode: str = "000", machine=None, backend: str = "c",
     tracks, cart_segments = [], []
     for cart, names in carts.items():
         # the centroid of the joints' offsets, exact (the geometry's rationals), then as floats
-        mean_x_offset, ty, tz = (float(sum(geometry.link(n).base_offset[axis] for n in names) / len(names))
-                                 for axis in range(3))
-        tracks.append(_segment(f"track {cart}", "track", (low, ty, tz), (high, ty, tz), cart=cart))
-        centre = [q[cart - 1] + mean_x_offset, ty, tz]
-        cart_segments.append(_segment(f"cart {cart}", "cart", (centre[0] - CART_LENGTH / 2, ty, tz),
-                                      (centre[0] + CART_LENGTH / 2, ty, tz), cart=cart, q=q[cart - 1],
+        mean = [float(sum(geometry.link(n).base_offset[axis] for n in names) / len(names)) for axis in range(3)]
+        direction = track_direction(geometry, cart)
+        tracks.append(_segment(f"track {cart}", "track", point_at_x(mean, direction, low),
+                               point_at_x(mean, direction, high), cart=cart))
+        centre = cart_centre(mean, direction, q[cart - 1], encoder_offset(geometry, cart))
+        half = [CART_LENGTH / 2 * d for d in direction]
+        cart_segments.append(_segment(f"cart {cart}", "cart", [c - h for c, h in zip(centre, half)],
+                                      [c + h for c, h in zip(centre, half)], cart=cart, q=q[cart - 1],
                                       position=_point(centre)))
         for n in names:
             cart_segments.append(_segment(f"cart {cart} - link {n}", "cart", centre, base[n], cart=cart, link=n))
@@ -135,7 +151,8 @@ def locked_scene(scene: dict) -> dict:
                         f"gamma = {pose[4]:g}")
     q = scene["q"]
     segments = [{**s, "locked": True} if s["kind"] == "link" and s.get("telescopic") else s for s in scene["segments"]]
-    return {**scene, "dof": 3, "q": q[:3], "locked": {"C": q[3], "F": q[4]}, "segments": segments}
+    lengths = {s["link"]: s["length"] for s in segments if s.get("locked")}  # reading + offset
+    return {**scene, "dof": 3, "q": q[:3], "locked": {"C": lengths["C"], "F": lengths["F"]}, "segments": segments}
 
 
 def _layout(count: int) -> tuple[int, int]:
@@ -152,6 +169,20 @@ def check_views(views) -> tuple[str, ...]:
     return views
 
 
+def _middle(segment) -> list[float]:
+    return [(a + b) / 2 for a, b in zip(segment["start"], segment["end"])]
+
+
+def seen_end_on(segment, plane) -> bool:
+    """Whether a track or cart, projected onto the view's `plane` (i, j), is shorter than
+    END_ON_LENGTH: the side view looks along X, and a track tilted by 1 mrad spans a few mm
+    there; it is drawn as its cross-section, as an exactly X-aligned one. Never in 3D (None)."""
+    if plane is None:
+        return False
+    start, end = segment["start"], segment["end"]
+    return math.hypot(*(end[axis] - start[axis] for axis in plane)) < END_ON_LENGTH
+
+
 def _draw_view(ax, scene: dict, plane=None) -> None:
     """The segments on one axes: `plane` (i, j) for a 2D projection, None for the 3D axes."""
     def coords(segment):
@@ -164,14 +195,16 @@ def _draw_view(ax, scene: dict, plane=None) -> None:
     def place(point):
         return point if plane is None else [point[plane[0]], point[plane[1]]]
 
-    end_on = plane is not None and 0 not in plane  # X, the tracks' direction, is the line of sight
+    def end_on(segment):
+        return seen_end_on(segment, plane)
+
     for segment in scene["segments"]:
         kind = segment["kind"]
         if kind == "track":
-            if end_on:  # a track seen end on (the side view): its cross-section
-                ax.plot(*place(segment["start"]), marker="s", markersize=11, color="0.55", alpha=0.6, zorder=1)
-                ax.text(*place(segment["start"]), f"   track {segment['cart']}", color="0.35", fontsize=8,
-                        va="top")
+            if end_on(segment):  # a track seen (nearly) end on, as in the side view: its cross-section
+                middle = place(_middle(segment))
+                ax.plot(*middle, marker="s", markersize=11, color="0.55", alpha=0.6, zorder=1)
+                ax.text(*middle, f"   track {segment['cart']}", color="0.35", fontsize=8, va="top")
             else:
                 ax.plot(*coords(segment), color="0.55", linewidth=5, solid_capstyle="butt", alpha=0.6, zorder=1)
                 ax.text(*place(segment["start"]), f" track {segment['cart']}", color="0.35", fontsize=7,
@@ -179,7 +212,7 @@ def _draw_view(ax, scene: dict, plane=None) -> None:
         elif kind == "cart":
             if "link" in segment:
                 ax.plot(*coords(segment), color="black", linewidth=1.5)
-            elif end_on:
+            elif end_on(segment):
                 ax.plot(*place(segment["position"]), marker="s", markersize=6, color="black", zorder=3)
             else:
                 ax.plot(*coords(segment), color="black", linewidth=8, solid_capstyle="butt", zorder=3)
@@ -204,6 +237,22 @@ def _draw_view(ax, scene: dict, plane=None) -> None:
                     linestyle=":" if spoke else "-", zorder=5)
         elif kind == "point":
             ax.plot(*([[c] for c in place(segment["start"])]), marker="*", markersize=12, color="red", zorder=6)
+
+
+def track_legend(scene: dict) -> str:
+    """The legend of the tracks: "along X" when every drawn track is exactly along X (the ideal
+    machine, its picture as before), else "along their directions"."""
+    tracks = [s for s in scene["segments"] if s["kind"] == "track"]
+    along_x = all(t["start"][1:] == t["end"][1:] for t in tracks)
+    return f"tracks 1-3 ({'along X' if along_x else 'along their directions'})"
+
+
+def telescopic_legend(scene: dict) -> str:
+    """The legend of C and F: "C = q4, F = q5" when their lengths are the readings (no encoder
+    offsets, the ideal machine's picture as before), else the lengths as reading + offset."""
+    q, links = scene["q"], {s["link"]: s for s in scene["segments"] if s["kind"] == "link"}
+    readings = links["C"]["length"] == q[3] and links["F"]["length"] == q[4]
+    return f"telescopic: {'C = q4, F = q5' if readings else 'C = q4 + o4, F = q5 + o5'}"
 
 
 def _bounds(scene: dict) -> list[tuple[float, float]]:
@@ -257,9 +306,9 @@ def _figure(scene: dict, views: tuple[str, ...]):
     legend = [Line2D([], [], color=_ARM_COLOURS[1], lw=2.2, label="arm 1: link A (fixed)"),
               Line2D([], [], color=_ARM_COLOURS[2], lw=2.2, label="arm 2: link B (fixed)"),
               Line2D([], [], color=_ARM_COLOURS[3], lw=2.2, label="arm 3: links D, E (fixed)"),
-              Line2D([], [], color="tab:red", lw=2.2, ls="--", label="telescopic: C = q4, F = q5")
+              Line2D([], [], color="tab:red", lw=2.2, ls="--", label=telescopic_legend(scene))
               if scene.get("dof") != 3 else Line2D([], [], color="0.3", lw=2.2, label="C, F locked (3 DoF)"),
-              Line2D([], [], color="0.55", lw=5, alpha=0.6, label="tracks 1-3 (along X)"),
+              Line2D([], [], color="0.55", lw=5, alpha=0.6, label=track_legend(scene)),
               Line2D([], [], color="black", lw=6, label="carts at q1, q2, q3"),
               Line2D([], [], color="darkmagenta", lw=2, label="platform"),
               Line2D([], [], color="red", marker="*", ls="", markersize=12, label="TCP")]

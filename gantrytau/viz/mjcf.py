@@ -1,11 +1,18 @@
 """An MJCF model of the machine for MuJoCo (issue 12), from the geometry and this project's IK.
 
-No URDF can hold the closed chain; MJCF can: carts on slide joints q1..q3, links on ball joints
-at their base joints, C and F as two bodies with a slide joint q4, q5 along the link, the platform
-a free body with a site "tcp", the loops closed by connect constraints at the six platform
-joints, position actuators on q1..q5 (templates/mujoco/gantry_tau.xml.jinja). The model is
-assembled at a pose: every body is placed where our IK puts it, so MuJoCo's initial state (qpos0,
-and the keyframe "assembled" with its actuator targets) is that configuration.
+No URDF can hold the closed chain; MJCF can: carts on slide joints q1..q3 along their tracks'
+directions d_k, links on ball joints at their base joints, C and F as two bodies with a slide
+joint q4, q5 along the link, the platform a free body with a site "tcp", the loops closed by
+connect constraints at the six platform joints, position actuators on q1..q5
+(templates/mujoco/gantry_tau.xml.jinja). The model is assembled at a pose: every body is placed
+where our IK puts it, so MuJoCo's initial state (qpos0, and the keyframe "assembled" with its
+actuator targets) is that configuration.
+
+Every slide's value is the encoder reading q, as the actuators' targets are: a cart is at
+centroid + (q + o) d_k, the base joints as the kinematics put them, and a telescopic link is
+q + o long (o the geometry's [tracks] encoder offsets, 0 on the ideal machine). So each slide's
+`ref` and its keyframe value are the reading (for C: its length - o4), and MuJoCo's q read back
+is what our FK takes.
 
 `gantrytau mjcf [--pose X Y Z ALPHA GAMMA] [--mode 000] --out robot.xml`.
 """
@@ -17,6 +24,7 @@ from dataclasses import dataclass
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
 from gantrytau.model.rotation import rotation_matrix as rotation
+from gantrytau.viz.tracks import IDEAL_AXIS, cart_centre, encoder_offset, point_at_x, track_direction
 
 TEMPLATE = "mujoco/gantry_tau.xml.jinja"
 TRACK_MARGIN = 0.25  # m beyond the outermost joint on each end of the drawn tracks (as gantrytau draw)
@@ -113,6 +121,17 @@ def assembly(pose5, mode: str = "000", machine=None, solution=None) -> dict:
 _LINK_COLOURS = {1: "0.12 0.47 0.71 1", 2: "1.0 0.5 0.05 1", 3: "0.17 0.63 0.17 1"}
 
 
+def _axis(direction) -> str:
+    # the ideal track's axis written as the template always wrote it ("1 0 0", not "1.0 0 0")
+    return "1 0 0" if tuple(direction) == IDEAL_AXIS else _vector(direction)
+
+
+def telescopic_reading(geometry, name: str, length: float) -> float:
+    """The reading q4 (link C) or q5 (F) of a telescopic link `length` long: length - offset.
+    The slide joint's ref and its qpos are readings, as the actuator's target is."""
+    return length - encoder_offset(geometry, TELESCOPIC_LINKS[name])
+
+
 def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
     geometry, q = placed["geometry"], placed["q"]
     carts, keyframe = [], []
@@ -120,6 +139,7 @@ def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
     for cart in (1, 2, 3):
         names = [n for n in LINK_NAMES if CART_OF_LINK[n] == cart]
         mean = [sum(float(geometry.link(n).base_offset[axis]) for n in names) / len(names) for axis in range(3)]
+        direction = track_direction(geometry, cart)
         links = []
         keyframe.append(q[cart - 1])
         for name in names:
@@ -129,17 +149,23 @@ def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
             length = math.sqrt(sum(v * v for v in vector))
             fixed = None if link.telescopic else float(link.length)
             modelled = length if fixed is None else fixed
+            reading = telescopic_reading(geometry, name, modelled) if link.telescopic else None
             inertia = max(settings.link_mass * modelled ** 2 / 12.0, 1e-4)
             links.append({"name": name, "base": _vector(start), "quat": _vector(quat_z_to([v / length for v in vector])),
                           "length": _number(modelled), "half": _number(modelled / 2.0), "telescopic": link.telescopic,
+                          "reading": None if reading is None else _number(reading),
                           "actuator": TELESCOPIC_LINKS.get(name), "rgba": _LINK_COLOURS[cart],
                           "inertia": _vector([inertia, inertia, 1e-4])})
-            keyframe += [1.0, 0.0, 0.0, 0.0] + ([modelled] if link.telescopic else [])
+            keyframe += [1.0, 0.0, 0.0, 0.0] + ([reading] if link.telescopic else [])
             everything_x += [start[0], end[0]]
-        carts.append({"number": cart, "q": _number(q[cart - 1]), "links": links,
-                      "centre": _vector([q[cart - 1] + mean[0], mean[1], mean[2]]), "track_yz": mean[1:]})
+        centre = cart_centre(mean, direction, q[cart - 1], encoder_offset(geometry, cart))
+        carts.append({"number": cart, "q": _number(q[cart - 1]), "links": links, "axis": _axis(direction),
+                      "centre": _vector(centre), "mean": mean, "direction": direction})
     low, high = min(everything_x) - TRACK_MARGIN, max(everything_x) + TRACK_MARGIN
-    tracks = [{"cart": c["number"], "fromto": _vector([low, *c["track_yz"], high, *c["track_yz"]])} for c in carts]
+    # one X extent for the three tracks, each along its direction (as gantrytau draw)
+    tracks = [{"cart": c["number"], "fromto": _vector([*point_at_x(c["mean"], c["direction"], low),
+                                                       *point_at_x(c["mean"], c["direction"], high)])}
+              for c in carts]
     pose = placed["pose"]
     platform_quat = quat_of_matrix(placed["rotation"])
     keyframe += [*pose[:3], *platform_quat]
@@ -148,6 +174,7 @@ def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
     middle = (low + high) / 2.0
     return {
         "geometry_file": geometry.source_file, "geometry_hash": geometry.content_hash(),
+        "ideal_tracks": geometry.ideal_tracks,
         "pose": [_number(v) for v in pose], "beta": _number(placed["beta"]), "mode": placed["mode"],
         "timestep": _number(settings.timestep), "iterations": settings.iterations,
         "tolerance": _number(settings.tolerance), "joint_damping": _number(settings.joint_damping),

@@ -31,7 +31,7 @@ import numpy as np
 
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import LINK_NAMES, TELESCOPIC_LINKS
-from gantrytau.viz.mjcf import Settings, assembly, mjcf_text, quat_of_matrix, quat_z_to, rotation
+from gantrytau.viz.mjcf import Settings, assembly, mjcf_text, quat_of_matrix, quat_z_to, rotation, telescopic_reading
 
 SETTLED_SPEED = 1e-11      # m/s and rad/s: every joint slower than this is at rest
 SETTLE_CHUNK = 50          # steps between two looks at the speeds
@@ -109,8 +109,8 @@ class MuJoCoMachine:
             # the body turned from its home frame onto the new link direction (spin is free)
             ball = _quat_multiply(_conjugate(self.home_quat[name]), quat_z_to(u / length))
             d.qpos[self.ball_address[name]:self.ball_address[name] + 4] = ball
-            if name in self.slide_address:
-                d.qpos[self.slide_address[name]] = length
+            if name in self.slide_address:  # the slide's value is the reading, as its ref (mjcf.py)
+                d.qpos[self.slide_address[name]] = telescopic_reading(self.machine.geometry, name, length)
         a = self.platform_address
         d.qpos[a:a + 3] = placed["pose"][:3]
         d.qpos[a + 3:a + 7] = quat_of_matrix(placed["rotation"])
@@ -142,6 +142,7 @@ class MuJoCoMachine:
         return np.array(self.data.site_xpos[self.tcp]), np.array(self.data.site_xmat[self.tcp]).reshape(3, 3)
 
     def q(self) -> list[float]:
+        """q1..q5 as the encoders read them (every slide's value is its reading)."""
         return [float(self.data.qpos[a]) for a in self.q_address]
 
 
@@ -281,8 +282,10 @@ def plant_samples(path, dt: float, stop: float | None, machine=None):
     FK output (tcp_X .. tcp_gamma)."""
     from gantrytau.fmu.build import fmus_for
     from gantrytau.fmu.master import cosimulate
+    from gantrytau.machine.folder import resolve
 
-    result = cosimulate(path, folder=fmus_for(machine, (2,)), stop_time=stop, machine=machine)
+    # fmus_for takes a Machine (a --machine folder comes as its path)
+    result = cosimulate(path, folder=fmus_for(resolve(machine), (2,)), stop_time=stop, machine=machine)
     every = max(1, round(dt / result.step))
     rows = result.data[::every]
     column = result.columns.index
