@@ -158,6 +158,21 @@ def test_the_keyframe_is_the_readings_assembled(mujoco, tilted_machine, pose):
     assert np.allclose(data.ctrl, placed["q"], atol=0, rtol=0)
     for k in (4, 5):  # the slide's ref (qpos0) is the reading too: the link is ref + o long there
         assert model.qpos0[model.joint(f"q{k}").qposadr[0]] == pytest.approx(placed["q"][k - 1], abs=1e-12)
+    for cart in (1, 2, 3):  # the cart's body (its mass) at centroid + (q + o) d
+        centre = _mean(cart) + (placed["q"][cart - 1] + O[cart]) * D[cart]
+        assert np.allclose(data.body(f"cart{cart}").xipos, centre, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("pose", POSES)
+def test_place_assembles_the_configuration(mujoco, tilted_machine, pose):
+    from gantrytau.viz.mjcf import assembly
+    from gantrytau.viz.mujoco_verify import MuJoCoMachine
+
+    engine = MuJoCoMachine(tilted_machine)  # compiled at home, placed at the pose
+    placed = assembly(pose, machine=tilted_machine)
+    engine.place(placed)
+    assert np.max(np.abs(engine.data.efc_pos[:engine.data.ne])) < 1e-12  # every loop closed before settling
+    assert np.max(np.abs(np.subtract(engine.q(), placed["q"]))) < 1e-12  # the slides hold the readings
 
 
 def test_mujoco_verify_on_the_tilted_machine(mujoco, tilted_machine):
