@@ -229,3 +229,15 @@ def test_draw_refuses_with_a_user_error(argv, match):
 def test_draw_refuses_a_bad_number():
     with pytest.raises(SystemExit), contextlib.redirect_stderr(io.StringIO()):
         _run(["1.2", "0.8", "1_0", "0", "0", "--json"])
+
+
+def test_the_ideal_machine_keeps_its_legend_and_end_on_side_view():
+    # the tracks along X exactly: seen exactly end on in the side view, and said so in the legend
+    from gantrytau.viz.drawing import seen_end_on, telescopic_legend, track_legend
+
+    scene = machine_segments(HOME)
+    tracks = [s for s in scene["segments"] if s["kind"] == "track"]
+    assert all(seen_end_on(t, (1, 2)) and not seen_end_on(t, (0, 2)) and not seen_end_on(t, (0, 1)) for t in tracks)
+    assert all(t["start"][1:] == t["end"][1:] for t in tracks)
+    assert track_legend(scene) == "tracks 1-3 (along X)"
+    assert telescopic_legend(scene) == "telescopic: C = q4, F = q5"

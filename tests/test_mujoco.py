@@ -123,3 +123,17 @@ def test_check_poses_counts_each_pose(engine):
     ik, fk = Figures(), Figures()
     check_poses(engine, [list(SIMULATION_2)], ik, fk)
     assert ik.count == fk.count == 1 and ik.max_position_m < 1e-8
+
+
+def test_the_ideal_machine_keeps_its_axes_and_slide_refs():
+    # carts along X written as before, each telescopic slide's ref its length (no encoder offsets)
+    import re
+
+    home = list(SEED_POSES[0][1])  # the geometry's home pose, where mjcf_text(None) assembles
+    text = mjcf_text(None)
+    assert text == mjcf_text(home)
+    placed = assembly(home)
+    assert re.findall(r'<joint name="q[123]" type="slide" axis="([^"]*)"', text) == ["1 0 0"] * 3
+    refs = [float(r) for r in re.findall(r'<joint name="q[45]" type="slide" axis="0 0 1" ref="([^"]*)"', text)]
+    assert refs == pytest.approx(placed["q"][3:], abs=1e-12)
+    assert "along X (their value is the cart position)" in text
