@@ -14,7 +14,6 @@ import re
 import numpy as np
 import pytest
 
-import gantrytau.derive.geometry_check as geometry_check
 from gantrytau.kinematics.seed_poses import SEED_POSES
 from gantrytau.machine.folder import load_machine
 from gantrytau.machine.generate import generate_machine
@@ -31,10 +30,7 @@ SIDE, FRONT = (1, 2), (0, 2)
 def tilted_machine(tmp_path_factory):
     """The tilted example's machine folder, FMUs included (verify co-simulates the plant)."""
     folder = tmp_path_factory.mktemp("tilted_viz") / "machine"
-    with pytest.MonkeyPatch.context() as patch:
-        # until the refusal is removed (step 6): generation refuses a non-ideal geometry
-        patch.setattr(geometry_check, "_check_supported_tracks", lambda geometry: None)
-        generate_machine(TILTED_FILE, folder)
+    generate_machine(TILTED_FILE, folder)
     return load_machine(folder)
 
 
