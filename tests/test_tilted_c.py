@@ -3,8 +3,7 @@ design/general-geometry.md): the runtime compiled against the kernels generated 
 geometry/tilted_example.toml (rendered into a temporary folder), against the Python twin over
 the same geometry's kernels, and against the direct numeric model (tests/tilted_reference.py).
 
-(`gantrytau generate` still refuses this geometry until the drawings, the MuJoCo model, info
-and the workspace are general, design step 6; the library is built here directly.)"""
+(The library is built here directly, without a machine folder.)"""
 from __future__ import annotations
 
 import random

@@ -4,8 +4,7 @@ temporary folder, then IK against FK, every solution against a brute-force searc
 (tests/tilted_reference.py, numpy, no W polynomial), the Jacobian against finite differences of
 the IK, tracking along track 3, and the general 3-DoF model with its locked readings.
 
-(`gantrytau generate` still refuses this geometry until the drawings, the MuJoCo model, info
-and the workspace are general, design step 6; the kernels module is rendered here directly.)"""
+(The kernels module is rendered here directly, without a machine folder.)"""
 from __future__ import annotations
 
 import math
@@ -125,8 +124,8 @@ def test_general_three_dof_with_locked_readings(modules):
 
 def test_the_model_checks_on_tilted_tracks(solver):
     """geometry_check's own model (numpy, and the CasADi derivation) finds the twin's home solution
-    on the tilted machine; check_geometry_model itself still refuses it until every consumer is
-    general (the drawings, the MuJoCo model, info, the workspace: design step 6)."""
+    on the tilted machine, and check_geometry_model passes it (the refusal of a non-ideal machine is
+    gone with design step 6)."""
     from gantrytau.derive import geometry_check
 
     geometry_check._check_distinct_joints(GEOMETRY)
@@ -137,5 +136,5 @@ def test_the_model_checks_on_tilted_tracks(solver):
     assert status == OK and mode == 0
     assert abs(home.beta - beta) < 1e-12 and np.allclose(home.q, q, rtol=0, atol=1e-12)
     assert max(abs(phis([*solver.kernels.HOME_POSE5[:4], beta, solver.kernels.HOME_POSE5[4]], home.q))) < 1e-12
-    with pytest.raises(geometry_check.ModelCheckError, match="not supported for code generation yet"):
-        geometry_check.check_geometry_model(GEOMETRY)
+    checked = geometry_check.check_geometry_model(GEOMETRY)
+    assert abs(checked.beta - beta) < 1e-12 and np.allclose(checked.q, q, rtol=0, atol=1e-12)

@@ -14,7 +14,7 @@ import pytest
 import sympy as sp
 
 from gantrytau.derive import symbolic_model as model
-from gantrytau.derive.geometry_check import ModelCheckError, check_geometry_model
+from gantrytau.derive.geometry_check import check_geometry_model
 from gantrytau.model.geometry import (DEFAULT_GEOMETRY_FILE, IDEAL_DIRECTIONS, IDEAL_ENCODER_OFFSETS, LINK_NAMES,
                                       GeometryError, geometry_from_dict, load_geometry, track_frame, unit_direction)
 
@@ -176,7 +176,6 @@ def test_symbolic_model_general_form():
     assert model.link_length(tilted, "F") == model.q5 - sp.Rational(7, 2000)
 
 
-def test_code_generation_refuses_a_non_ideal_machine_for_now():
-    with pytest.raises(ModelCheckError, match="not supported for code generation yet"):
-        check_geometry_model(load_geometry(TILTED_FILE))
+def test_the_model_checks_pass_a_non_ideal_machine():
+    check_geometry_model(load_geometry(TILTED_FILE))  # no refusal of tilted tracks any more (step 6)
     check_geometry_model(geometry_from_dict(_with_tracks(IDEAL_TABLE)))  # the explicit ideal table is fine

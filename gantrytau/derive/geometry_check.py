@@ -71,7 +71,6 @@ CHECK_HOME = "home pose reachable"
 CHECK_HOME_LENGTHS = "home link lengths"
 CHECK_CONDITION = "home conditioning"
 CHECK_HOME_LIMITS = "home within the limits"
-CHECK_TRACKS = "ideal tracks"
 CHECKS = (CHECK_PLATFORM_JOINTS, CHECK_BASE_JOINTS, CHECK_ARM3, CHECK_REACH, CHECK_HOME, CHECK_HOME_LENGTHS,
           CHECK_CONDITION, CHECK_HOME_LIMITS)
 
@@ -388,24 +387,9 @@ def _check_home_limits(geometry: Geometry, home, beta: float, q, shown_home: str
                                                f"(limits.platform_radius = {_mm(limits.platform_radius)})")
 
 
-def _check_supported_tracks(geometry: Geometry) -> None:
-    # Temporary (issue 27, design/general-geometry.md section 4): the parser, the symbolic model, the
-    # kernels, the Python twin, the C runtime, the CasADi model and these checks take the [tracks]
-    # table, but the drawings, the MuJoCo model, `gantrytau info`, the workspace study and the
-    # machine folder's format do not yet (step 6); refuse a non-ideal machine rather than write a
-    # folder whose parts disagree. Remove this check with step 6.
-    if not geometry.ideal_tracks:
-        _fail(geometry, CHECK_TRACKS, "tilted tracks / encoder offsets ([tracks] direction other than "
-                                      "[1, 0, 0] or encoder_offset other than 0) are not supported for code "
-                                      "generation yet: the kinematics are general, but the drawings, the MuJoCo "
-                                      "model, info, the workspace and the machine folder format are not "
-                                      "(design/general-geometry.md, step 6)")
-
-
 def check_geometry_model(geometry: Geometry) -> HomeSolution:
     """Run every model-level check (module docstring), in order; the first that fails raises
     ModelCheckError naming it. Returns the home solution the checks found."""
-    _check_supported_tracks(geometry)
     _check_distinct_joints(geometry)
     _check_arm3_triangle(geometry)
     _check_reach(geometry)
