@@ -234,3 +234,45 @@ def test_cli_info_on_a_missing_machine_folder_is_a_user_error(tmp_path):
     args.machine = str(tmp_path / "nowhere")
     with pytest.raises(UserError):
         cmd_info(args)
+
+
+# --- tilted tracks and encoder offsets (issue 27 item 1, design/general-geometry.md) --------------
+
+TILTED_FILE = DEFAULT_GEOMETRY_FILE.parent / "tilted_example.toml"
+
+
+def test_the_default_tracks_are_ideal_in_the_json():
+    tracks = machine_info(load_geometry())["tracks"]
+    assert tracks["ideal"] is True
+    assert tracks["direction"] == {name: [1.0, 0.0, 0.0] for name in ("q1", "q2", "q3")}
+    assert tracks["encoder_offset"] == {f"q{i}": 0.0 for i in range(1, 6)}
+
+
+def test_machine_info_of_tilted_tracks_gives_each_axis_and_offset():
+    geometry = load_geometry(TILTED_FILE)
+    info = machine_info(geometry)
+    tracks = info["tracks"]
+    assert tracks["ideal"] is False
+    assert tracks["source"] == {"direction": "assumed", "encoder_offset": "assumed"} == info["sources"]["tracks"]
+    assert tracks["encoder_offset"] == {"q1": 0.003, "q2": -0.004, "q3": 0.0025, "q4": 0.002, "q5": -0.0035}
+    # the file's direction of track 3, normalised exactly on load: within 1e-15 of the float normal
+    given = [0.99999938, 0.001, 0.0005]
+    norm = sum(v * v for v in given) ** 0.5
+    assert max(abs(a - b / norm) for a, b in zip(tracks["direction"]["q3"], given)) < 1e-15
+    for cart in ("1", "2", "3"):
+        axis = info["carts"][cart]["axis"]
+        assert axis == tracks["direction"][f"q{cart}"] and abs(sum(v * v for v in axis) - 1.0) < 1e-15
+        assert axis != [1.0, 0.0, 0.0]
+    assert json.loads(json.dumps(info, allow_nan=False)) == info
+
+
+def test_info_text_shows_the_axes_only_when_not_ideal():
+    from gantrytau.studies.info import format_info
+
+    tilted = format_info(machine_info(load_geometry(TILTED_FILE)))
+    assert "carts, along their tracks (unit directions):" in tilted
+    assert "cart 3 (q3: D E F) along (0.999999375, 0.001000000, 0.000500000)" in tilted
+    assert "q1 +3, q2 -4, q3 +2.5, q4 +2, q5 -3.5" in tilted
+    default = format_info(machine_info(load_geometry()))
+    assert "carts, along X: cart 1 (q1: A), cart 2 (q2: B C), cart 3 (q3: D E F)" in default
+    assert "encoder offsets" not in default

@@ -4,6 +4,9 @@ The mobility of the 5-DoF and the 3-DoF configuration with the parts of the coun
 `gantrytau.mobility`), the links, the joint table, the carts and what moves them, the home pose,
 and the source note of every value. The geometry gives no track lengths and no telescopic
 strokes, so `info` says so and shows what it has instead: the carts, their axis and their links.
+Each cart's axis is its track's direction d_k and each encoder has an offset o_j (the geometry's
+[tracks] table, design/general-geometry.md): the JSON's "tracks" gives both, and whether the
+machine is the ideal one (every track along +X, every offset 0); the text shows them when not.
 
 `machine_info(geometry)` is the plain function; `register(subparsers)` adds the subcommand, whose
 `cmd_info(args)` reads the geometry of `args.machine` (a machine folder, or None for the default).
@@ -12,15 +15,14 @@ from __future__ import annotations
 
 import math
 
-from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, Geometry
+from gantrytau.model.geometry import ACTUATORS, CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, TRACK_NAMES, Geometry
 from gantrytau.model.mobility import SPATIAL, configurations, telescopic_joints
 
 POSE_NAMES = ("X", "Y", "Z", "alpha", "gamma")
-CART_AXIS = [1.0, 0.0, 0.0]  # every cart moves along the global X axis (docs/model.md#frames)
 LIMITED = ("the geometry's [limits] table: cart strokes (track ends) for q1..q3 and telescopic ranges for "
            "q4, q5, a cone at every joint, links as capsules and the platform's hub as a sphere; the IK refuses "
            "a solution past any of them (joint_limit, collision)")
-NO_STROKES = ("the geometry gives no track lengths and no telescopic strokes: the carts move along X and "
+NO_STROKES = ("the geometry gives no track lengths and no telescopic strokes: the carts move along their tracks and "
               "the telescopic links C and F change length without limits in the model")
 
 
@@ -66,12 +68,13 @@ def machine_info(geometry: Geometry) -> dict:
         for j in geometry.joints]
     carts = {}
     for cart in sorted(set(CART_OF_LINK.values())):
-        carts[str(cart)] = {"actuator": f"q{cart}", "axis": CART_AXIS,
+        carts[str(cart)] = {"actuator": f"q{cart}", "axis": _floats(geometry.direction(cart)),
                             "links": [name for name in LINK_NAMES if CART_OF_LINK[name] == cart]}
     sources = {
         "links": {link.name: dict(link.sources) for link in geometry.links},
         "joints": None if geometry.joints is None else {j.name: dict(j.sources) for j in geometry.joints},
         "home": geometry.home_source,
+        "tracks": _tracks_source(geometry),
     }
     return {
         "geometry": {"file": geometry.source_file, "hash": geometry.content_hash()},
@@ -79,13 +82,27 @@ def machine_info(geometry: Geometry) -> dict:
         "links": links,
         "joints": joints,
         "carts": carts,
-        "tracks": None,
+        "tracks": _tracks(geometry),
         "strokes": _strokes(geometry),
         "strokes_note": NO_STROKES if geometry.limits is None else LIMITED,
         "limits": _limits(geometry),
         "home": {"pose": _floats(geometry.home_pose), "names": list(POSE_NAMES), "source": geometry.home_source},
         "sources": sources,
     }
+
+
+def _tracks_source(geometry: Geometry) -> dict | None:
+    """The [tracks] table's source notes, None when the geometry has no table (the ideal default)."""
+    return None if geometry.tracks_source is None else dict(geometry.tracks_source)
+
+
+def _tracks(geometry: Geometry) -> dict:
+    """The tracks' unit directions (q1..q3) and the encoders' offsets (q1..q5, m): q is what an
+    encoder reads, the model takes q + offset."""
+    return {"direction": {name: _floats(d) for name, d in zip(TRACK_NAMES, geometry.directions)},
+            "encoder_offset": {name: float(o) for name, o in zip(ACTUATORS, geometry.encoder_offsets)},
+            "source": _tracks_source(geometry),
+            "ideal": geometry.ideal_tracks}
 
 
 def _strokes(geometry: Geometry) -> dict | None:
@@ -113,13 +130,30 @@ def models(machine) -> dict:
     value each comes from) and the op count of every generated kernel of both configurations."""
     from gantrytau.kinematics.three_dof import SimplifiedParameters, general_3dof
 
-    return {"simplified_3dof": SimplifiedParameters.from_geometry(machine.geometry).as_dict(),
+    # the seed's simplified model exists for the ideal machine only (tracks along X, no offsets)
+    simplified = (SimplifiedParameters.from_geometry(machine.geometry).as_dict()
+                  if machine.geometry.ideal_tracks else None)
+    return {"simplified_3dof": simplified,
             "kernel_ops": {"5dof": dict(machine.kernels.OP_COUNTS),
                            "3dof": dict(general_3dof(machine).kernels.OP_COUNTS)}}
 
 
 def _vector(values) -> str:
     return "(" + ", ".join(f"{v:g}" for v in values) + ")"
+
+
+def _cart_lines(info: dict) -> list[str]:
+    """The carts; with each one's axis, and the encoder offsets, when the machine is not ideal."""
+    tracks = info["tracks"]
+    if tracks["ideal"]:
+        carts = ", ".join(f"cart {n} ({c['actuator']}: {' '.join(c['links'])})" for n, c in info["carts"].items())
+        return [f"carts, along X: {carts}"]
+    lines = ["carts, along their tracks (unit directions):"]
+    lines += [f"  cart {n} ({c['actuator']}: {' '.join(c['links'])}) along ({', '.join(f'{v:.9f}' for v in c['axis'])})"
+              for n, c in info["carts"].items()]
+    offsets = ", ".join(f"{name} {1e3 * o:+g}" for name, o in tracks["encoder_offset"].items())
+    lines.append(f"encoder offsets (mm; the model takes q + offset, q being what the encoder reads): {offsets}")
+    return lines
 
 
 def format_info(info: dict) -> str:
@@ -154,8 +188,7 @@ def format_info(info: dict) -> str:
             size = f"length {link['length']:g} m"
         lines.append(f"  {name}  cart {link['cart']}  {size}  platform offset {_vector(link['platform_offset'])}  "
                      f"base offset {_vector(link['base_offset'])}")
-    carts = ", ".join(f"cart {n} ({c['actuator']}: {' '.join(c['links'])})" for n, c in info["carts"].items())
-    lines.append(f"carts, along X: {carts}")
+    lines += _cart_lines(info)
     lines.append(f"tracks and strokes: {info['strokes_note']}")
     limits = info.get("limits")
     if limits is not None:
@@ -181,7 +214,10 @@ def format_info(info: dict) -> str:
         for name in sorted(set(ops["5dof"]) | set(ops["3dof"])):
             five, three = ops["5dof"].get(name, "-"), ops["3dof"].get(name, "-")
             lines.append(f"  {name:<22} {five:>5} | {three:>5}")
-    if "simplified_3dof" in info:
+    if "simplified_3dof" in info and info["simplified_3dof"] is None:
+        lines.append("simplified 3-DoF model (seed 2.2.1): none, it is the ideal machine's (tracks along X, "
+                     "no encoder offsets)")
+    elif "simplified_3dof" in info:
         simple = info["simplified_3dof"]
         parts = ", ".join(f"{n} = {v['length']:g} m (link {v['link']}, base Y {v['base_y']:g}, Z {v['base_z']:g})"
                           for n, v in simple["links"].items())
