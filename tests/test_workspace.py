@@ -190,3 +190,45 @@ def test_the_cli_command_on_the_default_machine(tmp_path, capsys):
     figures = json.loads(capsys.readouterr().out)
     assert figures["volume_m3"] > 0.3 and len(figures["bounds"]) == 3 and figures["alpha"] == [-0.05, 0.05]
     assert out.stat().st_size > 10_000
+
+
+def _ideal_box(geometry):
+    """The default box as it was computed for tracks along X (the stroke plus b_x in X)."""
+    boxes = []
+    for link in geometry.links:
+        reach = (float(geometry.limits.actuators[TELESCOPIC[link.name]][1]) if link.telescopic
+                 else float(link.length)) + math.hypot(*map(float, link.platform_offset))
+        low, high = (float(v) for v in geometry.limits.actuators[link.cart - 1])
+        bx, by, bz = map(float, link.base_offset)
+        boxes.append(((low + bx - reach, high + bx + reach), (by - reach, by + reach), (bz - reach, bz + reach)))
+    return tuple((max(b[axis][0] for b in boxes), min(b[axis][1] for b in boxes)) for axis in range(3))
+
+
+TELESCOPIC = {"C": 3, "F": 4}
+
+
+def test_default_box_of_tracks_along_x_is_the_strokes_plus_the_offsets():
+    geometry = geometry_from_dict(geometry_data())
+    assert default_bounds(geometry) == _ideal_box(geometry)   # exactly, float for float
+
+
+def test_default_box_of_tilted_tracks_follows_each_track_and_offset():
+    """Tilted tracks (about 1 mrad) and encoder offsets (mm) move the box: by the offsets in X and by
+    the tilt times the stroke (~2 mm) in Y and Z. Each link's box holds its base joint at both ends
+    of its stroke, b + (q + o) d, widened by its reach; the default box is their intersection."""
+    data = geometry_data()
+    data["tracks"] = tomllib.loads((DEFAULT_GEOMETRY_FILE.parent / "tilted_example.toml").read_text())["tracks"]
+    tilted = geometry_from_dict(data)
+    box, ideal = default_bounds(tilted), _ideal_box(tilted)
+    assert box != ideal and max(abs(a - b) for pa, pb in zip(box, ideal) for a, b in zip(pa, pb)) < 0.01
+    expected = [[-math.inf, math.inf] for _ in range(3)]
+    for link in tilted.links:
+        reach = (float(tilted.limits.actuators[TELESCOPIC[link.name]][1]) if link.telescopic
+                 else float(link.length)) + math.hypot(*map(float, link.platform_offset))
+        d = np.array([float(v) for v in tilted.direction(link.cart)])
+        ends = [np.array([float(v) for v in link.base_offset]) + (float(q) + float(tilted.encoder_offset(link.cart))) * d
+                for q in tilted.limits.actuators[link.cart - 1]]
+        for axis in range(3):
+            expected[axis][0] = max(expected[axis][0], min(e[axis] for e in ends) - reach)
+            expected[axis][1] = min(expected[axis][1], max(e[axis] for e in ends) + reach)
+    assert np.allclose(box, expected, rtol=0, atol=1e-15)

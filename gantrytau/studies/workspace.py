@@ -24,9 +24,12 @@ The box. `--bounds` gives it. Without it, the box comes from the geometry's limi
 joint is at most its link's length from that link's base joint, and the TCP is at most
 |platform offset| from the platform joint. So the TCP is within r_k = L_k + |p_k| of base
 joint k, where L_k is the length of a fixed link and the highest of the telescopic range for
-C and F. Base joint k is at its base offset plus [q_cart, 0, 0], with q_cart within its
-cart's stroke. Every link gives a box that holds the workspace, and the default is the
-intersection of the six. For the default geometry that is 4.0 x 2.2 x 1.3 m: 1.5 million
+C and F. Base joint k is at b_k + (q_c + o_c) d_c: its base offset, moved along its cart's
+track direction d_c by the encoder reading q_c plus the encoder's offset o_c, with q_c within
+the cart's stroke (the limits are in readings). So the base joint is on the segment
+b_k + [low + o_c, high + o_c] d_c, and every link gives a box that holds the workspace: the
+segment's box widened by r_k along each axis (for tracks along X: the stroke plus b_kx in X,
+b_ky and b_kz in Y and Z, each +- r_k). The default is the intersection of the six. For the default geometry that is 4.0 x 2.2 x 1.3 m: 1.5 million
 points at 0.02 m, evaluated in 0.9 s on two cores (11.5 million at 0.01 m in 8 s). The looser
 box "the strokes +- the longest link in X, the base offsets +- the longest link and the largest
 platform offset in Y and Z" is 4.9 x 3.4 x 4.5 m, 9.5 million points at 0.02 m, all but the
@@ -133,17 +136,28 @@ def _link_reach(geometry, link) -> float:
     return length + math.hypot(*map(float, link.platform_offset))
 
 
+def _base_joint_travel(geometry, link) -> tuple[list[float], list[float]]:
+    """The ends of the segment the link's base joint travels on: b + (q + o) d at the lowest and
+    the highest reading q of its cart's stroke. (For a track along X with no offset this is
+    exactly (low + b_x, b_y, b_z) and (high + b_x, b_y, b_z): the default box is unchanged.)"""
+    low, high = (float(v) for v in geometry.limits.actuators[link.cart - 1])
+    offset = float(geometry.encoder_offset(link.cart))
+    direction = [float(v) for v in geometry.direction(link.cart)]
+    base = [float(v) for v in link.base_offset]
+    return ([(low + offset) * d + b for d, b in zip(direction, base)],
+            [(high + offset) * d + b for d, b in zip(direction, base)])
+
+
 def default_bounds(geometry) -> tuple[tuple[float, float], ...]:
     """The box every link's reach allows (module docstring); a UserError without limits."""
     if geometry.limits is None:
-        raise UserError("this machine's geometry has no [limits] table, so its carts' travel along X has no end "
+        raise UserError("this machine's geometry has no [limits] table, so its carts' travel along their tracks has no end "
                         "and the workspace has no default box: give --bounds XMIN XMAX YMIN YMAX ZMIN ZMAX")
     boxes = []
     for link in geometry.links:
         reach = _link_reach(geometry, link)
-        low, high = (float(v) for v in geometry.limits.actuators[link.cart - 1])
-        bx, by, bz = map(float, link.base_offset)
-        boxes.append(((low + bx - reach, high + bx + reach), (by - reach, by + reach), (bz - reach, bz + reach)))
+        start, end = _base_joint_travel(geometry, link)
+        boxes.append(tuple((min(a, b) - reach, max(a, b) + reach) for a, b in zip(start, end)))
     box = tuple((max(b[axis][0] for b in boxes), min(b[axis][1] for b in boxes)) for axis in range(3))
     if any(low >= high for low, high in box):
         raise UserError(f"no position is within reach of every link (the box {box} is empty)")
