@@ -8,8 +8,8 @@ import json
 from pathlib import Path
 from types import ModuleType
 
-from gantrytau.machine.machine import (FOLDER_HEADERS, FOLDER_LAYOUT, FOLDER_SOURCES, FORMAT, MANIFEST, Machine,
-                                       MachineFolderError, check_same_geometry, default_machine)
+from gantrytau.machine.machine import (FOLDER_HEADERS, FOLDER_LAYOUT, FOLDER_SOURCES, FORMATS, MANIFEST, Machine,
+                                       MachineFolderError, check_same_geometry, default_machine, folder_format)
 
 
 def _hashed(relative: Path) -> bool:
@@ -40,8 +40,9 @@ def read_manifest(folder: Path) -> dict:
         fmt = manifest["format"]
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
         raise MachineFolderError(f"{where}: {MANIFEST} cannot be read ({error})") from None
-    if fmt != FORMAT:
-        raise MachineFolderError(f"{where}: {MANIFEST} is of format {fmt!r}, this gantrytau reads {FORMAT!r}; "
+    if fmt not in FORMATS:
+        readable = " or ".join(map(repr, FORMATS))
+        raise MachineFolderError(f"{where}: {MANIFEST} is of format {fmt!r}, this gantrytau reads {readable}; "
                                  "generate the folder again from its geometry.toml with "
                                  "`gantrytau generate --geometry FILE --out DIR`")
     found = file_hashes(folder)
@@ -68,8 +69,18 @@ def load_machine(folder: str | Path) -> Machine:
         check_same_geometry(str(manifest.get("geometry_hash")), f"{folder / MANIFEST}",
                             machine.kernels.GEOMETRY_HASH, machine.kernels_where)
         machine.geometry  # noqa: B018 - checks the geometry copy against the kernels now
+        _check_format_of_kernels(folder, manifest["format"], machine)
         _loaded[key] = machine
     return _loaded[key]
+
+
+def _check_format_of_kernels(folder: Path, fmt: str, machine: Machine) -> None:
+    """The manifest's format must be the one its kernels call for: a format-2 folder whose kernels
+    shift q3 by q3_at_s0 (or a format-3 one whose kernels do not) was not written by gantrytau."""
+    expected = folder_format(machine.kernels)
+    if fmt != expected:
+        raise MachineFolderError(f"--machine {folder}: {MANIFEST} says format {fmt!r}, but its kernels "
+                                 f"({machine.kernels_where}) are of format {expected!r}: generate the folder again")
 
 
 def folder_machine(folder: Path, name: str) -> Machine:

@@ -35,7 +35,8 @@ from gantrytau.model.drive_train import DEFAULT_DRIVE_TRAIN_FILE, SHIPPED_DRIVE_
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import load_geometry
 from gantrytau.machine.folder import file_hashes, folder_machine
-from gantrytau.machine.machine import FOLDER_LAYOUT, FOLDER_SOURCES, FORMAT, MANIFEST, RUNTIME_INCLUDES, RUNTIME_SOURCES
+from gantrytau.machine.machine import (FOLDER_LAYOUT, FOLDER_SOURCES, MANIFEST, RUNTIME_INCLUDES, RUNTIME_SOURCES,
+                                       folder_format)
 
 LIBRARY = FOLDER_LAYOUT["library"]
 # generated/ file -> place in the machine folder
@@ -119,7 +120,8 @@ def generate_machine(geometry_file: str | Path, out: str | Path,
         if fmus:
             say("building the four FMUs")
             _build_fmus(staging)
-        manifest = {"format": FORMAT, "geometry_file": geometry.source_file,
+        fmt = folder_format(folder_machine(staging, f"the machine folder being written ({staging})").kernels)
+        manifest = {"format": fmt, "geometry_file": geometry.source_file,
                     "geometry_hash": geometry.content_hash(), "op_counts": op_counts, "toolchain": toolchain,
                     "gantrytau": __version__, "files": file_hashes(staging)}
         (staging / MANIFEST).write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n", encoding="utf-8")

@@ -28,8 +28,14 @@ KERNELS_MODULE = "generated/python/kernels.py"
 # the machine folder's layout (gantrytau/machine/generate.py writes it)
 MANIFEST = "manifest.json"
 # 2: the arm-3 kernels take links D and E at q3 = X (arm3_coefficients, polished on s = q3 - X);
-# a format-1 folder's Python kernels would give q3 off by X with this solver, so it is refused
-FORMAT = "gantrytau-machine 2"
+# a format-1 folder's Python kernels would give q3 off by X with this solver, so it is refused.
+# 3: a non-ideal machine's (tilted tracks, encoder offsets): the arm-3 kernels take D and E at
+# s' = q3 + o3 - TCP.d3 = 0 and give the shift q3_at_s0 = TCP.d3 - o3 as an extra output. A reader
+# of format 2 would shift by X instead and get q3 wrong, so such a folder has its own number. An
+# ideal machine's kernels have no such output: its folder is written, and still read, as format 2.
+FORMAT_IDEAL = "gantrytau-machine 2"
+FORMAT = "gantrytau-machine 3"
+FORMATS = (FORMAT_IDEAL, FORMAT)
 FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml", "kernels": "python/kernels.py",
                  "kernels_3dof": "python/kernels_3dof.py",
                  "library": "lib/libgantrytau.so", "fmu": "fmu"}
@@ -54,6 +60,16 @@ GENERATED_C = resources.folder("generated") / "c"
 DEFAULT_C_SOURCES = tuple(RUNTIME_C / name for name in RUNTIME_SOURCES)
 DEFAULT_C_HEADERS = (*(GENERATED_C / name for name in (*PUBLIC_HEADERS, KERNELS_HEADER)),
                      *(RUNTIME_C / name for name in RUNTIME_INCLUDES))
+
+
+def kernels_shift_q3(kernels: ModuleType) -> bool:
+    """Whether the Python kernels give arm 3's shift q3_at_s0 (a non-ideal machine's do)."""
+    return "q3_at_s0" in kernels.Arm3Coefficients._fields
+
+
+def folder_format(kernels: ModuleType) -> str:
+    """The format of a machine folder with these kernels: 3 if they give q3_at_s0, else 2."""
+    return FORMAT if kernels_shift_q3(kernels) else FORMAT_IDEAL
 
 
 class GeometryMismatch(UserError):
