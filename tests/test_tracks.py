@@ -50,9 +50,20 @@ _DELETE = object()
 
 
 def test_no_table_is_the_ideal_machine():
-    geometry = load_geometry()
+    data = copy.deepcopy(DEFAULT)
+    data.pop("tracks", None)  # the shipped geometry writes its ideal table out (test below)
+    geometry = geometry_from_dict(data)
     assert geometry.directions == IDEAL_DIRECTIONS and geometry.encoder_offsets == IDEAL_ENCODER_OFFSETS
     assert geometry.ideal_tracks and geometry.tracks_along_x and geometry.tracks_source is None
+
+
+def test_the_shipped_geometry_has_the_ideal_table_written_out():
+    geometry = load_geometry()
+    assert "[tracks]" in DEFAULT_GEOMETRY_FILE.read_text() and DEFAULT["tracks"] == IDEAL_TABLE
+    assert geometry.ideal_tracks and dict(geometry.tracks_source) == IDEAL_TABLE["source"]
+    without = copy.deepcopy(DEFAULT)
+    del without["tracks"]
+    assert geometry_from_dict(without).content_hash() == geometry.content_hash()
 
 
 def test_explicit_ideal_table_keeps_the_hash():
