@@ -124,6 +124,25 @@ bench: $(BENCH_STAMP) build/lib/libgantrytau.a bench/bench_kinematics.c bench/be
 	  print(f'gantrytau regenerate: {time.perf_counter() - t:.2f} s')" $(LOGGED)
 	$(BIN)/python bench/peers.py
 
+## the kinematics bench (bench/bench_kinematics.c) on a machine folder that `gantrytau generate`
+## wrote, beside the default machine's in the same run: make bench-machine MACHINE=DIR. The
+## folder's sources are compiled as the default's library is (the same flags, a static library);
+## the two benches run in turn, BENCH_ROUNDS times each. Nothing is written to bench/.
+BENCH_ROUNDS ?= 2
+MACHINE_BUILD := build/bench-machine
+.PHONY: bench-machine
+bench-machine: build/lib/libgantrytau.a bench/bench_kinematics.c bench/bench_timing.h
+	@test -f "$(MACHINE)/manifest.json" || { echo "make bench-machine MACHINE=DIR: DIR must be a machine folder (gantrytau generate)"; exit 2; }
+	mkdir -p $(MACHINE_BUILD)
+	for unit in gantrytau gantrytau_path gantrytau_batch; do \
+	  $(CC) $(CFLAGS_STRICT) -I$(MACHINE)/include -I$(MACHINE)/src -c $(MACHINE)/src/$$unit.c -o $(MACHINE_BUILD)/$$unit.o || exit 1; done
+	ar rcs $(MACHINE_BUILD)/libgantrytau.a $(MACHINE_BUILD)/gantrytau.o $(MACHINE_BUILD)/gantrytau_path.o $(MACHINE_BUILD)/gantrytau_batch.o
+	$(CC) $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -Ibuild/lib -Ibench bench/bench_kinematics.c build/lib/libgantrytau.a -lm -pthread -o build/bench_kinematics
+	$(CC) $(LIBRARY_CFLAGS) -Wall -Wextra -Werror -I$(MACHINE)/include -Ibench bench/bench_kinematics.c $(MACHINE_BUILD)/libgantrytau.a -lm -pthread -o $(MACHINE_BUILD)/bench_kinematics
+	@for round in $$(seq $(BENCH_ROUNDS)); do \
+	  echo "== round $$round: the default machine"; ./build/bench_kinematics || exit 1; \
+	  echo "== round $$round: $(MACHINE)"; ./$(MACHINE_BUILD)/bench_kinematics || exit 1; done
+
 ## the C fuzz harnesses under ASan and UBSan, long (the suite runs both short): the library's
 ## (tests/c/fuzz_kinematics.c) for FUZZ_SECONDS (300) or FUZZ_COUNT iterations, then the FMI
 ## entry points of all four FMUs (tests/c/fuzz_fmi.c), FMU_FUZZ_SEQUENCES call sequences each;
