@@ -19,7 +19,8 @@ The checks, in order, with their bounds (metres, radians):
    gives one equation where beta needs two;
 4. link reach: each fixed link (A, B, D, E) is at least as long as the least distance its
    platform joint can have from its track at the home position, whatever the rotation:
-   L_k >= |(Y, Z) - (b_ky, b_kz)| - |p_k| (a cart moves its base joint along X only);
+   L_k >= dist(TCP, track line) - |p_k|, the track line b_k + t d_k along which the cart moves
+   the base joint (for a track along X: L_k >= |(Y, Z) - (b_ky, b_kz)| - |p_k|);
 5. home pose reachable: the principal mode-000 solution exists at the home pose (a real root of
    the W polynomial, seed eq. 2.42, with |beta| < pi/2 on the right-hand side of arm 3, and
    links A and B reaching their tracks there);
