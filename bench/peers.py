@@ -270,7 +270,9 @@ def numpy_roots_ik(expanded: list) -> Callable[[np.ndarray], np.ndarray]:
         for w in roots[np.abs(roots.imag) <= REAL_ROOT * (1.0 + np.abs(roots.real))].real:
             beta, cb, sb = 2.0 * math.atan(w), (1.0 - w * w) / (1.0 + w * w), 2.0 * w / (1.0 + w * w)
             k = kernels.arm3_equations(arm3, [cb, sb])
-            s = (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))  # q3 - X (arm3_coefficients)
+            # s' = q3 - X: the peers run the default (ideal) geometry, whose arm3_coefficients take
+            # the links at s' = q3 + o3 - TCP.d3 = 0, which is q3 = X there
+            s = (k.phi_d - k.phi_e) / (2.0 * (k.x_d - k.x_e))
             if s <= k.x_d and abs(beta) < 0.5 * math.pi:
                 candidates.append((abs(beta), beta, cb, sb, s + x))
         if not candidates:

@@ -89,9 +89,11 @@ def test_beta_roots_match_numpy_roots(geometry, c_kinematics):
 @pytest.mark.parametrize("backend", ["c", "python"])
 @pytest.mark.parametrize("shift", [-60.0, 45.0, 90.0])
 def test_the_beta_roots_move_with_x_alone(c_kinematics, py_kinematics, random_poses, backend, shift):
-    """X moves the platform and every cart alike: the roots keep their beta, and q3 moves by the
-    shift; so does tracking's solution. The polish sees X only through q3 - X, so far from the
-    workspace (where Phi(q3 = 0) ~ X^2 would cancel) it is as accurate as near it."""
+    """On the default (ideal) machine, whose tracks run along X, X moves the platform and every
+    cart alike: the roots keep their beta, and q3 moves by the shift; so does tracking's solution.
+    The polish sees X only through s' = q3 + o3 - TCP.d3, here q3 - X, so far from the workspace
+    (where Phi(q3 = 0) ~ X^2 would cancel) it is as accurate as near it. The tilted machine's
+    shift is along d3 (tests/test_tilted_shift.py)."""
     kinematics = c_kinematics if backend == "c" else py_kinematics
     worst_beta = worst_q3 = 0.0
     for pose in random_poses[:300 if backend == "c" else 60]:

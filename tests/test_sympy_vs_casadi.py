@@ -67,8 +67,9 @@ def test_w_polynomial_coefficients_agree(random_poses, sympy_model, casadi_model
 
 def test_arm3_coefficients_give_links_d_and_e_at_every_beta(random_poses, sympy_model, casadi_model):
     """arm3_equations from the pose's arm3_coefficients, at betas all round, against CasADi's
-    constraints at q3 = X (s = q3 - X = 0, where the coefficients are taken): Phi_D, Phi_E and
-    their d/dbeta, and x = (Phi(s = 0) + 1 - Phi(s = 1)) / 2; in the workspace and 50 m off it."""
+    constraints at q3 = X (the default geometry's s' = q3 + o3 - TCP.d3 = q3 - X = 0, where the
+    coefficients are taken): Phi_D, Phi_E and their d/dbeta, and
+    x = (Phi(s = 0) + 1 - Phi(s = 1)) / 2; in the workspace and 50 m off it."""
     rng = np.random.default_rng(6)
     d, e = "ABCDEF".index("D"), "ABCDEF".index("E")
 

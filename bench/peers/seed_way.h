@@ -58,7 +58,8 @@ static int seed_roots(double trig[9], seed_root roots[SEED_DEGREE], seed_coeffic
         trig[GT_POSE_CB] = r.cb;
         trig[GT_POSE_SB] = r.sb;
         gt_kernel_arm3_equations(arm3, &trig[GT_POSE_CB], k3);
-        /* q3 - X (the arm-3 kernels see X and q3 only so), then q3 */
+        /* s' = q3 - X, then q3: the default (ideal) geometry's kernels, whose arm-3 kernels see
+         * the TCP and q3 only as s' = q3 + o3 - TCP.d3, which is q3 - X there */
         r.q3 = (k3[GT_ARM3_EQUATIONS_PHI_D] - k3[GT_ARM3_EQUATIONS_PHI_E])
              / (2.0 * (k3[GT_ARM3_EQUATIONS_X_D] - k3[GT_ARM3_EQUATIONS_X_E]));
         r.side = r.q3 > k3[GT_ARM3_EQUATIONS_X_D];

@@ -192,7 +192,8 @@ def _rotation(alpha: float, beta: float, gamma: float) -> np.ndarray:
 
 
 class _Arm3Equations(NamedTuple):
-    """Links D and E at s = q3 - X = 0 and one beta: the arm3_equations kernel's outputs."""
+    """Links D and E at s' = q3 + o3 - TCP.d3 = 0 (q3 - X on the ideal machine) and one beta: the
+    arm3_equations kernel's outputs."""
     phi_d: float
     phi_e: float
     dphi_d_dbeta: float
@@ -205,9 +206,9 @@ class _Arm3Equations(NamedTuple):
 
 class _Arm3:
     """Links D and E at the home position and orientation (alpha, gamma), as functions of beta:
-    Kp - Kb without s = q3 - X is f0 + f1 cos(beta) + f2 sin(beta) (each of f0, f1, f2 a 3-vector),
-    as the generated arm-3 kernels have them. With tilted tracks or encoder offsets the vectors
-    are in track 3's frame and s is s' = q3 + o3 - TCP.d3 (the TCP's part along d3 left out);
+    Kp - Kb without s' = q3 + o3 - TCP.d3 is f0 + f1 cos(beta) + f2 sin(beta) (each of f0, f1, f2
+    a 3-vector), as the generated arm-3 kernels have them: in track 3's frame (the TCP's part
+    along d3 left out), which for the ideal machine is the world frame, with s' = q3 - X;
     q3_at_s0 = TCP.d3 - o3 (None for the ideal machine, where it is X)."""
 
     def __init__(self, geometry: Geometry):

@@ -106,8 +106,9 @@ def w_poly_kernel(geometry: Geometry) -> Kernel:
     )
 
 
-# The arm-3 kernels' coefficients: for links D and E, x (of Kp - Kb at q3 = X) and Phi(q3 = X)
-# as c0 + c_cos cos(beta) + c_sin sin(beta)
+# The arm-3 kernels' coefficients: for links D and E, x (of Kp - Kb along d3, at s' = 0) and
+# Phi(s' = 0) as c0 + c_cos cos(beta) + c_sin sin(beta), with s' = q3 + o3 - TCP . d3 (q3 - X
+# on the ideal machine)
 ARM3_COEFFICIENTS = tuple(sp.symbols(" ".join(f"{quantity}_{link}_{part}" for link in "de" for quantity in ("x", "phi")
                                               for part in ("0", "cos", "sin")), real=True))
 
@@ -191,10 +192,11 @@ def arm3_coefficients_kernel(geometry: Geometry) -> Kernel:
 
 
 def arm3_kernel(geometry: Geometry) -> Kernel:
-    """Links D and E at s = q3 - X = 0 and one beta, from arm3_coefficients, from which the
-    solvers have them at any s.
+    """Links D and E at s = s' = q3 + o3 - TCP . d3 = 0 (q3 - X on the ideal machine) and one
+    beta, from arm3_coefficients, from which the solvers have them at any s.
 
-    Phi_k = (x_k - s)^2 + (rest of k), so with x_k the x of Kp - Kb without s:
+    Phi_k = (x_k - s)^2 + (rest of k), so with x_k the component of Kp - Kb along d3 (track 3's
+    frame) without s:
     Phi_k(s) = Phi_k(0) + s (s - 2 x_k) and dPhi_k/dbeta(s) = dPhi_k/dbeta(0) - 2 s dx_k/dbeta.
     One evaluation per beta then serves eq. 2.41 (s from Phi_D = Phi_E) and every Newton step.
     (The geometry is in the coefficients; this kernel is the same for every machine.)

@@ -27,8 +27,9 @@ KERNELS_MODULE = "generated/python/kernels.py"
 
 # the machine folder's layout (gantrytau/machine/generate.py writes it)
 MANIFEST = "manifest.json"
-# 2: the arm-3 kernels take links D and E at q3 = X (arm3_coefficients, polished on s = q3 - X);
-# a format-1 folder's Python kernels would give q3 off by X with this solver, so it is refused.
+# 2: an ideal machine's (tracks along X, no encoder offsets): the arm-3 kernels take links D and E
+# at q3 = X (arm3_coefficients, polished on s' = q3 + o3 - TCP.d3, which is q3 - X there); a
+# format-1 folder's Python kernels would give q3 off by X with this solver, so it is refused.
 # 3: a non-ideal machine's (tilted tracks, encoder offsets): the arm-3 kernels take D and E at
 # s' = q3 + o3 - TCP.d3 = 0 and give the shift q3_at_s0 = TCP.d3 - o3 as an extra output. A reader
 # of format 2 would shift by X instead and get q3 wrong, so such a folder has its own number. An

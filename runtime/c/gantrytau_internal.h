@@ -170,8 +170,9 @@ static void gt_trig_with_beta(const double pose_trig[9], double cb, double sb, d
     trig[GT_POSE_SB] = sb;
 }
 
-/* A polished root: beta with its cosine and sine, q3, and x of Dp - Db without q3 (q3 above
- * it is the left-hand arm-3 solution). */
+/* A polished root: beta with its cosine and sine, q3, and x_d, the cart-3 reading at which link
+ * D is square to its track, (Dp - b_D).d3 - o3 (x of Dp - Db without q3 on the ideal machine);
+ * q3 above it is the left-hand arm-3 solution. */
 typedef struct {
     double beta, cb, sb, q3, x_d;
 } gt_arm3_root;
