@@ -5,7 +5,7 @@ Each command is a thin wrapper over a plain function of the package (`gantrytau.
 too; nothing in the package imports the command line. One module per family of commands:
 kinematics (ik, jacobian, fk), pipeline (regenerate, generate, fmu), paths (plan, cosim, demo),
 studies (velocities, info, workspace, sweep), pictures (draw, animate, mjcf, verify-mujoco),
-calibrate (tracker measurements to a calibrated geometry).
+calibrate (tracker measurements to a calibrated geometry), dynamics (inverse dynamics at a pose).
 
 Exit status: 0 when the command ran, 1 when a path fails its check or the FMUs end in error,
 2 for a user error (`gantrytau.core.errors.UserError`: a bad argument, an unreadable or malformed
@@ -25,7 +25,7 @@ import signal
 import sys
 
 from gantrytau import __version__
-from gantrytau.cli import calibrate, kinematics, paths, pictures, pipeline, studies
+from gantrytau.cli import calibrate, dynamics, kinematics, paths, pictures, pipeline, studies
 from gantrytau.cli.common import NEGATIVE_NUMBER
 from gantrytau.core.errors import UserError
 from gantrytau.kinematics.api import mode_to_int
@@ -37,7 +37,8 @@ EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE  # what a shell reports for a tool that 
 # the subcommands in the order `gantrytau --help` lists them
 REGISTER = (kinematics.register_ik, kinematics.register_jacobian, kinematics.register_fk,
             pipeline.register_regenerate, pipeline.register_generate, paths.register_plan, paths.register_cosim,
-            pipeline.register_fmu, paths.register_demo, studies.register_velocities, studies.register_info,
+            pipeline.register_fmu, paths.register_demo, studies.register_velocities, dynamics.register_dynamics,
+            studies.register_info,
             pictures.register_draw, pictures.register_animate, pictures.register_mjcf,
             pictures.register_verify_mujoco, studies.register_workspace, studies.register_sweep,
             calibrate.register_calibrate, pipeline.register_init)

@@ -23,8 +23,15 @@ def cmd_velocities(args) -> int:
     kinematics = Kinematics(args.backend, machine=args.machine)
     result = kinematics.velocities(args.values, args.rates, args.mode, getattr(args, "near_beta", None))
     status = 0 if result.status == "ok" else EXIT_NOT_SOLVED
+    accels = _accelerations(args, kinematics, result)
     if args.json:
-        print(dump(result.as_dict()))
+        out = result.as_dict()
+        if accels is not None:
+            extra = accels.as_dict()
+            for name, link in extra.pop("links").items():
+                out["links"][name].update(link)
+            out.update(extra)
+        print(dump(out))
         return status
     print(f"status {result.status}, beta {result.beta}, beta_dot {result.beta_dot}")
     print(f"q     {result.q}")
@@ -34,7 +41,29 @@ def cmd_velocities(args) -> int:
               f"angular velocity ({_row(link['angular_velocity'])}) rad/s")
         print(f"        platform joint ({_row(link['platform_joint_velocity'])}) m/s, "
               f"base joint ({_row(link['base_joint_velocity'])}) m/s")
+    if accels is not None:
+        print(f"beta_ddot {accels.beta_ddot:+.6g}")
+        print(f"q_ddot {_row(accels.q_ddot)}")
+        print(f"platform angular velocity ({_row(accels.platform_angular_velocity)}) rad/s, "
+              f"acceleration ({_row(accels.platform_angular_acceleration)}) rad/s^2")
+        for name, link in accels.as_dict()["links"].items():
+            print(f"link {name}: angular acceleration ({_row(link['angular_acceleration'])}) rad/s^2, platform joint "
+                  f"({_row(link['platform_joint_acceleration'])}), base joint ({_row(link['base_joint_acceleration'])}) "
+                  "m/s^2")
     return status
+
+
+def _accelerations(args, kinematics, result):
+    """With --accels, the accelerations of the mechanism at the solution (None without, or unsolved)."""
+    if args.accels is None or result.status != "ok":
+        return None
+    import math
+
+    from gantrytau.dynamics.accelerations import accelerations
+    from gantrytau.dynamics.inverse import MAX_ACCEL
+    if not all(math.isfinite(v) and abs(v) <= MAX_ACCEL for v in args.accels):
+        raise UsageError(f"--accels: each acceleration must be finite and within +-{MAX_ACCEL:g} (m/s^2, rad/s^2)")
+    return accelerations(kinematics.machine, args.values, result.beta, result.q, args.rates, args.accels)
 
 
 def register_velocities(subparsers) -> None:
@@ -43,6 +72,9 @@ def register_velocities(subparsers) -> None:
     parser.add_argument("values", nargs="*", type=number_argument, metavar="X Y Z ALPHA GAMMA")
     parser.add_argument("--rates", nargs=5, type=number_argument, default=None, metavar=("VX", "VY", "VZ", "WA", "WG"),
                         help="the pose rates: dX/dt, dY/dt, dZ/dt (m/s), d(alpha)/dt, d(gamma)/dt (rad/s)")
+    parser.add_argument("--accels", nargs=5, type=number_argument, default=None,
+                        metavar=("AX", "AY", "AZ", "AA", "AG"),
+                        help="also the accelerations of every part for these pose accelerations (m/s^2, rad/s^2)")
     parser.add_argument("--mode", default="000", help="assembly mode 'ba1 ba2 ba3', 0 right / 1 left (default 000)")
     parser.add_argument("--near-beta", type=number_argument, default=None, help="track: the root nearest this beta (rad)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -17,6 +17,7 @@ from gantrytau.core import abi
 from gantrytau.core import resources
 from gantrytau.derive.kernel_expressions import TRIG_POSE_BETA, GeometryConstant, Kernel, all_kernels, geometry_constants
 from gantrytau.derive.kernel_expressions_3dof import all_kernels_3dof
+from gantrytau.derive.dynamics_expressions import dynamics_kernels
 from gantrytau.derive.identification_expressions import identification_kernel
 from gantrytau.core.files import write_atomically
 from gantrytau.model.geometry import Geometry
@@ -39,6 +40,9 @@ OUTPUTS = (
     ("python/__init__.py", "python/__init__.py.jinja", {}),
     ("python/kernels.py", "python/kernels.py.jinja", {}),
     ("python/kernels_3dof.py", "python/kernels.py.jinja", {"model": "3dof"}),
+    # the inverse dynamics' kernels (the runtime assembles them: gantrytau/dynamics)
+    ("c/gantrytau_dynamics_kernels.h", "c/kernels.h.jinja", {"model": "dynamics"}),
+    ("python/dynamics_kernels.py", "python/kernels.py.jinja", {"model": "dynamics"}),
     # the calibration's kernel, the geometry its argument (the same for every machine)
     ("c/gantrytau_identification.h", "c/identification.h.jinja", {"model": "identification"}),
     ("python/identification.py", "python/identification.py.jinja", {"model": "identification"}),
@@ -180,6 +184,8 @@ def render_all(geometry: Geometry) -> dict[str, str]:
                "geometry_constants": _constants_context(geometry_constants(geometry))},
         "3dof": {"kernels": [_kernel_context(straight_line(k)) for k in all_kernels_3dof(geometry)],
                  "geometry_constants": _constants_context(geometry_constants(geometry) + _locked_lengths(geometry))},
+        "dynamics": {"kernels": [_kernel_context(straight_line(k)) for k in dynamics_kernels(geometry)],
+                     "geometry_constants": []},
         "identification": {"kernels": [_identification_context()], "geometry_constants": []},
     }
     context = {

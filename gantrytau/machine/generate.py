@@ -8,6 +8,7 @@ From a geometry file it derives and writes, all or nothing:
     src/gantrytau_kernels.h                         the kernels for this geometry (generated)
     python/kernels.py                               the same kernels in Python (generated)
     python/kernels_3dof.py                          the 3-DoF configuration's kernels (generated)
+    python/dynamics_kernels.py                      the inverse dynamics' kernels (generated)
     geometry.toml, drive_train.toml                 copies of the inputs
     CMakeLists.txt, cmake/, gantrytau.pc.in         a static and a shared library with install
                                                     rules, a CMake package and a pkg-config file
@@ -43,6 +44,7 @@ LIBRARY = FOLDER_LAYOUT["library"]
 GENERATED_PLACES = {"c/gantrytau.h": "include/gantrytau.h", "c/gantrytau_path.h": "include/gantrytau_path.h",
                     "c/gantrytau_batch.h": "include/gantrytau_batch.h", "c/gantrytau_kernels.h": "src/gantrytau_kernels.h",
                     "python/kernels.py": "python/kernels.py", "python/kernels_3dof.py": "python/kernels_3dof.py",
+                    "python/dynamics_kernels.py": "python/dynamics_kernels.py",
                     "geometry.toml": "geometry.toml"}
 # runtime/c file -> place in the machine folder: the translation units and what gantrytau.c includes
 RUNTIME_PLACES = {name: f"src/{name}" for name in (*RUNTIME_SOURCES, *RUNTIME_INCLUDES)}

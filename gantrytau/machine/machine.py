@@ -38,7 +38,7 @@ FORMAT_IDEAL = "gantrytau-machine 2"
 FORMAT = "gantrytau-machine 3"
 FORMATS = (FORMAT_IDEAL, FORMAT)
 FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml", "kernels": "python/kernels.py",
-                 "kernels_3dof": "python/kernels_3dof.py",
+                 "kernels_3dof": "python/kernels_3dof.py", "dynamics_kernels": "python/dynamics_kernels.py",
                  "library": "lib/libgantrytau.so", "fmu": "fmu"}
 # The C of every machine, the one list the others derive from. The hand-written files (runtime/c;
 # a machine folder's src/): the translation units, and what they include (gantrytau.c's parts and
@@ -127,6 +127,34 @@ class Machine:
     @cached_property
     def drive_train(self) -> DriveTrain:
         return load_drive_train(self.drive_train_file)
+
+    @cached_property
+    def dynamics_kernels(self) -> ModuleType:
+        """The inverse dynamics' kernels (generated beside the kinematics', of the same geometry)."""
+        if self.folder is None:
+            from gantrytau.machine import default_dynamics_kernels as module
+            where = "generated/python/dynamics_kernels.py"
+        else:
+            path = self.folder / FOLDER_LAYOUT["dynamics_kernels"]
+            if not path.is_file():
+                raise MachineFolderError(f"{self.name}: no {FOLDER_LAYOUT['dynamics_kernels']} (written by a "
+                                         "gantrytau before the inverse dynamics): generate the folder again")
+            module = _module_from(path)
+            where = str(path)
+        check_same_geometry(module.GEOMETRY_HASH, where, self.kernels.GEOMETRY_HASH, self.kernels_where)
+        return module
+
+
+def _module_from(path: Path) -> ModuleType:
+    """A generated Python module of a machine folder, by its content (as folder.import_kernels)."""
+    import hashlib
+    import importlib.util
+
+    name = f"gantrytau_machine_module_{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def default_machine() -> Machine:
