@@ -302,8 +302,11 @@ def hostile_geometry_dicts(draw):
             else:
                 value.append(draw(HOSTILE_VALUES))
         elif kind == "nudge" and isinstance(value, (int, float)) and not isinstance(value, bool):
-            parent[path[-1]] = value * draw(st.sampled_from([-1, 0, 1e-9, 1e3, 1e300])) + draw(
-                st.floats(-1e-3, 1e-3))
+            factor, shift = draw(st.sampled_from([-1, 0, 1e-9, 1e3, 1e300])), draw(st.floats(-1e-3, 1e-3))
+            try:
+                parent[path[-1]] = value * factor + shift
+            except OverflowError:  # an integer such as 10**400 (an earlier edit's) times a float: left as it is
+                pass
     return data
 
 

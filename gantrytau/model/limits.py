@@ -167,7 +167,8 @@ def _cones(value, reader: Reader):
             raise error(f"{field}.axis: expected a direction [x, y, z], got {shown(axis)}")
         axis = tuple(number(v, f"{field}.axis[{i}]") for i, v in enumerate(axis))
         if any(abs(v) > 10 for v in axis):
-            raise error(f"{field}.axis: components within [-10, 10], got {[float(v) for v in axis]}")
+            # as written: a component such as 10**400 has no float
+            raise error(f"{field}.axis: components within [-10, 10], got {shown(cone['axis'])}")
         if sum(v * v for v in axis) < AXIS_MIN_NORM ** 2:
             raise error(f"{field}.axis: {[float(v) for v in axis]} has no direction (length below {float(AXIS_MIN_NORM)})")
         angle = number(cone["max_angle"], f"{field}.max_angle")
