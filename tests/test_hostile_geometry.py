@@ -341,9 +341,13 @@ def test_loader_refuses_hostile_dicts_only_with_geometry_error(data):
 
 # Random geometries for the model check: every value of the default moved by up to `spread` of
 # itself plus up to `spread` x 0.1 m (angles by `spread` rad), cheap-checked, then model-checked.
+# The mass model ([dynamics]) enters neither the model check nor the kernels, and its inertia is
+# one symmetric matrix that independent moves would break: it is left as it is here
+# (tests/test_mass_model.py throws hostile tables at it).
 NUMBER_PATHS = [path for path, value in _nodes(DEFAULT)
-                if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)
-                                                and path[-1] != "cart")]
+                if path[0] != "dynamics"
+                and (isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)
+                                                  and path[-1] != "cart"))]
 
 
 @st.composite

@@ -29,6 +29,12 @@ own direction and each actuator an encoder offset: base joint k is
 ideal values written out) the machine is ideal: every direction exactly +X, every offset 0, and
 it hashes as before. Each direction is normalised on load into an exactly unit rational vector
 (`unit_direction`), and must be within `TRACK_TILT_LIMIT` of +X (q increases along +X).
+
+The optional `[dynamics]` table (issue 28, gantrytau.model.mass_model, docs/model.md#mass-model)
+holds the mass model: gravity, the carts', links' and telescopic tubes' masses and the platform's
+mass, centre of mass and inertia; without it the machine has no masses (`Geometry.mass_model` is
+None) and hashes as before. Each telescopic tube must fit in its link at the link's shortest
+length when the [limits] table gives one.
 """
 from __future__ import annotations
 
@@ -43,6 +49,7 @@ from pathlib import Path
 from gantrytau.core import resources
 from gantrytau.core.errors import UserError
 from gantrytau.model.limits import Limits, Reader, parse_limits
+from gantrytau.model.mass_model import MassModel, parse_mass_model
 from gantrytau.core.toml_files import read_toml
 
 # The machine's topology is fixed: which cart carries which link, and which links are the
@@ -130,6 +137,7 @@ class Geometry:
     directions: tuple[Vector3, Vector3, Vector3] = IDEAL_DIRECTIONS
     encoder_offsets: tuple[Fraction, ...] = IDEAL_ENCODER_OFFSETS
     tracks_source: tuple[tuple[str, str], ...] | None = field(default=None, compare=False)
+    mass_model: MassModel | None = None  # the [dynamics] table (gantrytau.model.mass_model), None when the file has none
 
     def link(self, name: str) -> Link:
         return self.links[LINK_NAMES.index(name)]
@@ -172,6 +180,9 @@ class Geometry:
         if not self.ideal_tracks:
             rows.append(f"tracks d={[list(map(str, d)) for d in self.directions]} "
                         f"o={list(map(str, self.encoder_offsets))}")
+        # the mass model likewise (a geometry without it keeps its hash)
+        if self.mass_model is not None:
+            rows += self.mass_model.canonical_rows()
         return "\n".join(rows) + "\n"
 
     def content_hash(self) -> str:
@@ -425,6 +436,23 @@ def _link_source(value, field: str) -> str:
     return value
 
 
+def is_value_source(value) -> bool:
+    """A value's source note: "seed", "assumed", "seed, <where in the seed>" (at most 80 printable
+    ASCII characters) or "calibrated, sha256 <64 hex digits> ..." (what links and joints take)."""
+    return isinstance(value, str) and bool(value in SOURCES or _SEED_WHERE.fullmatch(value)
+                                           or CALIBRATED_SOURCE.fullmatch(value))
+
+
+VALUE_SOURCES_TEXT = ('"seed", "seed, <where in the seed>", "assumed" or "calibrated, sha256 <64 hex digits of the '
+                      'measurements> ..."')
+
+
+def _value_source(value, field: str) -> str:
+    if not is_value_source(value):
+        raise GeometryError(f"{field}: must be {VALUE_SOURCES_TEXT}, got {_shown(value)}")
+    return value
+
+
 def _joint_source(value, field: str) -> str:
     if not isinstance(value, str) or not (value in SOURCES or _SEED_WHERE.fullmatch(value)):
         raise GeometryError(f'{field}: must be "seed", "seed, <where in the seed>" (at most 80 printable ASCII '
@@ -520,6 +548,21 @@ def _parse_joints(table) -> tuple[Joint, ...]:
 # the [limits] table is read with the same helpers as the links and joints (gantrytau.geometry_limits)
 _LIMITS_READER = Reader(error=GeometryError, number=_exact_number, check_keys=_check_keys, source_note=_joint_source,
                         sources=_sources, shown=_shown)
+# the [dynamics] table likewise (gantrytau.model.mass_model); its notes are any a link or joint takes
+_DYNAMICS_READER = dataclasses.replace(_LIMITS_READER, source_note=_value_source)
+
+
+def _shortest_lengths(limits: Limits | None, offsets) -> dict:
+    """Each telescopic link's shortest length (m) and what gives it, when the limits give one."""
+    if limits is None:
+        return {}
+    shortest = {}
+    for name, actuator in TELESCOPIC_LINKS.items():
+        where = f"limits.actuators.q{actuator}[0]"
+        if offsets[actuator - 1]:
+            where += f" + tracks.encoder_offset.q{actuator}"
+        shortest[name] = (limits.actuators[actuator - 1][0] + offsets[actuator - 1], where)
+    return shortest
 
 
 def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
@@ -529,8 +572,8 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
             raise GeometryError("top level: expected a table")
         _check_keys(data, "top level")
         for key in sorted(data):
-            if key not in ("links", "home", "joints", "limits", "tracks"):
-                raise GeometryError(f"{key}: unknown key (allowed: home, joints, limits, links, tracks)")
+            if key not in ("dynamics", "links", "home", "joints", "limits", "tracks"):
+                raise GeometryError(f"{key}: unknown key (allowed: dynamics, home, joints, limits, links, tracks)")
         if "links" not in data or not isinstance(data["links"], dict):
             raise GeometryError("links: missing (expected tables links.A .. links.F)")
         table = data["links"]
@@ -550,11 +593,13 @@ def geometry_from_dict(data, source_file: str = "<dict>") -> Geometry:
         home, home_source = _parse_home(data.get("home"))
         joints = _parse_joints(data["joints"]) if "joints" in data else None
         limits = parse_limits(data["limits"], _LIMITS_READER) if "limits" in data else None
+        mass_model = (parse_mass_model(data["dynamics"], _DYNAMICS_READER, _shortest_lengths(limits, offsets))
+                      if "dynamics" in data else None)
     except GeometryError as error:
         raise GeometryError(where + str(error)) from None
     return Geometry(links=tuple(links[n] for n in LINK_NAMES), home_pose=home, source_file=source_file,
                     joints=joints, home_source=home_source, limits=limits, directions=directions,
-                    encoder_offsets=offsets, tracks_source=tracks_source)
+                    encoder_offsets=offsets, tracks_source=tracks_source, mass_model=mass_model)
 
 
 # the shipped geometry by name, wherever a geometry file is taken

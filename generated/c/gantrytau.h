@@ -40,7 +40,7 @@ extern "C" {
 #define GT_LIMIT_COUNT 38  /* limits of a solution: 5 actuator ranges, 12 joint cones, 15 link pairs, 6 links against the platform (gt_limit) */
 #define GT_FIRST_COLLISION_LIMIT 17  /* gt_limit values from here on are overlaps (GT_COLLISION) */
 /* the geometry compiled in: gantry_tau_default.toml; a hash of its values (gantrytau/model/geometry.py) */
-#define GT_GEOMETRY_HASH "efa25ea400322263"
+#define GT_GEOMETRY_HASH "20ee9d2f7d8834bc"
 
 typedef enum {
     GT_OK = 0,

@@ -14,7 +14,7 @@ INVERSE_FLOOR = 1e-300
 
 # the geometry: generated/geometry.toml, whose values hash to GEOMETRY_HASH (so does gt_geometry_hash())
 GEOMETRY_FILE = "gantry_tau_default.toml"
-GEOMETRY_HASH = "efa25ea400322263"
+GEOMETRY_HASH = "20ee9d2f7d8834bc"
 LINK_LENGTH_D = 1.25  # m, link D (scales the polish tolerance)
 LINK_LENGTH_E = 1.25  # m, link E
 HOME_POSE5 = (0.6542, 0.7964, 1.0886, 0.0, 0.0)  # X, Y, Z, alpha, gamma: forward kinematics starts here by default
