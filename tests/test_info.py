@@ -276,3 +276,91 @@ def test_info_text_shows_the_axes_only_when_not_ideal():
     default = format_info(machine_info(load_geometry()))
     assert "carts, along X: cart 1 (q1: A), cart 2 (q2: B C), cart 3 (q3: D E F)" in default
     assert "encoder offsets" not in default
+
+
+# --- the mass model and the drive train's dynamics (issue 28 item 1, docs/model.md#mass-model) ----
+
+def test_machine_info_shows_the_mass_model_and_the_drive_dynamics():
+    from gantrytau.model.drive_train import load_drive_train
+
+    geometry, drive = load_geometry(), load_drive_train()
+    info = machine_info(geometry, drive)
+    dynamics = info["dynamics"]
+    assert dynamics["gravity"] == [0.0, 0.0, -9.81]
+    assert dynamics["cart_mass"] == [10.0, 12.5, 13.5]
+    assert dynamics["link_mass"] == {"A": 1.0, "B": 0.95, "D": 1.0, "E": 1.0}
+    assert dynamics["telescopic"]["C"] == {"outer_mass": 0.8, "outer_length": 0.7, "inner_mass": 0.5,
+                                           "inner_length": 0.6, "source": {"outer_mass": "assumed",
+                                                                           "outer_length": "assumed",
+                                                                           "inner_mass": "assumed",
+                                                                           "inner_length": "assumed"}}
+    assert dynamics["telescopic"]["F"]["outer_mass"] == 0.88
+    platform = dynamics["platform"]
+    assert platform["mass"] == 4.5 and platform["com"] == [0.0, 0.0, -0.04]
+    assert platform["inertia"] == [[0.03, 0.0, 0.0], [0.0, 0.025, 0.0], [0.0, 0.0, 0.042]]
+    assert platform["source"] == {"mass": "assumed", "com": "assumed", "inertia": "assumed"}
+    assert dynamics["source"] == {"gravity": "assumed", "cart_mass": "assumed", "link_mass": "assumed"}
+    assert dynamics["inertial_parameters"] == list(geometry.mass_model.inertial_parameters())
+    assert len(dynamics["inertial_parameter_names"]) == 21 and dynamics["tube_lengths"] == [0.7, 0.6, 0.8, 0.7]
+    train = dynamics["drive_train"]
+    assert train["rotor_inertia"] == [6e-5, 6e-5, 6e-5, 2.5e-5, 2.5e-5]
+    assert train["viscous"] == [40.0, 40.0, 40.0, 20.0, 20.0] and train["coulomb"] == [10.0, 10.0, 10.0, 6.0, 6.0]
+    assert train["rated_torque"] == [1.3, 1.3, 1.3, 0.64, 0.64] and train["peak_torque"] == [3.8, 3.8, 3.8, 1.9, 1.9]
+    assert train["source"]["peak_torque"] == "assumed"
+    # every source note of the dynamics, under "sources" too
+    sources = info["sources"]["dynamics"]
+    assert sources["mass_model"]["telescopic"]["F"]["inner_length"] == "assumed"
+    assert sources["mass_model"]["platform"]["inertia"] == "assumed"
+    assert sources["drive_train"] == train["source"]
+    assert json.loads(json.dumps(info, allow_nan=False)) == info
+
+
+def test_machine_info_dynamics_is_null_without_the_tables():
+    from gantrytau.model.drive_train import load_drive_train
+
+    data = copy.deepcopy(DEFAULT)
+    del data["dynamics"]
+    geometry = geometry_from_dict(data, "old.toml")
+    info = machine_info(geometry)
+    assert info["dynamics"] is None and info["sources"]["dynamics"] is None
+    # the drive train's table alone: the mass model's keys are null
+    alone = machine_info(geometry, load_drive_train())["dynamics"]
+    assert alone["gravity"] is None and alone["platform"] is None and alone["inertial_parameters"] is None
+    assert alone["drive_train"]["peak_torque"][0] == 3.8
+    # the mass model alone (no drive train given)
+    assert machine_info(load_geometry())["dynamics"]["drive_train"] is None
+
+
+def test_cli_info_json_and_text_show_the_dynamics(capsys):
+    args = _parser().parse_args(["info", "--json"])
+    args.machine = None
+    assert cmd_info(args) == 0
+    dynamics = json.loads(capsys.readouterr().out)["dynamics"]
+    assert dynamics["cart_mass"] == [10.0, 12.5, 13.5] and dynamics["drive_train"]["rated_torque"][3] == 0.64
+    args = _parser().parse_args(["info"])
+    args.machine = None
+    assert cmd_info(args) == 0
+    out = capsys.readouterr().out
+    assert "mass model (docs/model.md#mass-model), gravity (0, 0, -9.81) m/s^2, sources: assumed" in out
+    assert "  carts 10, 12.5, 13.5 kg; links A 1, B 0.95, D 1, E 1 kg (uniform slender rods)" in out
+    assert "C outer 0.8 kg x 0.7 m, inner 0.5 kg x 0.6 m; F outer 0.88 kg x 0.8 m, inner 0.53 kg x 0.7 m" in out
+    assert "platform 4.5 kg, centre of mass (0, 0, -0.04) m from the TCP, inertia diag (0.03, 0.025, 0.042)" in out
+    assert "motor torque rated/peak (N m): 1.3/3.8, 1.3/3.8, 1.3/3.8, 0.64/1.9, 0.64/1.9" in out
+    # after the home pose, before the kernels (the guides grep the lines around them)
+    assert out.index("home: X") < out.index("mass model") < out.index("generated kernels")
+
+
+def test_info_text_without_the_tables():
+    from gantrytau.studies.info import format_info
+
+    data = copy.deepcopy(DEFAULT)
+    del data["dynamics"]
+    text = format_info(machine_info(geometry_from_dict(data, "old.toml")))
+    assert "mass model: none (the geometry has no [dynamics] table, the drive train none either)" in text
+    tilted = format_info(machine_info(load_geometry(TILTED_FILE)))
+    assert "mass model: none" in tilted
+    # an inertia with products of inertia is shown whole
+    data = copy.deepcopy(DEFAULT)
+    data["dynamics"]["platform"]["inertia"] = [[0.03, 0.001, 0.0], [0.001, 0.025, 0.0], [0.0, 0.0, 0.042]]
+    text = format_info(machine_info(geometry_from_dict(data, "products.toml")))
+    assert "inertia [(0.03, 0.001, 0), (0.001, 0.025, 0), (0, 0, 0.042)] kg m^2" in text

@@ -58,7 +58,7 @@ def _row(values) -> str:
 
 def cmd_info(args) -> int:
     machine = resolve(getattr(args, "machine", None))
-    info = machine_info(machine.geometry)
+    info = machine_info(machine.geometry, machine.drive_train)
     info.update(models(machine))
     if getattr(args, "json", False):
         print(json.dumps(info, allow_nan=False))

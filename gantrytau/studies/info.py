@@ -7,15 +7,20 @@ strokes, so `info` says so and shows what it has instead: the carts, their axis 
 Each cart's axis is its track's direction d_k and each encoder has an offset o_j (the geometry's
 [tracks] table, design/general-geometry.md): the JSON's "tracks" gives both, and whether the
 machine is the ideal one (every track along +X, every offset 0); the text shows them when not.
+The mass model (the geometry's [dynamics] table, gantrytau.model.mass_model) and the drive
+train's [dynamics] table (rotor inertia, friction, rated and peak torque) are the JSON's
+"dynamics", with their source notes and the 21 inertial parameters; null when neither is given.
 
-`machine_info(geometry)` is the plain function; `register(subparsers)` adds the subcommand, whose
-`cmd_info(args)` reads the geometry of `args.machine` (a machine folder, or None for the default).
+`machine_info(geometry, drive_train)` is the plain function; `register(subparsers)` adds the subcommand, whose
+`cmd_info(args)` reads the geometry and drive train of `args.machine` (a machine folder, or None for the default).
 """
 from __future__ import annotations
 
 import math
 
+from gantrytau.model.drive_train import DriveTrain
 from gantrytau.model.geometry import ACTUATORS, CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS, TRACK_NAMES, Geometry
+from gantrytau.model.mass_model import INERTIAL_PARAMETER_NAMES
 from gantrytau.model.mobility import SPATIAL, configurations, telescopic_joints
 
 POSE_NAMES = ("X", "Y", "Z", "alpha", "gamma")
@@ -36,8 +41,9 @@ def _joints_of_link(geometry: Geometry, link: str) -> list[str]:
             if any(body == link or body.startswith(link + "_") for body in j.bodies)]
 
 
-def machine_info(geometry: Geometry) -> dict:
-    """The machine's description as plain JSON-ready values (floats, strings, lists, dicts)."""
+def machine_info(geometry: Geometry, drive_train: DriveTrain | None = None) -> dict:
+    """The machine's description as plain JSON-ready values (floats, strings, lists, dicts);
+    the drive train, when given, adds its [dynamics] table to "dynamics"."""
     if geometry.joints is None:
         mobility = None
     else:
@@ -75,7 +81,11 @@ def machine_info(geometry: Geometry) -> dict:
         "joints": None if geometry.joints is None else {j.name: dict(j.sources) for j in geometry.joints},
         "home": geometry.home_source,
         "tracks": _tracks_source(geometry),
+        "dynamics": None,
     }
+    dynamics = _dynamics(geometry, drive_train)
+    if dynamics is not None:
+        sources["dynamics"] = _dynamics_sources(dynamics)
     return {
         "geometry": {"file": geometry.source_file, "hash": geometry.content_hash()},
         "mobility": mobility,
@@ -87,6 +97,7 @@ def machine_info(geometry: Geometry) -> dict:
         "strokes_note": NO_STROKES if geometry.limits is None else LIMITED,
         "limits": _limits(geometry),
         "home": {"pose": _floats(geometry.home_pose), "names": list(POSE_NAMES), "source": geometry.home_source},
+        "dynamics": dynamics,
         "sources": sources,
     }
 
@@ -125,6 +136,41 @@ def _limits(geometry: Geometry) -> dict | None:
             "sources": dict(limits.sources)}
 
 
+MASS_MODEL_NOTE = ("the geometry's [dynamics] table (docs/model.md#mass-model): carts, fixed links (uniform slender "
+                   "rods, joint centre to joint centre), telescopic links (an outer tube from the base joint, an "
+                   "inner rod from the platform joint) and the platform")
+
+
+def _dynamics(geometry: Geometry, drive_train: DriveTrain | None) -> dict | None:
+    """The mass model and the drive train's [dynamics], each with its sources; None when neither is given.
+
+    The source notes: "source" (gravity, cart_mass, link_mass), "telescopic"."C"/"F"."source",
+    "platform"."source", "drive_train"."source"; with the mass model its inertial parameters
+    (gantrytau.model.mass_model.MassModel.inertial_parameters, "inertial_parameter_names" in order)
+    and tube lengths (C outer, C inner, F outer, F inner)."""
+    model = geometry.mass_model
+    drive = None if drive_train is None else drive_train.dynamics
+    if model is None and drive is None:
+        return None
+    values = model.as_dict() if model is not None else dict.fromkeys(
+        ("gravity", "cart_mass", "link_mass", "telescopic", "platform", "source"))
+    values["note"] = MASS_MODEL_NOTE if model is not None else "the geometry has no [dynamics] table"
+    values["inertial_parameters"] = None if model is None else list(model.inertial_parameters())
+    values["inertial_parameter_names"] = list(INERTIAL_PARAMETER_NAMES)
+    values["tube_lengths"] = None if model is None else [float(v) for v in model.tube_lengths()]
+    values["drive_train"] = None if drive is None else drive.as_dict()
+    return values
+
+
+def _dynamics_sources(dynamics: dict) -> dict:
+    """Every source note of the dynamics, as info["sources"]["dynamics"] lists them."""
+    drive = dynamics["drive_train"]
+    mass_model = None if dynamics["source"] is None else {
+        **dynamics["source"], "telescopic": {name: t["source"] for name, t in dynamics["telescopic"].items()},
+        "platform": dynamics["platform"]["source"]}
+    return {"mass_model": mass_model, "drive_train": None if drive is None else drive["source"]}
+
+
 def models(machine) -> dict:
     """The 3-DoF models beside the 5-DoF one: the simplified model's parameters (with the seed
     value each comes from) and the op count of every generated kernel of both configurations."""
@@ -153,6 +199,55 @@ def _cart_lines(info: dict) -> list[str]:
               for n, c in info["carts"].items()]
     offsets = ", ".join(f"{name} {1e3 * o:+g}" for name, o in tracks["encoder_offset"].items())
     lines.append(f"encoder offsets (mm; the model takes q + offset, q being what the encoder reads): {offsets}")
+    return lines
+
+
+def _notes(*tables) -> str:
+    """The distinct source notes of some source tables (nested), as 'assumed' or 'assumed, seed'."""
+    notes: set[str] = set()
+
+    def collect(table):
+        for value in (table or {}).values():
+            collect(value) if isinstance(value, dict) else notes.add(value)
+    for table in tables:
+        collect(table)
+    return ", ".join(sorted(notes))
+
+
+def _dynamics_lines(dynamics: dict | None) -> list[str]:
+    """The mass model and the drive train's dynamics, a short block."""
+    if dynamics is None:
+        return ["mass model: none (the geometry has no [dynamics] table, the drive train none either)"]
+    lines = []
+    if dynamics["gravity"] is None:
+        lines.append("mass model: none (the geometry has no [dynamics] table)")
+    else:
+        links = ", ".join(f"{name} {m:g}" for name, m in dynamics["link_mass"].items())
+        lines.append(f"mass model (docs/model.md#mass-model), gravity {_vector(dynamics['gravity'])} m/s^2, sources: "
+                     + _notes(dynamics["source"], *(t["source"] for t in dynamics["telescopic"].values()),
+                              dynamics["platform"]["source"]))
+        lines.append(f"  carts {', '.join(f'{m:g}' for m in dynamics['cart_mass'])} kg; links {links} kg "
+                     "(uniform slender rods)")
+        tubes = "; ".join(f"{name} outer {t['outer_mass']:g} kg x {t['outer_length']:g} m, inner {t['inner_mass']:g} "
+                          f"kg x {t['inner_length']:g} m" for name, t in dynamics["telescopic"].items())
+        lines.append(f"  telescopic: {tubes}")
+        platform = dynamics["platform"]
+        inertia = platform["inertia"]
+        if all(inertia[i][j] == 0 for i in range(3) for j in range(3) if i != j):
+            shown = "diag " + _vector(inertia[i][i] for i in range(3))
+        else:
+            shown = "[" + ", ".join(_vector(row) for row in inertia) + "]"
+        lines.append(f"  platform {platform['mass']:g} kg, centre of mass {_vector(platform['com'])} m from the TCP, "
+                     f"inertia {shown} kg m^2 about it")
+    drive = dynamics["drive_train"]
+    if drive is None:
+        lines.append("  drive train: no [dynamics] table")
+    else:
+        lines.append(f"  drive train (q1..q5; sources: {_notes(drive['source'])}): rotor inertia "
+                     f"{_vector(drive['rotor_inertia'])} kg m^2, viscous {_vector(drive['viscous'])} N s/m, "
+                     f"Coulomb {_vector(drive['coulomb'])} N")
+        torques = ", ".join(f"{r:g}/{p:g}" for r, p in zip(drive["rated_torque"], drive["peak_torque"]))
+        lines.append(f"  motor torque rated/peak (N m): {torques}")
     return lines
 
 
@@ -203,6 +298,7 @@ def format_info(info: dict) -> str:
     home = info["home"]
     pose = ", ".join(f"{n} = {v:g}" for n, v in zip(home["names"], home["pose"]))
     lines.append(f"home: {pose} ({home['source']})")
+    lines += _dynamics_lines(info.get("dynamics"))
     sources = info["sources"]
     counts: dict[str, int] = {}
     for table in list(sources["links"].values()) + list((sources["joints"] or {}).values()):
