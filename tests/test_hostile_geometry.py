@@ -302,8 +302,11 @@ def hostile_geometry_dicts(draw):
             else:
                 value.append(draw(HOSTILE_VALUES))
         elif kind == "nudge" and isinstance(value, (int, float)) and not isinstance(value, bool):
-            parent[path[-1]] = value * draw(st.sampled_from([-1, 0, 1e-9, 1e3, 1e300])) + draw(
-                st.floats(-1e-3, 1e-3))
+            factor, shift = draw(st.sampled_from([-1, 0, 1e-9, 1e3, 1e300])), draw(st.floats(-1e-3, 1e-3))
+            try:
+                parent[path[-1]] = value * factor + shift
+            except OverflowError:  # an integer such as 10**400 (an earlier edit's) times a float: left as it is
+                pass
     return data
 
 
@@ -338,9 +341,13 @@ def test_loader_refuses_hostile_dicts_only_with_geometry_error(data):
 
 # Random geometries for the model check: every value of the default moved by up to `spread` of
 # itself plus up to `spread` x 0.1 m (angles by `spread` rad), cheap-checked, then model-checked.
+# The mass model ([dynamics]) enters neither the model check nor the kernels, and its inertia is
+# one symmetric matrix that independent moves would break: it is left as it is here
+# (tests/test_mass_model.py throws hostile tables at it).
 NUMBER_PATHS = [path for path, value in _nodes(DEFAULT)
-                if isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)
-                                                and path[-1] != "cart")]
+                if path[0] != "dynamics"
+                and (isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool)
+                                                  and path[-1] != "cart"))]
 
 
 @st.composite
