@@ -14,7 +14,7 @@ INVERSE_FLOOR = 1e-300
 
 # the geometry: generated/geometry.toml, whose values hash to GEOMETRY_HASH (so does gt_geometry_hash())
 GEOMETRY_FILE = "gantry_tau_default.toml"
-GEOMETRY_HASH = "efa25ea400322263"
+GEOMETRY_HASH = "20ee9d2f7d8834bc"
 
 # operations of each kernel after its CSE (as the generated C counts them)
 OP_COUNTS = {
