@@ -1,8 +1,8 @@
-"""`gantrytau dynamics`: the actuator forces and motor torques of a motion at one pose (issue 28;
-docs/model.md#dynamics)."""
+"""`gantrytau dynamics`: the actuator forces and motor torques of a motion at one pose, or along a
+planned path (issue 28; docs/model.md#dynamics)."""
 from __future__ import annotations
 
-from gantrytau.cli.common import EXIT_NOT_SOLVED, NEGATIVE_NUMBER, UsageError, dump, number_argument
+from gantrytau.cli.common import EXIT_NOT_SOLVED, NEGATIVE_NUMBER, UsageError, dump, number_argument, path_program_argument
 
 PAYLOAD_HELP = ("a payload on the platform, added to its mass model: MASS (kg), then optionally its centre of "
                 "mass CX CY CZ (m, platform frame, from the TCP), then its inertia about that centre IXX IYY "
@@ -31,11 +31,49 @@ def payload_from(values):
     return Payload(mass, com, inertia)
 
 
+def _path(args) -> int:
+    from gantrytau.core.files import write_atomically
+    from gantrytau.dynamics.along_path import path_dynamics, plot_torques
+
+    if args.rates is not None or args.accels is not None:
+        raise UsageError("dynamics PATH.toml takes its rates and accelerations from the planned path: "
+                         "leave out --rates and --accels")
+    result = path_dynamics(path_program_argument(args.values[0]), args.dt, args.machine, args.backend,
+                           payload_from(args.payload))
+    if result.report.ok:  # a refused path writes nothing, as `plan`
+        if args.csv:
+            write_atomically(args.csv, result.csv_text())
+        if args.plot:
+            write_atomically(args.plot, plot_torques(result), text=False)
+    if args.json:
+        print(dump(result.as_dict()))
+    else:
+        print(f"{result.name}: {result.report.total_time:.3f} s, {len(result.rows)} samples at dt = {args.dt} s")
+        if not result.report.ok:
+            print(f"refused: {result.report.failure}")
+        print("actuator  peak force (N)  peak torque (N m)  RMS torque (N m)  rated / peak (N m)  peak power (W)")
+        for name, row in result.summary().items():
+            print(f"{name:9s} {row['peak_force_N']:15.3f} {row['peak_torque_Nm']:18.4f} {row['rms_torque_Nm']:17.4f} "
+                  f"{row['rated_torque_Nm']:9.3f} / {row['peak_torque_limit_Nm']:.3f} {row['peak_power_W']:15.3f}")
+    return 0 if result.report.ok else 1
+
+
+def _is_number(text: str) -> bool:
+    try:
+        number_argument(text)
+    except Exception:  # noqa: BLE001 - argparse's type raises its own
+        return False
+    return True
+
+
 def cmd_dynamics(args) -> int:
     from gantrytau.dynamics.inverse import InverseDynamics
 
-    if len(args.values) != 5:
-        raise UsageError("dynamics takes X Y Z ALPHA GAMMA (m, rad)")
+    if len(args.values) == 1 and not _is_number(args.values[0]):
+        return _path(args)
+    if len(args.values) != 5 or not all(_is_number(v) for v in args.values):
+        raise UsageError("dynamics takes X Y Z ALPHA GAMMA (m, rad), or a path program PATH.toml")
+    args.values = [number_argument(v) for v in args.values]
     if args.rates is None or args.accels is None:
         raise UsageError("dynamics needs --rates VX VY VZ WA WG (m/s, rad/s) and --accels AX AY AZ AA AG "
                          "(m/s^2, rad/s^2)")
@@ -57,7 +95,8 @@ def cmd_dynamics(args) -> int:
 def register_dynamics(subparsers) -> None:
     """Add `dynamics` to a parser's subparsers (run=cmd_dynamics)."""
     parser = subparsers.add_parser("dynamics", help="inverse dynamics: actuator forces and motor torques of a motion")
-    parser.add_argument("values", nargs="*", type=number_argument, metavar="X Y Z ALPHA GAMMA")
+    parser.add_argument("values", nargs="*", metavar="X Y Z ALPHA GAMMA | PATH.toml",
+                        help="a pose (with --rates and --accels), or a path program (a file, or short_path, long_path)")
     parser.add_argument("--rates", nargs=5, type=number_argument, default=None, metavar=("VX", "VY", "VZ", "WA", "WG"),
                         help="the pose rates: dX/dt, dY/dt, dZ/dt (m/s), d(alpha)/dt, d(gamma)/dt (rad/s)")
     parser.add_argument("--accels", nargs=5, type=number_argument, default=None,
@@ -67,6 +106,10 @@ def register_dynamics(subparsers) -> None:
     parser.add_argument("--near-beta", type=number_argument, default=None, help="track: the root nearest this beta (rad)")
     parser.add_argument("--payload", nargs="+", type=number_argument, default=None, metavar="V", help=PAYLOAD_HELP)
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--dt", type=number_argument, default=0.01, help="PATH.toml: the sample period (s, default 0.01)")
+    parser.add_argument("--csv", default=None, metavar="OUT.csv", help="PATH.toml: every sample's forces, torques, "
+                                                                      "motor speeds and powers")
+    parser.add_argument("--plot", default=None, metavar="OUT.png", help="PATH.toml: the motor torques against time")
     parser.add_argument("--backend", choices=("c", "python"), default="c",
                         help="the IK and Jacobians in generated C (default) or Python; the dynamics kernels are "
                              "the generated Python's")

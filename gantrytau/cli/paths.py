@@ -44,6 +44,11 @@ def _print_plan_summary(planned: PlannedPath, dt: float) -> None:
     print("peak actuator speeds (m/s; drive limit):")
     for name, peak, limit in zip(("q1", "q2", "q3", "q4", "q5"), report.peak_speeds, report.speed_limits):
         print(f"  {name}: {peak:.4f} ({100.0 * peak / limit:.1f} % of {limit:.3f})")
+    if report.peak_torques:
+        print("peak motor torques (N m; RMS; motor peak):")
+        for name, peak, rms, limit in zip(("q1", "q2", "q3", "q4", "q5"), report.peak_torques, report.rms_torques,
+                                          report.torque_limits):
+            print(f"  {name}: {peak:.4f} ({100.0 * peak / limit:.1f} % of {limit:.3f}; RMS {rms:.4f})")
 
 
 def plan_summary(planned: PlannedPath, dt: float, wrote: list[str]) -> dict:
@@ -53,6 +58,8 @@ def plan_summary(planned: PlannedPath, dt: float, wrote: list[str]) -> dict:
             "total_time_s": report.total_time, "samples": report.samples,
             "clipped_zones": sum("clipped" in w for w in planned.trajectory.warnings),
             "peak_speeds_m_s": list(report.peak_speeds), "speed_limits_m_s": list(report.speed_limits),
+            "peak_torques_Nm": list(report.peak_torques), "rms_torques_Nm": list(report.rms_torques),
+            "torque_limits_Nm": list(report.torque_limits),
             "warnings": list(planned.trajectory.warnings), "wrote": wrote}
 
 

@@ -9,7 +9,7 @@ docs/model.md#dynamics), assembled from the generated kernels (gantrytau/derive/
 3. The bodies' generalized forces Q_z (the tree_forces kernel) and
    f = Q_q + J5x5^-T (Q_x + dbeta/dx^T Q_beta), with [dbeta/dx; J5x5] = -Phi_dep^-1 Phi_x.
 4. The motor torque adds the drive: torque = (f + J_rotor n^2 q'' + b q' + c sign(q')) / n,
-   n = 2 pi belt_ratio / lead (rad/m).
+   n = 2 pi belt_ratio / lead (rad/m); sign(q') is 0 for |q'| <= COULOMB_REST (at rest).
 """
 from __future__ import annotations
 
@@ -27,6 +27,9 @@ from gantrytau.kinematics.python_twin import trig_pose
 # not a motion of this machine but a unit error (invalid_input)
 MAX_RATE = 100.0
 MAX_ACCEL = 1.0e4
+# m/s: an actuator slower than this is at rest for Coulomb friction (sign 0), so that a rate that is
+# zero but for rounding (1e-15 along a move of the other axes) does not switch on the full friction
+COULOMB_REST = 1e-9
 
 
 class MassModelMissing(UserError):
@@ -135,7 +138,8 @@ class InverseDynamics:
         d = self.drive
         n = self.gain
         q_dot, q_ddot = np.asarray(q_dot, float), np.asarray(q_ddot, float)
-        friction = np.asarray(d.viscous) * q_dot + np.asarray(d.coulomb) * np.sign(q_dot)
+        moving = np.where(np.abs(q_dot) > COULOMB_REST, np.sign(q_dot), 0.0)
+        friction = np.asarray(d.viscous) * q_dot + np.asarray(d.coulomb) * moving
         torque = (np.asarray(force) + np.asarray(d.rotor_inertia) * n ** 2 * q_ddot + friction) / n
         speed = n * q_dot
         return torque, speed, torque * speed

@@ -36,6 +36,16 @@ def _preflight_into_csv(check, output) -> PreflightReport:
         pass
     return report
 
+def inverse_dynamics_of(machine, backend: str = "c"):
+    """The machine's inverse dynamics for the pre-flight's torque check, or None when its geometry
+    or drive train has no mass model (the check is then the kinematic one alone)."""
+    if getattr(machine.geometry, "mass_model", None) is None or getattr(machine.drive_train, "dynamics", None) is None:
+        return None
+    from gantrytau.dynamics.inverse import InverseDynamics
+
+    return InverseDynamics(machine, backend)
+
+
 @dataclass
 class PlannedPath:
     """A path program, its trajectory and the pre-flight check of it (`report.ok`: it may run)."""
@@ -55,8 +65,10 @@ def plan_and_check(pathfile: str | Path, *, dt: float = 0.01, seed_compatible: b
     kinematics = Kinematics(backend or "c", machine=machine)
     drive = kinematics.machine.drive_train
 
+    dynamics = inverse_dynamics_of(kinematics.machine, backend or "c")
+
     def check(sink=None) -> PreflightReport:
-        return preflight(trajectory, kinematics, drive, dt, keep_rows=bool(plot), sink=sink)
+        return preflight(trajectory, kinematics, drive, dt, keep_rows=bool(plot), sink=sink, dynamics=dynamics)
 
     # the samples stream into the CSV (a temporary file until the path has passed)
     report = _preflight_into_csv(check, csv) if csv else check()

@@ -5,7 +5,10 @@ before (the principal branch at the start), and the actuator speeds are J5x5 tim
 velocity. The first sample that is unreachable, singular or past a limit of the geometry (an
 actuator's range, a joint's cone, two links or a link and the platform overlapping: the failure
 names the time, the move, the limit and by how much), and any actuator faster than its drive
-allows, fail the path: a path that fails is not to be run.
+allows, fail the path: a path that fails is not to be run. With a mass model (the machine's
+geometry and drive train have their [dynamics] tables) each sample's motor torques come from the
+inverse dynamics (gantrytau.dynamics.inverse), and one beyond its motor's peak torque fails the path
+too, naming the time, the move and the actuator.
 
 The samples are generated one at a time (`sample_times`), and a path that would need more than
 `MAX_SAMPLES` (1,000,000: 1000 s at dt = 1 ms, 10,000 s at 10 ms) is refused before any is
@@ -47,6 +50,11 @@ class PreflightReport:
     speed_limits: tuple[float, ...]
     failure: str | None = None
     rows: list[tuple[float, ...]] = field(default_factory=list)
+    # with a mass model (else empty): the largest |torque| and the RMS torque of each motor (N m),
+    # and each motor's peak torque
+    peak_torques: tuple[float, ...] = ()
+    rms_torques: tuple[float, ...] = ()
+    torque_limits: tuple[float, ...] = ()
 
 
 def sample_count(total_time: float, dt: float) -> int:
@@ -81,16 +89,20 @@ def sample_times(total_time: float, dt: float) -> Iterator[float]:
 
 
 def preflight(trajectory, kinematics: Kinematics, drive: DriveTrain, dt: float, mode: str = "000",
-              keep_rows: bool = False, sink: Callable[[tuple[float, ...]], None] | None = None) -> PreflightReport:
+              keep_rows: bool = False, sink: Callable[[tuple[float, ...]], None] | None = None,
+              dynamics=None, on_torque: Callable | None = None) -> PreflightReport:
     """Check the trajectory sampled every `dt` s (see the module docstring). Each good sample's
     row (columns as CSV_COLUMNS) goes to `sink` if given, and into the report's rows if
-    `keep_rows`."""
+    `keep_rows`. With `dynamics` (an InverseDynamics) the motor torques are checked too, and
+    `on_torque(t, move, force, torque, speed, power)` sees each sample's."""
     samples = sample_count(trajectory.total_time, dt)
     limits = drive.actuator_speed_limits()
     peaks = [0.0] * 5
     rows = []
     beta = None
     failure = None
+    torque_peaks, torque_squares = [0.0] * 5, [0.0] * 5
+    torque_limits = tuple(dynamics.drive.peak_torque) if dynamics is not None else ()
     for t in sample_times(trajectory.total_time, dt):
         pose, velocity, acceleration = trajectory.evaluate(t)
         result = kinematics.ik(pose, mode, near_beta=beta)
@@ -115,11 +127,38 @@ def preflight(trajectory, kinematics: Kinematics, drive: DriveTrain, dt: float, 
             failure = (f"{where}: {ACTUATORS[i]} would move at {abs(qdot[i]):.4f} m/s, "
                        f"beyond its drive's {limits[i]:.4f} m/s")
             break
+        if dynamics is not None:
+            failure = _check_torques(dynamics, pose, solution, velocity, acceleration, where, t, trajectory,
+                                     torque_peaks, torque_squares, on_torque)
+            if failure:
+                break
         if keep_rows or sink is not None:
             row = (t, *pose, *velocity, *acceleration, solution.beta, *solution.q, *qdot)
             if sink is not None:
                 sink(row)
             if keep_rows:
                 rows.append(row)
+    rms = tuple(math.sqrt(v / samples) for v in torque_squares) if dynamics is not None else ()
     return PreflightReport(ok=failure is None, total_time=trajectory.total_time, samples=samples,
-                           peak_speeds=tuple(peaks), speed_limits=limits, failure=failure, rows=rows)
+                           peak_speeds=tuple(peaks), speed_limits=limits, failure=failure, rows=rows,
+                           peak_torques=tuple(torque_peaks) if dynamics is not None else (), rms_torques=rms,
+                           torque_limits=torque_limits)
+
+
+def _check_torques(dynamics, pose, solution, velocity, acceleration, where, t, trajectory, peaks, squares,
+                   on_torque) -> str | None:
+    """The sample's motor torques: the failure text if one is beyond its motor's peak torque."""
+    force, z_dot, z_ddot = dynamics.forces_at(pose, solution.beta, solution.q, velocity, acceleration)
+    torque, speed, power = dynamics.torques(force, z_dot[6:], z_ddot[6:])
+    if on_torque is not None:
+        on_torque(t, trajectory.move_at(t), force, torque, speed, power)
+    limits = dynamics.drive.peak_torque
+    for i in range(5):
+        peaks[i] = max(peaks[i], abs(float(torque[i])))
+        squares[i] += float(torque[i]) ** 2
+    over = [i for i in range(5) if not abs(float(torque[i])) <= limits[i]]
+    if over:
+        i = over[0]
+        return (f"{where}: {ACTUATORS[i]} needs {abs(float(torque[i])):.4f} N m of its motor, beyond its "
+                f"peak torque {limits[i]:.4f} N m")
+    return None
