@@ -200,7 +200,18 @@ PATH = Struct("gt_path", (
     Field("tzone", "double", ("PATH_MAX_POINTS",)),
     Field("tcp", "double", ("PATH_MAX_POINTS", 5)),
 ), "A planned path, owned by the caller (no allocation).")
-STRUCTS = {"gantrytau.h": (SOLUTION,), "gantrytau_path.h": (PATH_OPTIONS, PATH), "gantrytau_batch.h": ()}
+DYNAMICS = Struct("gt_dynamics", (
+    Field("beta", "double", (), "rad: the IK's beta at the pose"),
+    Field("q", "double", (5,), "q1..q5, m"),
+    Field("beta_dot", "double", (), "rad/s"),
+    Field("q_dot", "double", (5,), "m/s"),
+    Field("beta_ddot", "double", (), "rad/s^2"),
+    Field("q_ddot", "double", (5,), "m/s^2"),
+    Field("force", "double", (5,), "N at each actuator q1..q5: what the mechanism (carts, links, platform, gravity) "
+          "needs, without the drive"),
+), "The inverse dynamics at a pose (gt_inverse_dynamics): the IK solution, the dependent rates and "
+   "accelerations, and the actuator forces.")
+STRUCTS = {"gantrytau.h": (SOLUTION, DYNAMICS), "gantrytau_path.h": (PATH_OPTIONS, PATH), "gantrytau_batch.h": ()}
 POOL = Opaque("gt_pool", "Worker threads kept between batch calls, in memory the caller owns (gt_pool_size, "
                          "gt_pool_start).")
 OPAQUES = {"gantrytau.h": (), "gantrytau_path.h": (), "gantrytau_batch.h": (POOL,)}
@@ -272,6 +283,39 @@ FUNCTIONS = {
                  "as gt_ik would: GT_OK, GT_JOINT_LIMIT or GT_COLLISION, and in *limit (may be NULL) the first "
                  "limit broken in gt_limit order (an exempt pair's overlap is measured, never broken), "
                  "GT_LIMIT_NONE when none."),
+        Function("gt_inverse_dynamics", "gt_status",
+                 (_pose(), _pose("rates5"), _pose("accels5"), Param("mode", "int"),
+                  Param("inertial", "double", (21,), const=True), Param("tubes", "double", (4,), const=True),
+                  Param("gravity", "double", (3,), const=True), Param("result", "gt_dynamics", pointer=True),
+                  _LINK_OUT),
+                 "Inverse dynamics at pose5 (docs/model.md#dynamics): gt_ik's principal solution of the mode (its "
+                 "status and *link when it fails), then as gt_inverse_dynamics_at. rates5 and accels5 are the "
+                 "time derivatives of (X, Y, Z, alpha, gamma), m/s and rad/s (|.| <= GT_MAX_RATE), m/s^2 and "
+                 "rad/s^2 (|.| <= GT_MAX_ACCEL). inertial: the 21 inertial parameters (cart masses 1..3, link "
+                 "masses A, B, D, E, tube masses C outer, C inner, F outer, F inner, platform mass, first moment "
+                 "m c (3, platform frame, from the TCP) and inertia about the TCP Ixx, Iyy, Izz, Ixy, Ixz, Iyz), "
+                 "|.| <= GT_MAX_INERTIAL; tubes: the lengths of C's outer tube, C's inner rod, F's (m, |.| <= "
+                 "GT_MAX_LENGTH); gravity (m/s^2, world frame, |.| <= GT_MAX_GRAVITY): arguments, so a payload "
+                 "changes at run time. link may be NULL. On failure *result is zeroed."),
+        Function("gt_inverse_dynamics_at", "gt_status",
+                 (_pose(), Param("solution", "gt_solution", pointer=True, const=True), _pose("rates5"),
+                  _pose("accels5"), Param("inertial", "double", (21,), const=True),
+                  Param("tubes", "double", (4,), const=True), Param("gravity", "double", (3,), const=True),
+                  Param("result", "gt_dynamics", pointer=True)),
+                 "Inverse dynamics at an IK solution of pose5 (no IK): GT_SINGULAR where gt_jacobians is, and "
+                 "where a pivot of the 6x6 constraint system in (beta, q) or of J5x5^T falls to "
+                 "GT_SINGULAR_DETERMINANT; the dependent rates and accelerations z_dep' = -Phi_dep^-1 Phi_x x', "
+                 "z_dep'' = -Phi_dep^-1 (Phi_x x'' + gamma); the force f = Q_q + J5x5^-T (Q_x + dbeta/dx^T "
+                 "Q_beta) from the bodies' generalized forces Q_z. Arguments as gt_inverse_dynamics'; the "
+                 "solution's beta and q are copied into *result."),
+        Function("gt_inverse_dynamics_regressor_at", "gt_status",
+                 (_pose(), Param("solution", "gt_solution", pointer=True, const=True), _pose("rates5"),
+                  _pose("accels5"), Param("tubes", "double", (4,), const=True),
+                  Param("gravity", "double", (3,), const=True), Param("regressor", "double", (105,))),
+                 "The regressor Y (5 x 21, row-major: rows q1..q5, columns the inertial parameters in "
+                 "gt_inverse_dynamics' order) at an IK solution of pose5, force = Y inertial: linear in the "
+                 "masses, for their identification. Statuses and the other arguments as "
+                 "gt_inverse_dynamics_at's; zeroed on failure."),
         Function("gt_geometry_hash", "const char *", (),
                  "GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use."),
         Function("gt_status_name", "const char *", (Param("status", "gt_status"),), "The status's name, e.g. \"ok\"."),
@@ -462,6 +506,12 @@ SETTINGS = (
     Setting("SINGULAR_DETERMINANT", 1e-12, "arm-3 (beta, q3) determinant below this is singular"),
     Setting("FK_RESIDUAL_TOLERANCE", 1e-13, "m^2 on |Kp - Kb|^2 - L^2: about 4e-14 m of link length"),
     Setting("FK_MAX_STEP", 0.2, "m or rad: a longer Newton step is cut back (far away Newton overshoots)"),
+    Setting("MAX_RATE", 100.0, "m/s, rad/s: |rate| of a pose (X, Y, Z, alpha, gamma) the inverse dynamics takes; "
+            "beyond it a unit error, GT_INVALID_INPUT"),
+    Setting("MAX_ACCEL", 1.0e4, "m/s^2, rad/s^2: |acceleration| of a pose the inverse dynamics takes; beyond it "
+            "GT_INVALID_INPUT"),
+    Setting("MAX_INERTIAL", 1.0e6, "kg, kg m, kg m^2: |inertial parameter| the inverse dynamics takes"),
+    Setting("MAX_GRAVITY", 1.0e3, "m/s^2: |gravity component| the inverse dynamics takes"),
     Setting("FK_FINAL_RATE", 1e-2, "residual ratio below which FK trusts Newton's quadratic rate to predict the next residual"),
     *(Setting(f"SIN_{k}", value, f"sin x = x + x^3 (S1 + x^2 (S2 + ...)) on |x| <= pi/4: S{k} of FreeBSD msun k_sin.c")
       for k, value in enumerate(MSUN_SIN, 1)),

@@ -18,15 +18,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gantrytau.core.abi import STATUS_NAMES, SETTING
 from gantrytau.core.errors import UserError
 from gantrytau.dynamics.accelerations import X_COLUMNS, motion
-from gantrytau.kinematics.api import Kinematics
+from gantrytau.kinematics.api import Kinematics, mode_to_int
+from gantrytau.kinematics.backends import dynamics_backend
 from gantrytau.kinematics.python_twin import trig_pose
 
 # |rate| and |acceleration| bounds of an input (m/s, rad/s; m/s^2, rad/s^2): beyond them a value is
-# not a motion of this machine but a unit error (invalid_input)
-MAX_RATE = 100.0
-MAX_ACCEL = 1.0e4
+# not a motion of this machine but a unit error (invalid_input); the C's GT_MAX_RATE, GT_MAX_ACCEL
+MAX_RATE = SETTING["MAX_RATE"]
+MAX_ACCEL = SETTING["MAX_ACCEL"]
 
 
 class MassModelMissing(UserError):
@@ -82,6 +84,27 @@ def _zeros(pose, rates, accels, status) -> DynamicsResult:
                           list(z), list(z), list(z), list(z))
 
 
+def twin_forces(kernels, dynamics_kernels, pose5, beta, q, rates, accels, inertial, tubes, gravity):
+    """The Python twin: (force, z_dot, z_ddot) at an IK solution (pose5, beta, q) from the generated
+    Python kernels, with the inertial parameters, tube lengths and gravity given (as the C's
+    gt_inverse_dynamics_at takes them)."""
+    trig = trig_pose(list(pose5), beta)
+    q = list(q)
+    m = motion(kernels, dynamics_kernels, trig, q, rates, accels)
+    tree = np.array(dynamics_kernels.tree_forces(trig, q, list(m.z_dot), list(m.z_ddot), list(inertial),
+                                                 list(tubes), list(gravity)).forces)
+    admissible = m.admissible                          # rows beta, q1..q5; columns x
+    dbeta_dx, j5x5 = admissible[0], admissible[1:]
+    force = tree[6:] + np.linalg.solve(j5x5.T, tree[list(X_COLUMNS)] + dbeta_dx * tree[4])
+    return force, m.z_dot, m.z_ddot
+
+
+def _z_from_c(result):
+    """z_dot and z_ddot (11) of a gt_dynamics."""
+    return (np.array([np.nan, np.nan, np.nan, np.nan, result.beta_dot, np.nan, *result.q_dot]),
+            np.array([np.nan, np.nan, np.nan, np.nan, result.beta_ddot, np.nan, *result.q_ddot]))
+
+
 class InverseDynamics:
     """The inverse dynamics of one machine (its kernels, mass model and drive train)."""
 
@@ -105,22 +128,31 @@ class InverseDynamics:
         self.gain = np.array(drive.motor_speed_per_actuator_speed())   # n, rad/m
         self.dynamics = self.machine.dynamics_kernels
         self.kernels = self.machine.kernels
+        # backend "c": the machine's gt_inverse_dynamics(_at); "python": twin_forces
+        self.backend = backend
+        self.c = dynamics_backend(self.machine, backend)
 
     def forces_at(self, pose5, beta, q, rates, accels, inertial=None):
-        """(force, z_dot, z_ddot) at an IK solution: the actuator forces (N) of the mechanism."""
-        trig = trig_pose(list(pose5), beta)
-        q = list(q)
-        m = motion(self.kernels, self.dynamics, trig, q, rates, accels)
-        tree = np.array(self.dynamics.tree_forces(trig, q, list(m.z_dot), list(m.z_ddot),
-                                                  list(self.inertial if inertial is None else inertial),
-                                                  self.tubes, self.gravity).forces)
-        admissible = m.admissible                          # rows beta, q1..q5; columns x
-        dbeta_dx, j5x5 = admissible[0], admissible[1:]
-        force = tree[6:] + np.linalg.solve(j5x5.T, tree[list(X_COLUMNS)] + dbeta_dx * tree[4])
-        return force, m.z_dot, m.z_ddot
+        """(force, z_dot, z_ddot) at an IK solution: the actuator forces (N) of the mechanism. With
+        the C backend z_dot and z_ddot hold beta's and q's rates (x's entries NaN: they are the
+        rates and accels given); a pose C refuses raises ValueError with its status."""
+        inertial = self.inertial if inertial is None else inertial
+        if self.c is None:
+            return twin_forces(self.kernels, self.dynamics, pose5, beta, q, rates, accels, inertial, self.tubes,
+                               self.gravity)
+        status, result = self.c.inverse_dynamics_at(pose5, beta, q, rates, accels, inertial, self.tubes, self.gravity)
+        if status != 0:
+            raise ValueError(f"gt_inverse_dynamics_at: {STATUS_NAMES[status]}")
+        z_dot, z_ddot = _z_from_c(result)
+        return np.array(result.force[:]), z_dot, z_ddot
 
     def regressor_at(self, pose5, beta, q, rates, accels) -> np.ndarray:
         """Y (5 x 21) with force = Y pi at an IK solution, pi the inertial parameters."""
+        if self.c is not None:
+            status, y = self.c.inverse_dynamics_regressor_at(pose5, beta, q, rates, accels, self.tubes, self.gravity)
+            if status != 0:
+                raise ValueError(f"gt_inverse_dynamics_regressor_at: {STATUS_NAMES[status]}")
+            return y
         trig = trig_pose(list(pose5), beta)
         q = list(q)
         m = motion(self.kernels, self.dynamics, trig, q, rates, accels)
@@ -145,15 +177,36 @@ class InverseDynamics:
         if (len(rates) != 5 or len(accels) != 5 or not all(math.isfinite(v) and abs(v) <= MAX_RATE for v in rates)
                 or not all(math.isfinite(v) and abs(v) <= MAX_ACCEL for v in accels)):
             return _zeros(pose5, rates, accels, "invalid_input")
+        if self.c is not None:
+            return self._solve_c(pose5, rates, accels, mode, near_beta)
         jacobian = self.kinematics.jacobian(pose5, mode, near_beta)
         if jacobian.status != "ok":
             return _zeros(pose5, rates, accels, jacobian.status)
         beta, q = jacobian.beta, list(jacobian.q)
         force, z_dot, z_ddot = self.forces_at(pose5, beta, q, rates, accels)
-        q_dot, q_ddot = z_dot[6:], z_ddot[6:]
+        return self._result(pose5, rates, accels, beta, q, force, z_dot[6:], z_ddot[6:], z_dot[4], z_ddot[4])
+
+    def _solve_c(self, pose5, rates, accels, mode, near_beta) -> DynamicsResult:
+        """gt_inverse_dynamics (the principal IK in C); tracking from near_beta: the kinematics' IK,
+        then gt_inverse_dynamics_at."""
+        if near_beta is None:
+            status, _, result = self.c.inverse_dynamics(pose5, rates, accels, mode_to_int(mode), self.inertial,
+                                                        self.tubes, self.gravity)
+        else:
+            ik = self.kinematics.ik(pose5, mode, near_beta)
+            if ik.status != "ok":
+                return _zeros(pose5, rates, accels, ik.status)
+            status, result = self.c.inverse_dynamics_at(ik.pose, ik.solutions[0].beta, ik.solutions[0].q, rates,
+                                                        accels, self.inertial, self.tubes, self.gravity)
+        if status != 0:
+            return _zeros(pose5, rates, accels, STATUS_NAMES[status])
+        return self._result(pose5, rates, accels, result.beta, list(result.q), np.array(result.force[:]),
+                            np.array(result.q_dot[:]), np.array(result.q_ddot[:]), result.beta_dot, result.beta_ddot)
+
+    def _result(self, pose5, rates, accels, beta, q, force, q_dot, q_ddot, beta_dot, beta_ddot) -> DynamicsResult:
         torque, speed, power = self.torques(force, q_dot, q_ddot)
         if not (np.isfinite(force).all() and np.isfinite(torque).all()):
             return _zeros(pose5, rates, accels, "singular")
         return DynamicsResult(tuple(pose5), tuple(rates), tuple(accels), "ok", beta, q, q_dot.tolist(),
-                              q_ddot.tolist(), float(z_dot[4]), float(z_ddot[4]), force.tolist(), torque.tolist(),
+                              q_ddot.tolist(), float(beta_dot), float(beta_ddot), force.tolist(), torque.tolist(),
                               speed.tolist(), power.tolist())

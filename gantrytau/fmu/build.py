@@ -24,7 +24,7 @@ from gantrytau.core import resources
 from gantrytau.core.compiler import CFLAGS as LIBRARY_FLAGS, c_compiler, run_compiler
 from gantrytau.core.errors import UserError
 from gantrytau.core.files import write_atomically
-from gantrytau.machine.machine import KERNELS_HEADER, RUNTIME_INCLUDES, Machine, default_machine
+from gantrytau.machine.machine import KERNELS_HEADERS, RUNTIME_INCLUDES, Machine, default_machine
 from gantrytau.path.program import PATHS, load_path_program
 
 from gantrytau.fmu.variables import UNITS, Model, Variable, controller_model, home_actuators, plant_model
@@ -150,7 +150,7 @@ def _variable_context(model: Model):
 # the machine's C an FMU compiles in: kinematics (with the parts gantrytau.c includes) and planner,
 # not the batch functions and their threads
 FMU_KINEMATICS = ("gantrytau.c", "gantrytau_path.c", *RUNTIME_INCLUDES, "gantrytau.h", "gantrytau_path.h",
-                  KERNELS_HEADER)
+                  *KERNELS_HEADERS)
 
 
 def _sources(model: Model, fmi: int, machine: Machine) -> dict[str, bytes]:

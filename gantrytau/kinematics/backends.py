@@ -37,6 +37,15 @@ def backend(machine: Machine, name: str, limits: bool = True):
     return c_library(machine, limits) if name == "c" else python_solver(machine, limits)
 
 
+def dynamics_backend(machine: Machine, name: str, limits: bool = True) -> CLibrary | None:
+    """The inverse dynamics' compiled code: the machine's C library (its gt_inverse_dynamics and
+    gt_inverse_dynamics_at) for backend "c", None for "python" (gantrytau/dynamics/inverse.py's
+    twin, over the machine's generated Python kernels)."""
+    if name not in ("c", "python"):
+        raise ValueError(f"backend is 'c' or 'python', not {name!r}")
+    return c_library(machine, limits) if name == "c" else None
+
+
 _libraries: dict[str, object] = {}
 
 

@@ -65,6 +65,7 @@ def _structures() -> dict[str, type]:
 
 STRUCTURES = _structures()
 _Solution = STRUCTURES["gt_solution"]
+_Dynamics = STRUCTURES["gt_dynamics"]
 
 
 _OPAQUES = {o.name for opaques in abi.OPAQUES.values() for o in opaques}
@@ -238,6 +239,32 @@ class CLibrary:
         rows = [[list(v[3 * r:3 * r + 3]) for r in range(6)] for v in (platform, base, angular)]
         return (status, beta_dot.value, list(q_dot), *rows, list(length_rate))
 
+    def inverse_dynamics(self, pose5, rates5, accels5, mode, inertial, tubes, gravity):
+        """gt_inverse_dynamics: (status, link, gt_dynamics): the principal IK of the mode, then as
+        inverse_dynamics_at."""
+        result, link = _Dynamics(), ctypes.c_int()
+        status = self.library.gt_inverse_dynamics(_doubles(pose5, 5), _doubles(rates5, 5), _doubles(accels5, 5),
+                                                  int(mode), _doubles(inertial, 21), _doubles(tubes, 4),
+                                                  _doubles(gravity, 3), ctypes.byref(result), ctypes.byref(link))
+        return status, link.value, result
+
+    def inverse_dynamics_at(self, pose5, beta, q, rates5, accels5, inertial, tubes, gravity):
+        """gt_inverse_dynamics_at at a solution (beta, q) of pose5: (status, gt_dynamics) with beta,
+        q, beta_dot, q_dot, beta_ddot, q_ddot and force."""
+        solution, result = self._given(beta, q), _Dynamics()
+        status = self.library.gt_inverse_dynamics_at(_doubles(pose5, 5), ctypes.byref(solution), _doubles(rates5, 5),
+                                                     _doubles(accels5, 5), _doubles(inertial, 21), _doubles(tubes, 4),
+                                                     _doubles(gravity, 3), ctypes.byref(result))
+        return status, result
+
+    def inverse_dynamics_regressor_at(self, pose5, beta, q, rates5, accels5, tubes, gravity):
+        """gt_inverse_dynamics_regressor_at: (status, Y as a 5 x 21 numpy array), force = Y pi."""
+        solution, regressor = self._given(beta, q), (ctypes.c_double * 105)()
+        status = self.library.gt_inverse_dynamics_regressor_at(_doubles(pose5, 5), ctypes.byref(solution),
+                                                               _doubles(rates5, 5), _doubles(accels5, 5),
+                                                               _doubles(tubes, 4), _doubles(gravity, 3), regressor)
+        return status, np.array(regressor[:]).reshape(5, 21)
+
     def constraints(self, pose6, q):
         phi, dpose, dq = (ctypes.c_double * 6)(), (ctypes.c_double * 36)(), (ctypes.c_double * 30)()
         status = self.library.gt_constraints(_doubles(pose6, 6), _doubles(q, 5), phi, dpose, dq)
@@ -321,7 +348,7 @@ def unlimited(sources=C_SOURCES, headers=C_HEADERS, geometry_hash=kernels.GEOMET
                     "the C library without limits")
 
 
-_DOUBLES = {size: ctypes.c_double * size for size in (5, 6)}
+_DOUBLES = {size: ctypes.c_double * size for size in (3, 4, 5, 6, 21)}
 _BETA_AND_Q = struct.Struct("6d").unpack_from   # gt_solution begins with beta and q[5]
 if (_Solution.beta.offset, _Solution.q.offset, _Solution.q.size) != (0, 8, 40):
     raise ImportError("gt_solution (gantrytau/abi.py) no longer begins with beta and q[5]: update _BETA_AND_Q")
@@ -390,11 +417,20 @@ def constraints(pose6, q):
     return default().constraints(pose6, q)
 
 
+def inverse_dynamics(pose5, rates5, accels5, mode, inertial, tubes, gravity):
+    return default().inverse_dynamics(pose5, rates5, accels5, mode, inertial, tubes, gravity)
+
+
+def inverse_dynamics_at(pose5, beta, q, rates5, accels5, inertial, tubes, gravity):
+    return default().inverse_dynamics_at(pose5, beta, q, rates5, accels5, inertial, tubes, gravity)
+
+
 def fk(q, guess6=None):
     return default().fk(q, guess6)
 
 
-__all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "link_velocities", "constraints", "fk", "build_library", "CLibrary"]
+__all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "link_velocities", "constraints", "fk",
+           "inverse_dynamics", "inverse_dynamics_at", "build_library", "CLibrary"]
 
 
 # ---------------------------------------------------------------- batches (numpy arrays in and out)

@@ -6,6 +6,7 @@ From a geometry file it derives and writes, all or nothing:
     src/gantrytau.c, src/gantrytau_path.c           the solvers and the planner (runtime/c)
     src/gantrytau_*.inc, src/gantrytau_internal.h   gantrytau.c's parts, which it includes
     src/gantrytau_kernels.h                         the kernels for this geometry (generated)
+    src/gantrytau_dynamics_kernels.h                the inverse dynamics' kernels (generated)
     python/kernels.py                               the same kernels in Python (generated)
     python/kernels_3dof.py                          the 3-DoF configuration's kernels (generated)
     python/dynamics_kernels.py                      the inverse dynamics' kernels (generated)
@@ -43,6 +44,7 @@ LIBRARY = FOLDER_LAYOUT["library"]
 # generated/ file -> place in the machine folder
 GENERATED_PLACES = {"c/gantrytau.h": "include/gantrytau.h", "c/gantrytau_path.h": "include/gantrytau_path.h",
                     "c/gantrytau_batch.h": "include/gantrytau_batch.h", "c/gantrytau_kernels.h": "src/gantrytau_kernels.h",
+                    "c/gantrytau_dynamics_kernels.h": "src/gantrytau_dynamics_kernels.h",
                     "python/kernels.py": "python/kernels.py", "python/kernels_3dof.py": "python/kernels_3dof.py",
                     "python/dynamics_kernels.py": "python/dynamics_kernels.py",
                     "geometry.toml": "geometry.toml"}

@@ -48,18 +48,20 @@ FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml",
 RUNTIME_SOURCES = ("gantrytau.c", "gantrytau_path.c", "gantrytau_batch.c")
 RUNTIME_INCLUDES = ("gantrytau_internal.h", "gantrytau_roots.inc", "gantrytau_arm3.inc", "gantrytau_limits.inc",
                     "gantrytau_actuators.inc", "gantrytau_ik.inc", "gantrytau_jacobians.inc", "gantrytau_fk.inc",
-                    "gantrytau_threads.inc")
+                    "gantrytau_dynamics.inc", "gantrytau_threads.inc")
 PUBLIC_HEADERS = ("gantrytau.h", "gantrytau_path.h", "gantrytau_batch.h")
 KERNELS_HEADER = "gantrytau_kernels.h"
+DYNAMICS_KERNELS_HEADER = "gantrytau_dynamics_kernels.h"  # the inverse dynamics' (gantrytau_dynamics.inc)
+KERNELS_HEADERS = (KERNELS_HEADER, DYNAMICS_KERNELS_HEADER)
 FOLDER_SOURCES = tuple(f"src/{name}" for name in RUNTIME_SOURCES)
 # everything the sources include; the first the folder's public headers (include/, the -I)
-FOLDER_HEADERS = (*(f"include/{name}" for name in PUBLIC_HEADERS), f"src/{KERNELS_HEADER}",
+FOLDER_HEADERS = (*(f"include/{name}" for name in PUBLIC_HEADERS), *(f"src/{name}" for name in KERNELS_HEADERS),
                   *(f"src/{name}" for name in RUNTIME_INCLUDES))
 # the default machine's: in the package's data folders (a checkout's own, or the wheel's copies)
 RUNTIME_C = resources.folder("runtime") / "c"
 GENERATED_C = resources.folder("generated") / "c"
 DEFAULT_C_SOURCES = tuple(RUNTIME_C / name for name in RUNTIME_SOURCES)
-DEFAULT_C_HEADERS = (*(GENERATED_C / name for name in (*PUBLIC_HEADERS, KERNELS_HEADER)),
+DEFAULT_C_HEADERS = (*(GENERATED_C / name for name in (*PUBLIC_HEADERS, *KERNELS_HEADERS)),
                      *(RUNTIME_C / name for name in RUNTIME_INCLUDES))
 
 

@@ -117,6 +117,17 @@ typedef struct {
     double trig_angles[3];  /* alpha, gamma, beta of trig. Where they are not the pose's alpha, gamma and this beta exactly (a solution changed after the IK, another pose), or trig is zero (a solution made by hand: zero it first), trig is computed afresh */
 } gt_solution;
 
+/* The inverse dynamics at a pose (gt_inverse_dynamics): the IK solution, the dependent rates and accelerations, and the actuator forces. */
+typedef struct {
+    double beta;  /* rad: the IK's beta at the pose */
+    double q[5];  /* q1..q5, m */
+    double beta_dot;  /* rad/s */
+    double q_dot[5];  /* m/s */
+    double beta_ddot;  /* rad/s^2 */
+    double q_ddot[5];  /* m/s^2 */
+    double force[5];  /* N at each actuator q1..q5: what the mechanism (carts, links, platform, gravity) needs, without the drive */
+} gt_dynamics;
+
 /*
  * Every real solution: each real beta root with both cart-1 and cart-2 choices where they exist,
  * sorted by beta, then mode.
@@ -175,6 +186,37 @@ gt_status gt_constraints(const double pose6[6], const double q[5], double phi[6]
  * gt_limit order (an exempt pair's overlap is measured, never broken), GT_LIMIT_NONE when none.
  */
 gt_status gt_limit_margins(const double pose5[5], const gt_solution *solution, double margins[GT_LIMIT_COUNT], int *limit);
+
+/*
+ * Inverse dynamics at pose5 (docs/model.md#dynamics): gt_ik's principal solution of the mode (its
+ * status and *link when it fails), then as gt_inverse_dynamics_at. rates5 and accels5 are the time
+ * derivatives of (X, Y, Z, alpha, gamma), m/s and rad/s (|.| <= GT_MAX_RATE), m/s^2 and rad/s^2
+ * (|.| <= GT_MAX_ACCEL). inertial: the 21 inertial parameters (cart masses 1..3, link masses A, B,
+ * D, E, tube masses C outer, C inner, F outer, F inner, platform mass, first moment m c (3,
+ * platform frame, from the TCP) and inertia about the TCP Ixx, Iyy, Izz, Ixy, Ixz, Iyz), |.| <=
+ * GT_MAX_INERTIAL; tubes: the lengths of C's outer tube, C's inner rod, F's (m, |.| <=
+ * GT_MAX_LENGTH); gravity (m/s^2, world frame, |.| <= GT_MAX_GRAVITY): arguments, so a payload
+ * changes at run time. link may be NULL. On failure *result is zeroed.
+ */
+gt_status gt_inverse_dynamics(const double pose5[5], const double rates5[5], const double accels5[5], int mode, const double inertial[21], const double tubes[4], const double gravity[3], gt_dynamics *result, int *link);
+
+/*
+ * Inverse dynamics at an IK solution of pose5 (no IK): GT_SINGULAR where gt_jacobians is, and
+ * where a pivot of the 6x6 constraint system in (beta, q) or of J5x5^T falls to
+ * GT_SINGULAR_DETERMINANT; the dependent rates and accelerations z_dep' = -Phi_dep^-1 Phi_x x',
+ * z_dep'' = -Phi_dep^-1 (Phi_x x'' + gamma); the force f = Q_q + J5x5^-T (Q_x + dbeta/dx^T Q_beta)
+ * from the bodies' generalized forces Q_z. Arguments as gt_inverse_dynamics'; the solution's beta
+ * and q are copied into *result.
+ */
+gt_status gt_inverse_dynamics_at(const double pose5[5], const gt_solution *solution, const double rates5[5], const double accels5[5], const double inertial[21], const double tubes[4], const double gravity[3], gt_dynamics *result);
+
+/*
+ * The regressor Y (5 x 21, row-major: rows q1..q5, columns the inertial parameters in
+ * gt_inverse_dynamics' order) at an IK solution of pose5, force = Y inertial: linear in the
+ * masses, for their identification. Statuses and the other arguments as gt_inverse_dynamics_at's;
+ * zeroed on failure.
+ */
+gt_status gt_inverse_dynamics_regressor_at(const double pose5[5], const gt_solution *solution, const double rates5[5], const double accels5[5], const double tubes[4], const double gravity[3], double regressor[105]);
 
 /* GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use. */
 const char *gt_geometry_hash(void);

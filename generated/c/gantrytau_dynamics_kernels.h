@@ -69,6 +69,18 @@
 #ifndef GT_FK_MAX_STEP
 #define GT_FK_MAX_STEP 0.2  /* m or rad: a longer Newton step is cut back (far away Newton overshoots) */
 #endif
+#ifndef GT_MAX_RATE
+#define GT_MAX_RATE 100.0  /* m/s, rad/s: |rate| of a pose (X, Y, Z, alpha, gamma) the inverse dynamics takes; beyond it a unit error, GT_INVALID_INPUT */
+#endif
+#ifndef GT_MAX_ACCEL
+#define GT_MAX_ACCEL 10000.0  /* m/s^2, rad/s^2: |acceleration| of a pose the inverse dynamics takes; beyond it GT_INVALID_INPUT */
+#endif
+#ifndef GT_MAX_INERTIAL
+#define GT_MAX_INERTIAL 1000000.0  /* kg, kg m, kg m^2: |inertial parameter| the inverse dynamics takes */
+#endif
+#ifndef GT_MAX_GRAVITY
+#define GT_MAX_GRAVITY 1000.0  /* m/s^2: |gravity component| the inverse dynamics takes */
+#endif
 #ifndef GT_FK_FINAL_RATE
 #define GT_FK_FINAL_RATE 0.01  /* residual ratio below which FK trusts Newton's quadratic rate to predict the next residual */
 #endif

@@ -22,6 +22,7 @@
 #include "gantrytau_ik.inc"
 #include "gantrytau_jacobians.inc"
 #include "gantrytau_fk.inc"
+#include "gantrytau_dynamics.inc"
 
 const char *gt_geometry_hash(void) { return GT_GEOMETRY_HASH; }
 
