@@ -18,6 +18,9 @@ C, timed in C (bench/peers/harness.c, gcc -O2, the thread's CPU clock), beside:
 Python, timed in Python: numpy.roots (the seed's way in Python), Kinematics("c" | "python").ik,
 Kinematics("c").ik_batch.
 
+Then the inverse dynamics beside CasADi's C of an independent derivation (bench/dynamics_bench.py,
+issue 28 item 8), on the same poses: results.json's "dynamics", results.md's last section.
+
 Writes bench/results.json and bench/results.md (the tables docs/benchmarks.md includes).
 """
 from __future__ import annotations
@@ -157,10 +160,10 @@ def casadi_peer_functions(geometry) -> dict[str, ca.Function]:
     x, y, z, alpha, gamma = ca.vertsplit(p5)
     tcp, rot = ca.vertcat(x, y, z), casadi_model.rotation_from_angles(alpha, beta, gamma)
     phi_de = casadi_model.constraints(geometry, tcp, rot, ca.vertcat(0, 0, q3, 0, 0))[3:5]  # links D, E
-    q1 = casadi_model.cart_displacement(geometry.link("A"), tcp, rot, signs2[0])
-    q2 = casadi_model.cart_displacement(geometry.link("B"), tcp, rot, signs2[1])
-    q4 = casadi_model.telescopic_length(geometry.link("C"), tcp, rot, q2)
-    q5 = casadi_model.telescopic_length(geometry.link("F"), tcp, rot, q3)
+    q1 = casadi_model.cart_displacement(geometry, geometry.link("A"), tcp, rot, signs2[0])
+    q2 = casadi_model.cart_displacement(geometry, geometry.link("B"), tcp, rot, signs2[1])
+    q4 = casadi_model.telescopic_length(geometry, geometry.link("C"), tcp, rot, q2)
+    q5 = casadi_model.telescopic_length(geometry, geometry.link("F"), tcp, rot, q3)
     j5x5 = model["jacobian_5x5"](p5, beta, signs3)
     j5x6 = model["jacobian_5x6"](p5, beta, signs3)
 
@@ -694,8 +697,13 @@ def main() -> None:
         "rows": rows, "targets": target_table(rows), "kernels": kernels_measured, "multiply_add_ops_per_ns": pace,
         "entries": entries, "run_time_s": time.perf_counter() - started,
     }
+    # issue 28 item 8: the inverse dynamics beside CasADi's C, on the same poses (bench/dynamics_bench.py)
+    import dynamics_bench
+
+    results["dynamics"] = dynamics_bench.run(poses)
+    results["run_time_s"] = time.perf_counter() - started
     (BENCH / "results.json").write_text(json.dumps(results, indent=1) + "\n")
-    table = markdown(results)
+    table = markdown(results) + "\n" + dynamics_bench.markdown(results["dynamics"])
     (BENCH / "results.md").write_text(table)
     print(table)
     if gsl is None:

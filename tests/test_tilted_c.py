@@ -15,7 +15,7 @@ from gantrytau.codegen.render import render_all
 from gantrytau.kinematics.c_backend import CLibrary, build_library
 from gantrytau.kinematics.python_twin import OK, PythonSolver
 from gantrytau.machine.folder import import_kernels
-from gantrytau.machine.machine import DEFAULT_C_SOURCES, KERNELS_HEADER, PUBLIC_HEADERS, RUNTIME_C, RUNTIME_INCLUDES
+from gantrytau.machine.machine import DEFAULT_C_SOURCES, KERNELS_HEADERS, PUBLIC_HEADERS, RUNTIME_C, RUNTIME_INCLUDES
 from tilted_reference import D, GEOMETRY, brute_force_ik, phis
 
 
@@ -24,10 +24,10 @@ def backends(tmp_path_factory):
     folder = tmp_path_factory.mktemp("tilted_c")
     rendered = render_all(GEOMETRY)
     (folder / "include").mkdir()
-    for name in (*PUBLIC_HEADERS, KERNELS_HEADER):
+    for name in (*PUBLIC_HEADERS, *KERNELS_HEADERS):
         (folder / "include" / name).write_text(rendered[f"c/{name}"], encoding="utf-8")
     (folder / "kernels.py").write_text(rendered["python/kernels.py"], encoding="utf-8")
-    headers = (*(folder / "include" / name for name in (*PUBLIC_HEADERS, KERNELS_HEADER)),
+    headers = (*(folder / "include" / name for name in (*PUBLIC_HEADERS, *KERNELS_HEADERS)),
                *(RUNTIME_C / name for name in RUNTIME_INCLUDES))
     library = build_library(folder / "lib", sources=DEFAULT_C_SOURCES, headers=headers)
     c = CLibrary(library, GEOMETRY.content_hash(), "the tilted example's library")

@@ -36,4 +36,9 @@ gt_status gt_unlimited_ik_all(const double pose5[5], gt_solution solutions[GT_MA
 gt_status gt_unlimited_ik_track(const double pose5[5], int mode, double beta_previous, gt_solution *solution,
                                 int *link);
 
+/* the inverse dynamics without the limits (the IK's limit checks are the only difference) */
+gt_status gt_unlimited_inverse_dynamics(const double pose5[5], const double rates5[5], const double accels5[5], int mode,
+                                        const double inertial[21], const double tubes[4], const double gravity[3],
+                                        gt_dynamics *result, int *link);
+
 #endif

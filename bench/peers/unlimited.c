@@ -13,6 +13,9 @@
 #define gt_fk gt_unlimited_fk
 #define gt_constraints gt_unlimited_constraints
 #define gt_limit_margins gt_unlimited_limit_margins
+#define gt_inverse_dynamics_at gt_unlimited_inverse_dynamics_at
+#define gt_inverse_dynamics_regressor_at gt_unlimited_inverse_dynamics_regressor_at
+#define gt_inverse_dynamics gt_unlimited_inverse_dynamics
 #define gt_geometry_hash gt_unlimited_geometry_hash
 #define gt_status_name gt_unlimited_status_name
 #define gt_link_name gt_unlimited_link_name

@@ -33,18 +33,21 @@
 #undef gt_safe_inverse
 #undef gt_safe_sqrt
 
-/* LU factors of the n x n row-major a (n <= 6) in place, by partial pivoting: perm[k] the row
- * swapped with row k at step k. 0 when a pivot is at most GT_SINGULAR_DETERMINANT in size (the
- * matrices are the constraints' derivatives, entries of order metres, and J5x5, of order 1). */
-static int gt_lu_factor(double *a, int n, int perm[6])
+/* LU factors of the n x n row-major a (n <= 6) in place, by partial pivoting (rows swapped in a,
+ * perm[k] the row swapped with row k at step k), and inverse[k] the reciprocal of U's diagonal.
+ * 0 when a pivot is at most GT_SINGULAR_DETERMINANT in size (the matrices are the constraints'
+ * derivatives, entries of order metres, and J5x5, of order 1). Inline, called with n a constant:
+ * the compiler unrolls the loops. */
+static inline int gt_lu_factor(double *a, int n, int perm[6], double inverse[6])
 {
     int i, j, k;
     for (k = 0; k < n; ++k) {
         int p = k;
-        double best = fabs(a[k * n + k]), inverse;
+        double best = fabs(a[k * n + k]);
         for (i = k + 1; i < n; ++i) {
-            if (fabs(a[i * n + k]) > best) {
-                best = fabs(a[i * n + k]);
+            const double size = fabs(a[i * n + k]);
+            if (size > best) {
+                best = size;
                 p = i;
             }
         }
@@ -57,9 +60,9 @@ static int gt_lu_factor(double *a, int n, int perm[6])
                 a[p * n + j] = t;
             }
         }
-        inverse = 1.0 / a[k * n + k];
+        inverse[k] = 1.0 / a[k * n + k];
         for (i = k + 1; i < n; ++i) {
-            const double l = a[i * n + k] * inverse;
+            const double l = a[i * n + k] * inverse[k];
             a[i * n + k] = l;
             for (j = k + 1; j < n; ++j) a[i * n + j] -= l * a[k * n + j];
         }
@@ -67,23 +70,30 @@ static int gt_lu_factor(double *a, int n, int perm[6])
     return 1;
 }
 
-/* b := a^-1 b with a's factors from gt_lu_factor. */
-static void gt_lu_solve(const double *lu, int n, const int perm[6], double *b)
+/* b := a^-1 b for m right-hand sides (b n x m, row-major) with a's factors from gt_lu_factor:
+ * the m columns are independent chains, side by side. */
+static inline void gt_lu_solve(const double *lu, int n, const int perm[6], const double inverse[6], double *b, int m)
 {
-    int i, j;
+    int i, j, c;
     for (i = 0; i < n; ++i) {
         if (perm[i] != i) {
-            const double t = b[i];
-            b[i] = b[perm[i]];
-            b[perm[i]] = t;
+            for (c = 0; c < m; ++c) {
+                const double t = b[i * m + c];
+                b[i * m + c] = b[perm[i] * m + c];
+                b[perm[i] * m + c] = t;
+            }
         }
     }
     for (i = 1; i < n; ++i) {
-        for (j = 0; j < i; ++j) b[i] -= lu[i * n + j] * b[j];
+        for (j = 0; j < i; ++j) {
+            for (c = 0; c < m; ++c) b[i * m + c] -= lu[i * n + j] * b[j * m + c];
+        }
     }
     for (i = n - 1; i >= 0; --i) {
-        for (j = i + 1; j < n; ++j) b[i] -= lu[i * n + j] * b[j];
-        b[i] /= lu[i * n + i];
+        for (j = i + 1; j < n; ++j) {
+            for (c = 0; c < m; ++c) b[i * m + c] -= lu[i * n + j] * b[j * m + c];
+        }
+        for (c = 0; c < m; ++c) b[i * m + c] *= inverse[i];
     }
 }
 
@@ -123,7 +133,7 @@ static gt_status gt_jacobians_verdict(const double trig[9], const double q[5])
 
 /* The motion at an IK solution: S = d(beta, q)/dx, z' and z'', and J5x5^T's factors. */
 typedef struct {
-    double s[6][5], z_dot[11], z_ddot[11], jt[25];
+    double s[6][5], z_dot[11], z_ddot[11], jt[25], inverse[6];
     int perm[6];
 } gt_motion;
 
@@ -131,7 +141,7 @@ typedef struct {
 static gt_status gt_motion_at(const double trig[9], const double q[5], const double rates5[5], const double accels5[5],
                               gt_motion *m)
 {
-    double pose_out[GT_CONSTRAINTS_SIZE], q_out[GT_CONSTRAINTS_DQ_SIZE], dep[36], rhs[6];
+    double pose_out[GT_CONSTRAINTS_SIZE], q_out[GT_CONSTRAINTS_DQ_SIZE], dep[36], rhs[6], inverse6[6];
     double curvature[GT_CONSTRAINT_CURVATURE_SIZE];
     int perm6[6], i, j, k;
     const double *dphi_dpose, *dphi_dq;
@@ -145,13 +155,12 @@ static gt_status gt_motion_at(const double trig[9], const double q[5], const dou
         dep[i * 6] = dphi_dpose[i * 6 + 4];
         for (j = 0; j < 5; ++j) dep[i * 6 + 1 + j] = dphi_dq[i * 5 + j];
     }
-    if (!gt_lu_factor(dep, 6, perm6)) return GT_SINGULAR;
-    /* S = -Phi_dep^-1 Phi_x, a column at a time */
-    for (k = 0; k < 5; ++k) {
-        for (i = 0; i < 6; ++i) rhs[i] = -dphi_dpose[i * 6 + gt_x_columns[k]];
-        gt_lu_solve(dep, 6, perm6, rhs);
-        for (i = 0; i < 6; ++i) m->s[i][k] = rhs[i];
+    if (!gt_lu_factor(dep, 6, perm6, inverse6)) return GT_SINGULAR;
+    /* S = -Phi_dep^-1 Phi_x, its five columns at once */
+    for (i = 0; i < 6; ++i) {
+        for (k = 0; k < 5; ++k) m->s[i][k] = -dphi_dpose[i * 6 + gt_x_columns[k]];
     }
+    gt_lu_solve(dep, 6, perm6, inverse6, &m->s[0][0], 5);
     /* z' and z'': x's own, then (beta, q) = S x' and S x'' - Phi_dep^-1 gamma */
     for (k = 0; k < 5; ++k) {
         m->z_dot[gt_x_columns[k]] = rates5[k];
@@ -164,7 +173,7 @@ static gt_status gt_motion_at(const double trig[9], const double q[5], const dou
     }
     gt_kernel_constraint_curvature(trig, q, m->z_dot, curvature);
     for (i = 0; i < 6; ++i) rhs[i] = curvature[GT_CONSTRAINT_CURVATURE_GAMMA + i];
-    gt_lu_solve(dep, 6, perm6, rhs);
+    gt_lu_solve(dep, 6, perm6, inverse6, rhs, 1);
     for (i = 0; i < 6; ++i) {
         double accel = -rhs[i];
         for (k = 0; k < 5; ++k) accel += m->s[i][k] * accels5[k];
@@ -174,17 +183,22 @@ static gt_status gt_motion_at(const double trig[9], const double q[5], const dou
     for (i = 0; i < 5; ++i) {
         for (j = 0; j < 5; ++j) m->jt[i * 5 + j] = m->s[1 + j][i];
     }
-    if (!gt_lu_factor(m->jt, 5, m->perm)) return GT_SINGULAR;
+    if (!gt_lu_factor(m->jt, 5, m->perm, m->inverse)) return GT_SINGULAR;
     return GT_OK;
 }
 
-/* f = Q_q + J5x5^-T (Q_x + dbeta/dx^T Q_beta) for generalized forces Q_z (11, stride apart). */
-static void gt_actuator_forces(const gt_motion *m, const double *q_z, int stride, double force[5])
+/* f = Q_q + J5x5^-T (Q_x + dbeta/dx^T Q_beta) for n sets of generalized forces Q_z (11 x n,
+ * row-major: the forces' n columns, 1 or the regressor's 21), into f (5 x n). */
+static inline void gt_actuator_forces(const gt_motion *m, const double *q_z, int n, double *f)
 {
-    int i;
-    for (i = 0; i < 5; ++i) force[i] = q_z[gt_x_columns[i] * stride] + m->s[0][i] * q_z[4 * stride];
-    gt_lu_solve(m->jt, 5, m->perm, force);
-    for (i = 0; i < 5; ++i) force[i] += q_z[(6 + i) * stride];
+    int i, c;
+    for (i = 0; i < 5; ++i) {
+        for (c = 0; c < n; ++c) f[i * n + c] = q_z[gt_x_columns[i] * n + c] + m->s[0][i] * q_z[4 * n + c];
+    }
+    gt_lu_solve(m->jt, 5, m->perm, m->inverse, f, n);
+    for (i = 0; i < 5; ++i) {
+        for (c = 0; c < n; ++c) f[i * n + c] += q_z[(6 + i) * n + c];
+    }
 }
 
 static gt_status gt_dynamics_at(const double trig[9], const double q[5], const double rates5[5],
@@ -254,9 +268,8 @@ gt_status gt_inverse_dynamics_regressor_at(const double pose5[5], const gt_solut
                                            double regressor[105])
 {
     static const double no_inertial[21] = { 0.0 }; /* checked in range with the rest; the regressor takes none */
-    double trig[9], tree[GT_TREE_REGRESSOR_SIZE], column[5];
+    double trig[9], tree[GT_TREE_REGRESSOR_SIZE];
     gt_motion m;
-    int i, p;
     if (regressor == NULL) return GT_INVALID_INPUT;
     gt_zero(regressor, 105);
     if (!gt_valid_pose5(pose5) || solution == NULL || !(fabs(solution->beta) <= GT_MAX_ANGLE)
@@ -266,14 +279,11 @@ gt_status gt_inverse_dynamics_regressor_at(const double pose5[5], const gt_solut
     gt_solution_trig(pose5, solution, trig);
     if (gt_motion_at(trig, solution->q, rates5, accels5, &m) != GT_OK) return GT_SINGULAR;
     gt_kernel_tree_regressor(trig, solution->q, m.z_dot, m.z_ddot, tubes, gravity, tree);
-    /* Y_z is 11 x 21 row-major: parameter p's column is every 21st entry from p */
-    for (p = 0; p < 21; ++p) {
-        gt_actuator_forces(&m, tree + GT_TREE_REGRESSOR_REGRESSOR + p, 21, column);
-        if (!gt_all_finite(column, 5)) {
-            gt_zero(regressor, 105);
-            return GT_SINGULAR;
-        }
-        for (i = 0; i < 5; ++i) regressor[i * 21 + p] = column[i];
+    /* Y_z is 11 x 21 row-major: its 21 columns at once */
+    gt_actuator_forces(&m, tree + GT_TREE_REGRESSOR_REGRESSOR, 21, regressor);
+    if (!gt_all_finite(regressor, 105)) {
+        gt_zero(regressor, 105);
+        return GT_SINGULAR;
     }
     return GT_OK;
 }
