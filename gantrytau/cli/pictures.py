@@ -108,7 +108,32 @@ def register_mjcf(subparsers) -> None:
     parser.set_defaults(run=cmd_mjcf)
 
 
+def cmd_verify_mujoco_dynamics(args) -> int:
+    """`verify-mujoco --dynamics`: our inverse dynamics against MuJoCo's (exit 1 when they disagree)."""
+    from gantrytau.viz.mujoco_dynamics import verify_dynamics
+
+    figures = verify_dynamics(args.poses, getattr(args, "machine", None))
+    if args.json:
+        print(json.dumps(figures, allow_nan=False))
+        return 0 if figures["ok"] else 1
+    s, agreement = figures["settings"], figures["agreement"]
+    print(f"MuJoCo {figures['mujoco']}: gravity {s['gravity']}, no damping, no armature, actuators off (our forces "
+          f"on q1..q5), connect solref {s['solref']} solimp {s['solimp']}, body_invweight0 x "
+          f"{s['stiffen_body_invweight0']:g}")
+    for group, f in figures["stiffened"].items():
+        print(f"{group}: {f['count']} motions, MuJoCo's q'' under our forces {f['forward']:.3g} relative "
+              f"(every joint {f['forward_all']:.3g}), its projected inverse dynamics {f['inverse']:.3g} "
+              f"(fit residual {f['inverse_residual']:.3g}); held at {agreement['forward']:g} and "
+              f"{agreement['inverse']:g}")
+    for group, f in figures["plain"].items():
+        print(f"{group}, the MJCF's constraint settings alone: q'' {f['forward']:.3g} relative (soft loops)")
+    print("agree" if figures["ok"] else "DISAGREE")
+    return 0 if figures["ok"] else 1
+
+
 def cmd_verify_mujoco(args) -> int:
+    if args.dynamics:
+        return cmd_verify_mujoco_dynamics(args)
     figures = verify(args.poses, args.path, args.dt, args.path_stop, args.mode_poses, getattr(args, "machine", None))
     if args.json:
         print(json.dumps(figures, allow_nan=False))
@@ -138,5 +163,8 @@ def register_verify_mujoco(subparsers) -> None:
                         help="follow the path only this far (default: to its end)")
     parser.add_argument("--mode-poses", type=int, default=20,
                         help="poses whose every assembly mode is checked (the seed's three first; default 20)")
+    parser.add_argument("--dynamics", action="store_true",
+                        help="instead: our inverse dynamics against MuJoCo's at the seed's poses and --poses random "
+                             "motions, moving and at rest (docs/guides/mujoco.md#dynamics); exit 1 on disagreement")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.set_defaults(run=cmd_verify_mujoco)

@@ -14,12 +14,19 @@ q + o long (o the geometry's [tracks] encoder offsets, 0 on the ideal machine). 
 `ref` and its keyframe value are the reading (for C: its length - o4), and MuJoCo's q read back
 is what our FK takes.
 
+The masses and inertias are the geometry's mass model's (mass_properties; placeholders when it
+has none): carts, the links as slender rods, the tubes of C and F, the platform. The file has no
+gravity (the kinematic checks run without it); the dynamics check (gantrytau/viz/mujoco_dynamics.py)
+sets the mass model's, with no damping and no armature.
+
 `gantrytau mjcf [--pose X Y Z ALPHA GAMMA] [--mode 000] --out robot.xml`.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from gantrytau.core.errors import UserError
 from gantrytau.model.geometry import CART_OF_LINK, LINK_NAMES, TELESCOPIC_LINKS
@@ -42,9 +49,25 @@ class Settings:
     solimp: str = "0.9999 0.9999 0.001"  # impedance near 1: the connect constraints are nearly hard
     kp: float = 20000.0                 # position actuators, N/m
     kv: float = 400.0
+    # the masses of a geometry without a mass model (no [dynamics] table); with one, the mass
+    # model's (mass_properties)
     cart_mass: float = 2.0
     link_mass: float = 0.5
     platform_mass: float = 2.0
+    gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)  # the kinematic checks run without it
+
+
+# A slender rod has no inertia about its own axis; MuJoCo needs every principal moment positive.
+# Each rod gets ROD_AXIS_INERTIA times its inertia across: small enough to change no force we
+# compare (1e-9 relative), large enough for MuJoCo's mass matrix to stay positive definite (its
+# factorisation and the constraint solver take a condition number of 1e9 on these axes, which
+# no force drives: tests/test_mujoco_dynamics.py).
+ROD_AXIS_INERTIA = 1e-9
+# A body MuJoCo moves needs a positive mass and inertia: a zero mass of the mass model (a massless
+# tube) becomes MASS_FLOOR times the platform's mass, and each platform inertia whose smallest
+# principal moment is below MASS_FLOOR of its trace is raised to it (neither happens on the
+# shipped machines).
+MASS_FLOOR = 1e-9
 
 
 def _number(value: float) -> str:
@@ -132,8 +155,51 @@ def telescopic_reading(geometry, name: str, length: float) -> float:
     return length - encoder_offset(geometry, TELESCOPIC_LINKS[name])
 
 
+def _rod(mass: float, length: float) -> str:
+    """A uniform slender rod's diagonal inertia about its centre, its axis +Z: m L^2 / 12 across."""
+    across = mass * length ** 2 / 12.0
+    return _vector([across, across, ROD_AXIS_INERTIA * across])
+
+
+def mass_properties(geometry) -> dict | None:
+    """The MJCF's masses from the geometry's mass model (gantrytau.model.mass_model), or None
+    when it has none (the Settings' placeholder masses are used). Per body:
+
+      cart k:       cart_mass[k], a point mass on its slide (it only translates: its rotational
+                    inertia enters nothing and stays the placeholder's);
+      link A B D E: link_mass, a uniform rod from the base joint to the platform joint (centre at
+                    L / 2, m L^2 / 12 across, ROD_AXIS_INERTIA of that about its axis);
+      link C F:     the outer tube on the link's body (centre outer_length / 2 from the base
+                    joint) and the inner rod on the slide's body (centre inner_length / 2 back
+                    from the platform joint), each a rod of its own length;
+      platform:     mass, com (platform frame, from the TCP) and the full inertia about the com."""
+    masses = getattr(geometry, "mass_model", None)
+    if masses is None:
+        return None
+    platform = masses.platform
+    floor = MASS_FLOOR * float(platform.mass)
+    mass = lambda value: max(float(value), floor)  # noqa: E731
+    links = {}
+    for name, value in zip(("A", "B", "D", "E"), masses.link_mass):
+        links[name] = {"mass": mass(value)}
+    for tube in masses.telescopic:
+        links[tube.link] = {"mass": mass(tube.outer_mass), "length": float(tube.outer_length),
+                            "inner_mass": mass(tube.inner_mass), "inner_length": float(tube.inner_length)}
+    inertia = np.array([[float(v) for v in row] for row in platform.inertia])
+    smallest, trace = float(np.linalg.eigvalsh(inertia)[0]), float(np.trace(inertia))
+    least = MASS_FLOOR * max(trace, float(platform.mass) * 1e-6)
+    if smallest < least:
+        inertia = inertia + (least - smallest) * np.eye(3)
+    return {"carts": [float(v) for v in masses.cart_mass], "links": links,
+            "platform": {"mass": float(platform.mass), "com": [float(v) for v in platform.com],
+                         "fullinertia": [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
+                                         inertia[1, 2]]},
+            "gravity": [float(v) for v in masses.gravity]}
+
+
 def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
     geometry, q = placed["geometry"], placed["q"]
+    masses = mass_properties(geometry)
     carts, keyframe = [], []
     everything_x = [0.0]
     for cart in (1, 2, 3):
@@ -150,16 +216,30 @@ def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
             fixed = None if link.telescopic else float(link.length)
             modelled = length if fixed is None else fixed
             reading = telescopic_reading(geometry, name, modelled) if link.telescopic else None
-            inertia = max(settings.link_mass * modelled ** 2 / 12.0, 1e-4)
-            links.append({"name": name, "base": _vector(start), "quat": _vector(quat_z_to([v / length for v in vector])),
-                          "length": _number(modelled), "half": _number(modelled / 2.0), "telescopic": link.telescopic,
-                          "reading": None if reading is None else _number(reading),
-                          "actuator": TELESCOPIC_LINKS.get(name), "rgba": _LINK_COLOURS[cart],
-                          "inertia": _vector([inertia, inertia, 1e-4])})
+            entry = {"name": name, "base": _vector(start), "quat": _vector(quat_z_to([v / length for v in vector])),
+                     "length": _number(modelled), "half": _number(modelled / 2.0), "telescopic": link.telescopic,
+                     "reading": None if reading is None else _number(reading),
+                     "actuator": TELESCOPIC_LINKS.get(name), "rgba": _LINK_COLOURS[cart]}
+            if masses is None:  # the placeholders
+                inertia = max(settings.link_mass * modelled ** 2 / 12.0, 1e-4)
+                entry.update(mass=_number(settings.link_mass), com=entry["half"],
+                             inertia=_vector([inertia, inertia, 1e-4]), inner_mass=_number(settings.link_mass),
+                             inner_com="0", inner_inertia="0.001 0.001 0.001")
+            else:
+                rod = masses["links"][name]
+                rod_length = rod.get("length", modelled)  # a fixed link's rod runs joint to joint
+                entry.update(mass=_number(rod["mass"]), com=_number(rod_length / 2.0),
+                             inertia=_rod(rod["mass"], rod_length))
+                if link.telescopic:  # the inner rod, back from the platform joint (the slide body's origin)
+                    entry.update(inner_mass=_number(rod["inner_mass"]), inner_com=_number(-rod["inner_length"] / 2.0),
+                                 inner_inertia=_rod(rod["inner_mass"], rod["inner_length"]))
+            links.append(entry)
             keyframe += [1.0, 0.0, 0.0, 0.0] + ([reading] if link.telescopic else [])
             everything_x += [start[0], end[0]]
         centre = cart_centre(mean, direction, q[cart - 1], encoder_offset(geometry, cart))
+        cart_mass = settings.cart_mass if masses is None else masses["carts"][cart - 1]
         carts.append({"number": cart, "q": _number(q[cart - 1]), "links": links, "axis": _axis(direction),
+                      "mass": _number(cart_mass),
                       "centre": _vector(centre), "mean": mean, "direction": direction})
     low, high = min(everything_x) - TRACK_MARGIN, max(everything_x) + TRACK_MARGIN
     # one X extent for the three tracks, each along its direction (as gantrytau draw)
@@ -179,12 +259,16 @@ def mjcf_context(placed: dict, settings: Settings = Settings()) -> dict:
         "timestep": _number(settings.timestep), "iterations": settings.iterations,
         "tolerance": _number(settings.tolerance), "joint_damping": _number(settings.joint_damping),
         "armature": _number(settings.armature), "solref": settings.solref, "solimp": settings.solimp,
-        "kp": _number(settings.kp), "kv": _number(settings.kv), "cart_mass": _number(settings.cart_mass),
-        "link_mass": _number(settings.link_mass), "platform_mass": _number(settings.platform_mass),
+        "kp": _number(settings.kp), "kv": _number(settings.kv), "gravity": _vector(settings.gravity),
+        "mass_model": masses is not None, "rod_axis_inertia": _number(ROD_AXIS_INERTIA),
         "light": _vector([middle, 0.4, 4.0]),
         "camera": _camera([middle, 0.45, 0.9], [1.3, -2.7, 0.9]),
         "tracks": tracks, "carts": carts,
-        "platform": {"pos": _vector(pose[:3]), "quat": _vector(platform_quat), "joints": joints},
+        "platform": {"pos": _vector(pose[:3]), "quat": _vector(platform_quat), "joints": joints,
+                     **({"com": "0 0 0", "mass": _number(settings.platform_mass), "fullinertia": None}
+                        if masses is None else
+                        {"com": _vector(masses["platform"]["com"]), "mass": _number(masses["platform"]["mass"]),
+                         "fullinertia": _vector(masses["platform"]["fullinertia"])})},
         "actuators": [{"joint": f"q{k}"} for k in range(1, 6)],
         "keyframe_qpos": _vector(keyframe), "keyframe_ctrl": _vector(q),
     }
