@@ -35,6 +35,7 @@ nav:
       - Kinematics from the command line, Python and C: guides/kinematics.md
       - Your own machine: guides/own-machine.md
       - Calibration: guides/calibration.md
+      - Dynamics: guides/dynamics.md
       - Paths: guides/paths.md
       - FMUs and co-simulation: guides/fmus.md
       - Limits and workspace: guides/limits-workspace.md

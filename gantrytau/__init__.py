@@ -2,7 +2,8 @@
 
 The package follows the pipeline: core (the interface table, errors, files) -> model (geometry,
 limits, drive train) -> derive (SymPy, CasADi) -> codegen (templates into generated/) ->
-kinematics (the C backend and its Python twin) -> machine -> path -> fmu -> studies, viz, and the
+kinematics (the C backend and its Python twin) -> machine -> dynamics, path -> fmu -> studies, viz,
+calibration, and the
 command line (cli) on top, which nothing imports.
 """
 from importlib.metadata import PackageNotFoundError, version
@@ -30,6 +31,10 @@ PUBLIC = {
     "make_trajectory": "gantrytau.path.planner",
     "plan_and_check": "gantrytau.path.check",
     "cosimulate_path": "gantrytau.fmu.master",
+    "inverse_dynamics": "gantrytau.dynamics.inverse",
+    "inverse_dynamics_batch": "gantrytau.dynamics.inverse",
+    "InverseDynamics": "gantrytau.dynamics.inverse",
+    "Payload": "gantrytau.dynamics.inverse",
 }
 __all__ = sorted(PUBLIC)
 

@@ -102,10 +102,12 @@ def twin_forces(kernels, dynamics_kernels, pose5, beta, q, rates, accels, inerti
     return force, m.z_dot, m.z_ddot
 
 
-def _z_from_c(result):
-    """z_dot and z_ddot (11) of a gt_dynamics."""
-    return (np.array([np.nan, np.nan, np.nan, np.nan, result.beta_dot, np.nan, *result.q_dot]),
-            np.array([np.nan, np.nan, np.nan, np.nan, result.beta_ddot, np.nan, *result.q_ddot]))
+def _z_from_c(result, rates, accels):
+    """z_dot and z_ddot (11: X, Y, Z, alpha, beta, gamma, q1..q5) of a gt_dynamics and the x rates
+    and accelerations it was given."""
+    r, a = list(map(float, rates)), list(map(float, accels))
+    return (np.array([*r[:4], result.beta_dot, r[4], *result.q_dot]),
+            np.array([*a[:4], result.beta_ddot, a[4], *result.q_ddot]))
 
 
 class InverseDynamics:
@@ -137,8 +139,8 @@ class InverseDynamics:
 
     def forces_at(self, pose5, beta, q, rates, accels, inertial=None):
         """(force, z_dot, z_ddot) at an IK solution: the actuator forces (N) of the mechanism. With
-        the C backend z_dot and z_ddot hold beta's and q's rates (x's entries NaN: they are the
-        rates and accels given); a pose C refuses raises ValueError with its status."""
+        either backend z_dot and z_ddot are those of z = (X, Y, Z, alpha, beta, gamma, q1..q5); a pose
+        C refuses raises ValueError with its status."""
         inertial = self.inertial if inertial is None else inertial
         if self.c is None:
             return twin_forces(self.kernels, self.dynamics, pose5, beta, q, rates, accels, inertial, self.tubes,
@@ -146,7 +148,7 @@ class InverseDynamics:
         status, result = self.c.inverse_dynamics_at(pose5, beta, q, rates, accels, inertial, self.tubes, self.gravity)
         if status != 0:
             raise ValueError(f"gt_inverse_dynamics_at: {STATUS_NAMES[status]}")
-        z_dot, z_ddot = _z_from_c(result)
+        z_dot, z_ddot = _z_from_c(result, rates, accels)
         return np.array(result.force[:]), z_dot, z_ddot
 
     def regressor_at(self, pose5, beta, q, rates, accels) -> np.ndarray:
@@ -214,3 +216,48 @@ class InverseDynamics:
         return DynamicsResult(tuple(pose5), tuple(rates), tuple(accels), "ok", beta, q, q_dot.tolist(),
                               q_ddot.tolist(), float(beta_dot), float(beta_ddot), force.tolist(), torque.tolist(),
                               speed.tolist(), power.tolist())
+
+
+@dataclass(frozen=True)
+class DynamicsBatch:
+    """inverse_dynamics_batch's results, one row per motion: status names (N,), and arrays q,
+    q_dot, q_ddot, force, torque, motor_speed, power (N, 5), beta, beta_dot, beta_ddot (N,); zeros
+    where the status is not "ok"."""
+    status: np.ndarray
+    beta: np.ndarray
+    q: np.ndarray
+    q_dot: np.ndarray
+    q_ddot: np.ndarray
+    beta_dot: np.ndarray
+    beta_ddot: np.ndarray
+    force: np.ndarray
+    torque: np.ndarray
+    motor_speed: np.ndarray
+    power: np.ndarray
+
+
+def inverse_dynamics(pose, rates, accels, mode: str = "000", near_beta: float | None = None, machine=None,
+                     backend: str = "c", payload: Payload | None = None) -> DynamicsResult:
+    """The actuator forces and motor torques of one motion (pose X, Y, Z, alpha, gamma, its rates
+    and accelerations) on a machine (default: the package's), as `gantrytau dynamics` prints them."""
+    return InverseDynamics(machine, backend, payload).solve(pose, rates, accels, mode, near_beta)
+
+
+def inverse_dynamics_batch(poses, rates, accels, mode: str = "000", machine=None, backend: str = "c",
+                           payload: Payload | None = None) -> DynamicsBatch:
+    """inverse_dynamics of each row of poses, rates and accels ((N, 5) each), on the principal
+    branch of `mode`: a DynamicsBatch."""
+    poses, rates, accels = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (poses, rates, accels))
+    if not (poses.shape == rates.shape == accels.shape) or poses.shape[1:] != (5,):
+        raise ValueError(f"poses, rates and accels must be (N, 5) arrays of one N, got {poses.shape}, {rates.shape}, "
+                         f"{accels.shape}")
+    solver = InverseDynamics(machine, backend, payload)
+    results = [solver.solve(p, r, a, mode) for p, r, a in zip(poses, rates, accels)]
+
+    def rows(field):
+        values = [getattr(r, field) for r in results]
+        return np.array([0.0 if v is None else v for v in values] if field == "beta" else values,
+                        dtype=float).reshape(len(results), -1)
+    return DynamicsBatch(np.array([r.status for r in results]), rows("beta").ravel(),
+                         rows("q"), rows("q_dot"), rows("q_ddot"), rows("beta_dot").ravel(), rows("beta_ddot").ravel(),
+                         rows("force"), rows("torque"), rows("motor_speed"), rows("power"))
