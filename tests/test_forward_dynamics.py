@@ -173,7 +173,7 @@ def _drive(plant, plan, duration, dt, substeps=1, hold=True, law="plant"):
 
 def test_rest_to_rest_open_loop_follows_the_plan(plant):
     """Issue 29 item 3 in Python: 50 mm and 0.05 rad from home over 0.5 s, torques held at mid-step,
-    1 ms steps. Measured: TCP 4.1e-7 m (angles 4.0e-6 rad); at 0.5 ms 1.0e-7: the hold's error, O(dt^2)."""
+    1 ms steps. Measured: TCP 3.9e-7 m (angles 3.9e-6 rad); at 0.5 ms a quarter: the hold's error, O(dt^2)."""
     plan = _quintic(STEP, 0.5)
     tcp, angles, trajectory = _drive(plant, plan, 0.5, 1e-3)
     assert tcp < 1e-6, tcp
@@ -190,7 +190,7 @@ def test_rest_to_rest_open_loop_follows_the_plan(plant):
 def test_the_inverse_dynamics_sign_law_drifts_open_loop(plant):
     """With the inverse dynamics' own torques (Coulomb as sign(q_dot)) the plant's regularised
     friction gives away c v_band ln 2 / a of impulse at each start and stop, which open loop
-    nothing takes back: 0.84 mm at the end of the motion (measured). So the consistency check
+    nothing takes back: 0.85 mm at the end of the motion (measured). So the consistency check
     uses the plant's friction law, and an outside check must too (design/dynamic-plant.md)."""
     tcp, _, _ = _drive(plant, _quintic(STEP, 0.5), 0.5, 1e-3, law="sign")
     assert 1e-4 < tcp < 5e-3, tcp

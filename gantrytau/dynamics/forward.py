@@ -38,10 +38,10 @@ The state is (q, q_dot): the encoder readings and their rates. Everything else f
    discontinuous and a fixed-step integrator could not resolve it anyway. Inside the band the
    friction acts as a viscous damper of c_C / V_BAND = 20,000 N s/m (carts) and 12,000 N s/m
    (telescopic links). Against the effective masses (reflected rotors 24 and 10 kg plus the
-   mechanism) that is a time constant of at least 0.9 ms (the largest eigenvalue of
-   (M_q + J_r n^2)^-1 diag(c_C / V_BAND), measured over the workspace, is below 1,100 1/s), so
-   RK4 at 1 ms stays stable (h lambda < 2.78) and with 2 substeps (h lambda < 0.6) resolves the
-   band's transient. A tenth of the band (0.05 mm/s) would need about 20 substeps for the same.
+   mechanism) its rate, the largest eigenvalue of (M_q + J_r n^2)^-1 diag(c_C / V_BAND), is at
+   most 765 1/s over the sampled workspace (friction_stiffness), h lambda = 0.77 at 1 ms: RK4 is
+   stable (< 2.78) with one substep, which leaves 2.6e-9 m on the consistency motion with the band
+   crossed at its start and stop. A tenth of the band would need about ten times the substeps.
    The impulse the band gives away at a start from rest with acceleration a is
    c_C V_BAND ln 2 / a (3.5e-3 N s for a cart at 1 m/s^2), which a velocity loop absorbs but an
    open-loop comparison does not: a torque computed with sign(q_dot) (the inverse dynamics'
@@ -50,6 +50,11 @@ The state is (q, q_dot): the encoder readings and their rates. Everything else f
 5. **Integration.** Fixed-step classical RK4 in (q, q_dot) with `substeps` per step of `dt`; the
    torque is held over each step (zero-order hold at the value torque_function gives for the
    step, as an FMU's doStep holds its inputs), or evaluated at every stage (hold=False).
+   Measured at h = 1 ms by substep halving (the global error is asserted in
+   tests/test_forward_dynamics.py; the local one was measured step by step alike) on a move of 120 mm
+   and 0.1 rad in 0.3 s with actuators to 0.67 m/s): local error of one step 1.1e-10 m in q,
+   6e-8 m/s in q_dot; global error over the move 4.7e-8 m in q, 4.0e-7 m/s in q_dot (1.7e-9 m at
+   0.5 ms: fourth order). With no forces the kinetic energy drifts 8.6e-9 (relative) over 0.5 s.
 """
 from __future__ import annotations
 
