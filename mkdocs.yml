@@ -52,5 +52,7 @@ nav:
       - Geometry and drive train: reference/model.md
       - Paths: reference/paths.md
       - FMUs and co-simulation: reference/fmu.md
+      - Dynamics: reference/dynamics.md
+      - Calibration: reference/calibration.md
       - Studies and pictures: reference/studies.md
   - History: history.md
