@@ -12,7 +12,8 @@ What is timed, per motion (the thread's CPU clock, medians of 21 interleaved rep
                                  curvature and tree_forces kernels;
   CasADi's C at the same solution  CasADi's generated dPhi/dz, curvature and tau_z (Lagrange by AD,
                                  with CasADi's CSE, masses, tube lengths and gravity as inputs as
-                                 ours) around the same LU code;
+                                 ours) around generic dense LU (the library's linear algebra
+                                 before the sparse Phi_dep and Lagrange multipliers);
 and the generated kernels alone beside CasADi's functions alone.
 """
 from __future__ import annotations
@@ -45,7 +46,7 @@ LABELS = {
     "gt_inverse_dynamics": "`gt_inverse_dynamics` (principal IK with the limit checks, then the dynamics)",
     "gt_inverse_dynamics_unlimited": "`gt_inverse_dynamics` without limits (-DGT_HAS_LIMITS=0)",
     "gt_inverse_dynamics_at": "`gt_inverse_dynamics_at` (at the IK's solution)",
-    "casadi_inverse_dynamics_at": "CasADi's C at the IK's solution: dPhi/dz, curvature, tau_z by Lagrange + the same LU",
+    "casadi_inverse_dynamics_at": "CasADi's C at the IK's solution: dPhi/dz, curvature, tau_z by Lagrange + dense LU",
     "gt_ik_dynamics_poses": "`gt_ik` (principal) on the same poses",
     "kernel_tree_forces": "`gt_kernel_tree_forces` (Q_z)",
     "casadi_tau": "CasADi's tau_z (Lagrange's equations by AD)",
@@ -159,7 +160,10 @@ def markdown(results: dict) -> str:
         f"(bench/peers/dynamics_harness.c, the thread's CPU clock), medians of {results['repeats']} interleaved "
         f"repeats, ns per motion; speed-ups taken within each repeat, then their median. The peer: CasADi's "
         f"generated C (with its CSE) of an independent derivation, Lagrange's equations of the bodies' energies by "
-        f"AD (bench/dynamics_reference.py), at the same IK solution and around the same LU code as ours. Before "
+        f"AD (bench/dynamics_reference.py), at the same IK solution, around dense LU with partial pivoting (the 6x6 of "
+        f"Phi_dep for S and z'', the 5x5 of J5x5^T: the library's own linear algebra until it took Phi_dep's sparsity "
+        f"and Lagrange's multipliers, one dense 6x6 solve of dPhi/dpose^T; so the speed-up at the IK's solution is "
+        f"the generated code and that algebra, the kernel rows below the generated code alone). Before "
         f"timing, its forces agreed with `gt_inverse_dynamics_at`'s at every motion to {results['casadi_deviation']:.1e} "
         f"(relative to the largest force; the check's bound {results['tolerance']:g}).",
         "", "| target | measured | met? |", "|---|---:|---|"]

@@ -14,8 +14,9 @@ platform, with mass m, first moment h = R (m c) and inertia I_O about the TCP (p
 T = m/2 |t'|^2 + t' . (w x h) + 1/2 w . R I_O R^T w, V = -g . (m t + h), w from R' R^T.
 
 CasADi generates three functions with its CSE: the constraint Jacobian dPhi/dz (6 x 11), the
-curvature gamma = (d2Phi/dz2 z') z' (6) and tau_z (11). The C harness does the same linear algebra
-around them as the library does around its kernels (bench/peers/dynamics_harness.c).
+curvature gamma = (d2Phi/dz2 z') z' (6) and tau_z (11). The C harness does dense LU around them, the
+linear algebra the library did around its kernels before it took Phi_dep's sparsity and Lagrange's
+multipliers (bench/peers/dynamics_harness.c).
 """
 from __future__ import annotations
 

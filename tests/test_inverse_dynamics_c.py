@@ -297,3 +297,23 @@ def test_clean_under_asan_and_ubsan(tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
     assert "all outputs finite" in result.stdout
     assert "runtime error" not in result.stderr
+
+
+def test_the_sparsity_the_c_solves_by(machine):
+    """runtime/c/gantrytau_dynamics.inc solves Phi_dep by its sparsity: dPhi/dq has non-zeros only
+    at (A, q1), (B, q2), (C, q2), (C, q4), (D, q3), (E, q3), (F, q3), (F, q5) (the topology: which
+    cart and which length each link moves with). Every other entry is zero at any configuration."""
+    allowed = {(0, 0), (1, 1), (2, 1), (2, 3), (3, 2), (4, 2), (5, 2), (5, 4)}
+    rng = np.random.default_rng(29)
+    for _ in range(20):
+        pose = [rng.uniform(0.6, 1.7), rng.uniform(0.7, 0.9), rng.uniform(0.74, 1.1), rng.uniform(-0.5, 0.5),
+                rng.uniform(-0.5, 0.5)]
+        trig = trig_pose(pose, rng.uniform(-0.5, 0.5))
+        q = rng.uniform(0.2, 2.0, 5).tolist()
+        dphi_dq = np.array(machine.kernels.constraints_dq(trig, q).dphi_dq).reshape(6, 5)
+        for i in range(6):
+            for j in range(5):
+                if (i, j) not in allowed:
+                    assert dphi_dq[i, j] == 0.0, (i, j)
+                else:
+                    assert dphi_dq[i, j] != 0.0, (i, j)

@@ -6,9 +6,10 @@
  * passed as arguments.
  *
  * The CasADi peer at an IK solution (z from gt_ik, as gt_inverse_dynamics_at has it): its
- * generated dPhi/dz, curvature and tau_z, around them the same linear algebra as the library's
- * (the 6x6 LU with partial pivoting for S and z'', the 5x5 of J5x5^T), so that the difference is
- * the generated code. First every motion's CasADi forces are checked against
+ * generated dPhi/dz, curvature and tau_z, around them dense LU with partial pivoting (the 6x6
+ * for S and z'', the 5x5 of J5x5^T): the library's linear algebra before it took Phi_dep's
+ * sparsity and Lagrange's multipliers (runtime/c/gantrytau_dynamics.inc), so the difference is
+ * the generated code and that algebra; the kernels are also timed alone. First every motion's CasADi forces are checked against
  * gt_inverse_dynamics_at's to 1e-9 relative (the run stops, naming the motion, if not); then
  * each of REPEATS repeats runs every entry once over all motions, in turn, timed with the
  * thread's CPU clock. Prints JSON: per entry its ns per motion in each repeat.
@@ -65,8 +66,8 @@ static double cpu_ns(void)
 
 /* ---------------------------------------------------------------- CasADi's peer */
 
-/* runtime/c/gantrytau_dynamics.inc's gt_lu_factor and gt_lu_solve, copied (GT_SINGULAR_DETERMINANT from
- * the dynamics kernels' header) */
+/* runtime/c/gantrytau_dynamics.inc's gt_lu_factor and gt_lu_solve as they were, copied
+ * (GT_SINGULAR_DETERMINANT from the dynamics kernels' header) */
 static inline int lu_factor(double *a, int n, int perm[6], double inverse[6])
 {
     int i, j, k;
