@@ -66,10 +66,13 @@ def test_a_path_beyond_a_motors_peak_torque_is_refused():
 
 
 def test_the_shipped_paths_keep_within_the_motors():
-    for name in ("short_path", "long_path"):
-        report = plan_and_check(name, dt=0.05).report
+    for name, dt in (("short_path", 0.05), ("long_path", 0.05), ("fast_path", 0.002)):
+        report = plan_and_check(name, dt=dt).report
         assert report.ok and len(report.peak_torques) == 5
         assert all(p < limit for p, limit in zip(report.peak_torques, report.torque_limits))
+        if name == "fast_path":  # real accelerations: a third of the carts' peak torque, at 0.48 m/s
+            assert max(report.peak_torques[:3]) > 0.25 * report.torque_limits[0]
+            assert max(report.peak_speeds) > 0.45
 
 
 def test_dynamics_of_a_path_on_the_command_line(tmp_path):

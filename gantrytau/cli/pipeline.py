@@ -122,14 +122,19 @@ def register_fmu(sub) -> None:
     fmu.set_defaults(run=cmd_fmu)
 
 
+SEED_PATHS = ("long_path.toml", "short_path.toml")
+
+
 def cmd_init(args) -> int:
     """Editable copies of the shipped geometry, drive train and paths: a machine of one's own
     starts from them (`gantrytau generate --geometry DIR/geometry.toml --out DIR/machine`)."""
     folder = Path(args.folder)
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"{folder}: not a folder")
+    # the seed's two paths, where a machine of one's own starts (fast_path, for the dynamics, is
+    # there by name: `gantrytau plan fast_path`)
     copies = {"geometry.toml": DEFAULT_GEOMETRY_FILE, "drive_train.toml": DEFAULT_DRIVE_TRAIN_FILE,
-              **{p.name: p for p in sorted(PATHS.glob("*.toml"))}}
+              **{p.name: p for p in sorted(PATHS.glob("*.toml")) if p.name in SEED_PATHS}}
     there = sorted(name for name in copies if (folder / name).exists())
     if there and not args.force:
         raise UsageError(f"{folder}: {', '.join(there)} {'is' if len(there) == 1 else 'are'} there already; "
