@@ -316,6 +316,28 @@ FUNCTIONS = {
                  "gt_inverse_dynamics' order) at an IK solution of pose5, force = Y inertial: linear in the "
                  "masses, for their identification. Statuses and the other arguments as "
                  "gt_inverse_dynamics_at's; zeroed on failure."),
+        Function("gt_forward_dynamics", "gt_status",
+                 (Param("guess6", "double", (6,), const=True), Param("q", "double", (5,), const=True),
+                  Param("q_dot", "double", (5,), const=True), Param("tau", "double", (5,), const=True),
+                  Param("inertial", "double", (21,), const=True), Param("tubes", "double", (4,), const=True),
+                  Param("gravity", "double", (3,), const=True), Param("rotor_inertia", "double", (5,), const=True),
+                  Param("viscous", "double", (5,), const=True), Param("coulomb", "double", (5,), const=True),
+                  Param("v_band", "double"), Param("gain", "double", (5,), const=True),
+                  Param("pose6", "double", (6,)), Param("q_ddot", "double", (5,)), Param("m_q", "double", (25,)),
+                  Param("b_q", "double", (5,))),
+                 "Forward dynamics in actuator space with the drive (docs/model.md#dynamics; "
+                 "gantrytau/dynamics/forward.py): pose6 by gt_fk from guess6 (NULL: the home pose; its status "
+                 "when FK fails), its angles continuous with the guess's; x_dot = J5x5^-1 q_dot (GT_SINGULAR "
+                 "where gt_jacobians is); f = A x_ddot + c and q_ddot = J5x5 x_ddot + a0 from six "
+                 "gt_inverse_dynamics_at calls (c, a0 at x_ddot = 0; A's columns at zero rates and gravity); "
+                 "M_q = A J5x5^-1 (kg), b_q = c - M_q a0 (N); then the drive's law (M_q + diag(rotor_inertia "
+                 "gain^2)) q_ddot = gain tau - viscous q_dot - coulomb tanh(q_dot / v_band) - b_q. q (m), q_dot "
+                 "(m/s, |.| <= GT_MAX_RATE), tau (N m at the motors), inertial, tubes, gravity as "
+                 "gt_inverse_dynamics'; the drive per actuator: rotor_inertia (kg m^2), viscous (N s/m), "
+                 "coulomb (N), all >= 0, gain n = 2 pi belt_ratio / lead (rad/m, > 0), v_band (m/s, > 0), all "
+                 "at most GT_MAX_INERTIAL (else GT_INVALID_INPUT, as |tau| beyond it). Out: pose6, q_ddot "
+                 "(m/s^2), and M_q (5x5 row-major, the mechanism's, without the rotors) and b_q, which may be "
+                 "NULL. On failure every output is zeroed."),
         Function("gt_geometry_hash", "const char *", (),
                  "GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use."),
         Function("gt_status_name", "const char *", (Param("status", "gt_status"),), "The status's name, e.g. \"ok\"."),

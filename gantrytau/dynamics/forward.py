@@ -119,16 +119,28 @@ class ForwardDynamics:
     """The forward dynamics of one machine in actuator space, with its drive train.
 
     gravity overrides the mass model's (e.g. (0, 0, 0)); friction=False drops the drive's viscous and
-    Coulomb terms, rotors=False its rotor inertias (the mechanism alone)."""
+    Coulomb terms, rotors=False its rotor inertias (the mechanism alone).
+
+    backend "c": the plant's right-hand side (q_ddot, and simulate) is the C library's
+    gt_forward_dynamics (runtime/c/gantrytau_forward_dynamics.inc: the same steps in one call), and
+    the mechanism's terms (mechanism, accelerations, ...) are assembled here over its
+    gt_inverse_dynamics_at; backend "python": all of it here over the Python twin. forward="python"
+    with backend "c" assembles the right-hand side here too (over the C inverse dynamics), the
+    route the C is tested against."""
 
     def __init__(self, machine=None, backend: str = "c", payload: Payload | None = None, *, gravity=None,
-                 friction: bool = True, rotors: bool = True, v_band: float = V_BAND):
+                 friction: bool = True, rotors: bool = True, v_band: float = V_BAND, forward: str | None = None):
+        forward = backend if forward is None else forward
+        if forward not in ("c", "python") or (forward == "c" and backend != "c"):
+            raise ValueError(f"forward is 'c' (with backend 'c') or 'python', not {forward!r}")
+        self.forward = forward
         self.inverse = InverseDynamics(machine, backend, payload)
         self.kinematics = self.inverse.kinematics
         self.gravity = list(self.inverse.gravity if gravity is None else map(float, gravity))
         drive = self.inverse.drive
         self.n = np.asarray(self.inverse.gain, float)
-        self.rotor = np.asarray(drive.rotor_inertia, float) * self.n ** 2 if rotors else np.zeros(5)   # kg
+        self.rotor_inertia = np.asarray(drive.rotor_inertia, float) if rotors else np.zeros(5)          # kg m^2
+        self.rotor = self.rotor_inertia * self.n ** 2                                                   # kg
         self.viscous = np.asarray(drive.viscous, float) if friction else np.zeros(5)                   # N s/m
         self.coulomb = np.asarray(drive.coulomb, float) if friction else np.zeros(5)                   # N
         self.peak_torque = np.asarray(drive.peak_torque, float)
@@ -213,10 +225,29 @@ class ForwardDynamics:
         return (np.asarray(force, float) + self.rotor * np.asarray(q_ddot, float) + self.friction(q_dot)) / self.n
 
     def q_ddot(self, q, q_dot, tau, guess6=None) -> np.ndarray:
-        """The plant's right-hand side: (M_q + J_r n^2) q_ddot = n tau - friction - b_q."""
+        """The plant's right-hand side: (M_q + J_r n^2) q_ddot = n tau - friction - b_q (in C with
+        forward "c": gt_forward_dynamics, the pose by FK from the same guess)."""
+        if self.forward == "c":
+            return self._q_ddot_c(q, q_dot, tau, guess6)
         m = self.mechanism(q, q_dot, guess6)
         rhs = self.n * np.asarray(tau, float) - self.friction(q_dot) - m.b_q
         return np.linalg.solve(m.m_q + np.diag(self.rotor), rhs)
+
+    def _q_ddot_c(self, q, q_dot, tau, guess6=None) -> np.ndarray:
+        pose6, q_ddot, _, _ = self.terms_c(q, q_dot, tau, self._guess if guess6 is None else guess6)
+        self._guess = pose6
+        return q_ddot
+
+    def terms_c(self, q, q_dot, tau, guess6=None):
+        """gt_forward_dynamics' outputs: (pose6, q_ddot, M_q, b_q) (numpy), PlantStopped on a status."""
+        inv = self.inverse
+        status, pose6, q_ddot, m_q, b_q = inv.c.forward_dynamics(
+            None if guess6 is None else list(map(float, guess6)), list(map(float, q)), list(map(float, q_dot)),
+            list(map(float, tau)), inv.inertial, inv.tubes, self.gravity, self.rotor_inertia.tolist(),
+            self.viscous.tolist(), self.coulomb.tolist(), self.v_band, self.n.tolist())
+        if status != 0:
+            raise PlantStopped(STATUS_NAMES[status], q)
+        return np.array(pose6), np.array(q_ddot), m_q, np.array(b_q)
 
     def kinetic_energy(self, q, q_dot, guess6=None) -> float:
         """J: 1/2 q_dot^T (M_q + J_r n^2) q_dot (the rotors' with rotors=True)."""

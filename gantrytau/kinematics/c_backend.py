@@ -265,6 +265,20 @@ class CLibrary:
                                                                _doubles(tubes, 4), _doubles(gravity, 3), regressor)
         return status, np.array(regressor[:]).reshape(5, 21)
 
+    def forward_dynamics(self, guess6, q, q_dot, tau, inertial, tubes, gravity, rotor_inertia, viscous, coulomb,
+                         v_band, gain):
+        """gt_forward_dynamics: (status, pose6, q_ddot, M_q (5 x 5 numpy), b_q) of the state (q, q_dot)
+        under the motor torques tau, the pose by FK from guess6 (None: the home pose)."""
+        pose6, q_ddot, m_q, b_q = (ctypes.c_double * 6)(), (ctypes.c_double * 5)(), (ctypes.c_double * 25)(), \
+            (ctypes.c_double * 5)()
+        guess = None if guess6 is None else _doubles(guess6, 6)
+        status = self.library.gt_forward_dynamics(guess, _doubles(q, 5), _doubles(q_dot, 5), _doubles(tau, 5),
+                                                  _doubles(inertial, 21), _doubles(tubes, 4), _doubles(gravity, 3),
+                                                  _doubles(rotor_inertia, 5), _doubles(viscous, 5),
+                                                  _doubles(coulomb, 5), float(v_band), _doubles(gain, 5), pose6,
+                                                  q_ddot, m_q, b_q)
+        return status, list(pose6), list(q_ddot), np.array(m_q[:]).reshape(5, 5), list(b_q)
+
     def constraints(self, pose6, q):
         phi, dpose, dq = (ctypes.c_double * 6)(), (ctypes.c_double * 36)(), (ctypes.c_double * 30)()
         status = self.library.gt_constraints(_doubles(pose6, 6), _doubles(q, 5), phi, dpose, dq)
@@ -429,8 +443,13 @@ def fk(q, guess6=None):
     return default().fk(q, guess6)
 
 
+def forward_dynamics(guess6, q, q_dot, tau, inertial, tubes, gravity, rotor_inertia, viscous, coulomb, v_band, gain):
+    return default().forward_dynamics(guess6, q, q_dot, tau, inertial, tubes, gravity, rotor_inertia, viscous,
+                                      coulomb, v_band, gain)
+
+
 __all__ = ["beta_roots", "ik_all", "ik", "ik_track", "jacobians", "link_velocities", "constraints", "fk",
-           "inverse_dynamics", "inverse_dynamics_at", "build_library", "CLibrary"]
+           "inverse_dynamics", "inverse_dynamics_at", "forward_dynamics", "build_library", "CLibrary"]
 
 
 # ---------------------------------------------------------------- batches (numpy arrays in and out)

@@ -48,7 +48,7 @@ FOLDER_LAYOUT = {"geometry": "geometry.toml", "drive_train": "drive_train.toml",
 RUNTIME_SOURCES = ("gantrytau.c", "gantrytau_path.c", "gantrytau_batch.c")
 RUNTIME_INCLUDES = ("gantrytau_internal.h", "gantrytau_roots.inc", "gantrytau_arm3.inc", "gantrytau_limits.inc",
                     "gantrytau_actuators.inc", "gantrytau_ik.inc", "gantrytau_jacobians.inc", "gantrytau_fk.inc",
-                    "gantrytau_dynamics.inc", "gantrytau_threads.inc")
+                    "gantrytau_dynamics.inc", "gantrytau_forward_dynamics.inc", "gantrytau_threads.inc")
 PUBLIC_HEADERS = ("gantrytau.h", "gantrytau_path.h", "gantrytau_batch.h")
 KERNELS_HEADER = "gantrytau_kernels.h"
 DYNAMICS_KERNELS_HEADER = "gantrytau_dynamics_kernels.h"  # the inverse dynamics' (gantrytau_dynamics.inc)

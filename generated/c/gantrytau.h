@@ -218,6 +218,22 @@ gt_status gt_inverse_dynamics_at(const double pose5[5], const gt_solution *solut
  */
 gt_status gt_inverse_dynamics_regressor_at(const double pose5[5], const gt_solution *solution, const double rates5[5], const double accels5[5], const double tubes[4], const double gravity[3], double regressor[105]);
 
+/*
+ * Forward dynamics in actuator space with the drive (docs/model.md#dynamics;
+ * gantrytau/dynamics/forward.py): pose6 by gt_fk from guess6 (NULL: the home pose; its status when
+ * FK fails), its angles continuous with the guess's; x_dot = J5x5^-1 q_dot (GT_SINGULAR where
+ * gt_jacobians is); f = A x_ddot + c and q_ddot = J5x5 x_ddot + a0 from six gt_inverse_dynamics_at
+ * calls (c, a0 at x_ddot = 0; A's columns at zero rates and gravity); M_q = A J5x5^-1 (kg), b_q =
+ * c - M_q a0 (N); then the drive's law (M_q + diag(rotor_inertia gain^2)) q_ddot = gain tau -
+ * viscous q_dot - coulomb tanh(q_dot / v_band) - b_q. q (m), q_dot (m/s, |.| <= GT_MAX_RATE), tau
+ * (N m at the motors), inertial, tubes, gravity as gt_inverse_dynamics'; the drive per actuator:
+ * rotor_inertia (kg m^2), viscous (N s/m), coulomb (N), all >= 0, gain n = 2 pi belt_ratio / lead
+ * (rad/m, > 0), v_band (m/s, > 0), all at most GT_MAX_INERTIAL (else GT_INVALID_INPUT, as |tau|
+ * beyond it). Out: pose6, q_ddot (m/s^2), and M_q (5x5 row-major, the mechanism's, without the
+ * rotors) and b_q, which may be NULL. On failure every output is zeroed.
+ */
+gt_status gt_forward_dynamics(const double guess6[6], const double q[5], const double q_dot[5], const double tau[5], const double inertial[21], const double tubes[4], const double gravity[3], const double rotor_inertia[5], const double viscous[5], const double coulomb[5], double v_band, const double gain[5], double pose6[6], double q_ddot[5], double m_q[25], double b_q[5]);
+
 /* GT_GEOMETRY_HASH: the hash of the geometry compiled in, to check it against the one in use. */
 const char *gt_geometry_hash(void);
 

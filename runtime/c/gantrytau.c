@@ -23,6 +23,7 @@
 #include "gantrytau_jacobians.inc"
 #include "gantrytau_fk.inc"
 #include "gantrytau_dynamics.inc"
+#include "gantrytau_forward_dynamics.inc"
 
 const char *gt_geometry_hash(void) { return GT_GEOMETRY_HASH; }
 
