@@ -23,7 +23,7 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/gantrytau demo
 
-## the controller and plant FMUs, FMI 2.0 and 3.0: build/fmu/GantryTau{Controller,Plant}-fmi{2,3}.fmu, and build/fmu/GantryTau.ssp
+## the controller, plant and dynamic plant FMUs, FMI 2.0 and 3.0: build/fmu/GantryTau{Controller,Plant,DynamicPlant}-fmi{2,3}.fmu, and build/fmu/GantryTau.ssp
 fmu: $(STAMP)
 	$(BIN)/python -m gantrytau.fmu
 

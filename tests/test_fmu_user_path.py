@@ -33,7 +33,8 @@ def built(tmp_path_factory):
 def test_fmu_json_says_what_it_wrote(built):
     summary = FMU_JSON
     assert (summary["out"], summary["path"]) == (str(built), "my_long") and 99.0 < summary["total_time_s"] < 99.2
-    names = [f"GantryTau{m}-fmi{v}.fmu" for m in ("Controller", "Plant") for v in (2, 3)] + ["GantryTau.ssp"]
+    names = [f"GantryTau{m}-fmi{v}.fmu" for m in ("Controller", "Plant", "DynamicPlant") for v in (2, 3)] + [
+        "GantryTau.ssp"]
     assert sorted(Path(f).name for f in summary["wrote"]) == sorted(names)
     assert all(Path(f).parent == built for f in summary["wrote"])
 
@@ -73,6 +74,7 @@ def test_a_user_path_for_another_geometry_file(tmp_path):
     assert main(["fmu", "--path", str(program), "--geometry", str(geometry), "--out", str(tmp_path / "out")]) == 0
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
         "GantryTau.ssp", "GantryTauController-fmi2.fmu", "GantryTauController-fmi3.fmu",
+        "GantryTauDynamicPlant-fmi2.fmu", "GantryTauDynamicPlant-fmi3.fmu",
         "GantryTauPlant-fmi2.fmu", "GantryTauPlant-fmi3.fmu"]
 
 

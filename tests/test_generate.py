@@ -152,6 +152,23 @@ def test_the_folder_holds_four_fmus_that_start_at_its_home_pose(machine):
             assert [starts[f"{start}[{i}]"] for i in range(1, 6)] == list(home), (model, fmi)
 
 
+def test_the_folder_holds_the_dynamic_plant_built_for_its_geometry(machine):
+    """The dynamic plant's two FMUs (issue 29) beside the four: q_start at this geometry's home IK,
+    and its mechanism is this geometry's (FK of q_start, the tcp output, is the home pose)."""
+    from fmpy import read_model_description, simulate_fmu
+
+    from gantrytau.kinematics.api import Kinematics
+
+    home = Kinematics("python", machine=machine["out"]).ik(HOME).solutions[0].q
+    for fmi in (2, 3):
+        fmu = machine["out"] / "fmu" / f"GantryTauDynamicPlant-fmi{fmi}.fmu"
+        starts = {v.name: float(v.start) for v in read_model_description(str(fmu)).modelVariables
+                  if v.name.startswith("q_start")}
+        assert [starts[f"q_start[{i}]"] for i in range(1, 6)] == list(home), fmi
+        result = simulate_fmu(str(fmu), stop_time=0.002, step_size=0.001, output=[f"tcp[{i}]" for i in (1, 2, 3)])
+        assert max(abs(result[f"tcp[{i + 1}]"][0] - HOME[i]) for i in range(3)) < 1e-9
+
+
 def test_a_cosimulation_of_the_folder_starts_at_its_home_pose_and_follows_the_path(machine):
     from gantrytau.fmu.master import cosimulate
 

@@ -35,6 +35,7 @@ from gantrytau.fmu.build import build_all, fmi_headers, fmu_path, models, render
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = {model.name: model for model in models(default_machine())}
 ALL = [(name, fmi) for name in MODELS for fmi in (2, 3)]
+STOPS_CLEANLY = {"GantryTauDynamicPlant"}  # doStep may return Discard (design/dynamic-plant.md)
 
 
 def ranged(model_name):
@@ -116,7 +117,10 @@ class Instance:
             function(*args)
             return True
         except FMICallException as error:
-            assert error.status >= 3
+            # Discard (2) only from the model that stops cleanly where the motion leaves the
+            # reachable set (the dynamic plant), the state of the last good step kept
+            self.discarded = error.status == 2
+            assert error.status >= 3 or (self.discarded and self.model in STOPS_CLEANLY), error
             assert len(self.messages) > before, f"{error} without a log message"
             return False
 
@@ -421,8 +425,11 @@ def test_after_initialization_and_a_few_steps_every_output_is_finite(hostile_fmu
             for v in data.draw(st.lists(st.sampled_from(inputs), max_size=3), label="inputs changed"):
                 value = data.draw(_values(v), label=v.name)
                 assert instance.set(v.name, value) == acceptable(v, value), (v.name, value)
-            assert instance.step(data.draw(st.sampled_from([1e-3, 1e-4, 1e-2, 0.1]), label="step")), \
-                instance.last_error()
+            made = instance.step(data.draw(st.sampled_from([1e-3, 1e-4, 1e-2, 0.1]), label="step"))
+            if not made and getattr(instance, "discarded", False):   # stopped cleanly: outputs still finite
+                assert _finite(instance.reals())
+                return
+            assert made, instance.last_error()
             reals = instance.reals()
             assert _finite(reals), {name: x for name, x in reals.items() if not math.isfinite(x)}
     finally:

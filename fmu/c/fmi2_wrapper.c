@@ -282,6 +282,17 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
+#ifdef FMU_MODEL_TERMINATES
+    fmu_instance *m = core_of(c);
+    if (s == fmi2Terminated && m != NULL) {
+        if (value == NULL) {
+            fmu_log(m, FMU_ERROR, "fmi2GetBooleanStatus: null value pointer");
+            return fmi2Error;
+        }
+        *value = m->model.terminate_simulation ? fmi2True : fmi2False;
+        return fmi2OK;
+    }
+#endif
     (void)s;
     (void)value;
     return unsupported(c, "fmi2GetBooleanStatus");

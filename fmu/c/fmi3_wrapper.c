@@ -130,6 +130,9 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     status = fmu_do_step(m, currentCommunicationPoint, communicationStepSize);
     if (eventHandlingNeeded != NULL) *eventHandlingNeeded = fmi3False;
     if (terminateSimulation != NULL) *terminateSimulation = fmi3False;
+#ifdef FMU_MODEL_TERMINATES
+    if (terminateSimulation != NULL && m->model.terminate_simulation) *terminateSimulation = fmi3True;
+#endif
     if (earlyReturn != NULL) *earlyReturn = fmi3False;
     if (lastSuccessfulTime != NULL) *lastSuccessfulTime = m->time;
     return (fmi3Status)status;

@@ -191,6 +191,7 @@ fmu_status fmu_do_step(fmu_instance *instance, double time, double step)
         instance->phase = FMU_FAILED;
         return status;
     }
+    if (status == FMU_DISCARD) return status; /* the step was not made: time stays at the last good point */
     instance->time = time + step;
     return status;
 }

@@ -41,7 +41,8 @@ def cmd_regenerate(args) -> int:
 
 
 def cmd_fmu(args) -> int:
-    """`gantrytau fmu --path FILE [--geometry FILE] --out DIR`: the four FMUs and the SSP with a
+    """`gantrytau fmu --path FILE [--geometry FILE] --out DIR`: the four FMUs (and the dynamic
+    plant's two, where the machine has a mass model) and the SSP with a
     user's path program, which the controller runs by default and whose length is their default
     experiment; --geometry builds them for that geometry (through a machine folder made for it)."""
     from gantrytau.fmu.build import build_all, user_path
@@ -117,7 +118,7 @@ def register_fmu(sub) -> None:
                      help="path program (a file, or a shipped one by name); its file's stem names it")
     fmu.add_argument("--geometry", metavar="FILE", type=geometry_argument,
                      help="build for this geometry (default: the machine's)")
-    fmu.add_argument("--out", required=True, metavar="DIR", help="the folder for the four FMUs and GantryTau.ssp")
+    fmu.add_argument("--out", required=True, metavar="DIR", help="the folder for the FMUs and GantryTau.ssp")
     fmu.add_argument("--json", action="store_true", help="print the files written as JSON")
     fmu.set_defaults(run=cmd_fmu)
 

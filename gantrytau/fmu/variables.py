@@ -63,9 +63,15 @@ class Model:
     c_source: str        # fmu/c/<this>.c, the model's step
     state_header: str    # fmu/c/<this>.h, its model_state
     default_stop_time: float
+    # values built into the binary (the dynamic plant's masses and drive): name -> numbers, written
+    # by fmu/build.py as <c_source>_data.h; none for the other models
+    constants: tuple[tuple[str, tuple[float, ...]], ...] = ()
 
 
 UNITS = ("1/s", "m", "m/s", "rad", "rad/s", "s")
+# units only the dynamic plant uses: its model description defines them after UNITS (the other
+# models' descriptions stay as they were)
+EXTRA_UNITS = ("N.m", "N.m.s/rad", "N.m/rad")
 
 
 def _each(value, count):
@@ -184,3 +190,97 @@ def plant_model(drive: DriveTrain, home: tuple[float, ...], stop_time: float = S
     ]
     return Model("GantryTauPlant", "Gantry-Tau plant: five servo axes (first-order velocity loop, speed limit, belt, "
                  "ball screw) and forward kinematics as the laser tracker", tuple(variables), "plant", "plant", stop_time)
+
+
+# ---------------------------------------------------------------- the dynamic plant (issue 29)
+
+KP_W_RANGE = (0.0, 1e3)                   # N m s/rad
+KI_W_RANGE = (0.0, 1e6)                   # N m/rad
+T_CURRENT_RANGE = (0.0, 1.0)              # s
+TAU_FF_RANGE = (-1e4, 1e4)                # N m (the drive saturates it at peak_torque)
+SATURATED = 9                             # the dynamic plant's status while a drive is saturated: the FMU's
+                                          # own code, after the gt_status codes 0..8
+V_BAND = 5e-4                             # m/s: the Coulomb friction's band, tanh(q_dot / V_BAND) (forward.py)
+INTEGRAL_TIME_FACTOR = 10.0               # the default Ki_w = Kp_w / (10 T_v)
+
+
+def _check_saturated_code():
+    from gantrytau.core.abi import STATUS
+    if SATURATED in STATUS.values():
+        raise ValueError(f"the dynamic plant's saturation code {SATURATED} is now a gt_status: choose another")
+
+
+def dynamic_plant_values(machine, home):
+    """What the dynamic plant builds in from the machine (its mass model and drive train) and its
+    default gains: the velocity loop of each axis tuned to the drive train's velocity-loop time
+    constant T_v on the reflected inertia at the home pose, Kp_w = (J_r + M_q,ii / n^2) / T_v, and
+    Ki_w = Kp_w / (10 T_v). None when the machine has no mass model or drive dynamics."""
+    import numpy as np
+    from gantrytau.dynamics.forward import ForwardDynamics
+    from gantrytau.dynamics.inverse import MassModelMissing
+
+    try:
+        plant = ForwardDynamics(machine, backend="python")
+    except MassModelMissing:
+        return None
+    inverse = plant.inverse
+    home_pose = [float(v) for v in machine.geometry.home_pose]
+    solved = inverse.solve(home_pose, np.zeros(5), np.zeros(5))
+    m_q = plant.mechanism(solved.q, np.zeros(5), [*home_pose[:4], solved.beta, home_pose[4]]).m_q
+    n = plant.n
+    t_v = machine.drive_train.velocity_loop_time_constant
+    kp = (plant.rotor_inertia + np.diag(m_q) / n ** 2) / t_v
+    constants = (("INERTIAL", tuple(map(float, inverse.inertial))), ("TUBES", tuple(map(float, inverse.tubes))),
+                 ("GRAVITY", tuple(map(float, plant.gravity))), ("ROTOR_INERTIA", tuple(map(float, plant.rotor_inertia))),
+                 ("VISCOUS", tuple(map(float, plant.viscous))), ("COULOMB", tuple(map(float, plant.coulomb))),
+                 ("GAIN", tuple(map(float, n))), ("PEAK_TORQUE", tuple(map(float, plant.peak_torque))),
+                 ("V_BAND", (V_BAND,)))
+    return constants, tuple(float(k) for k in kp), tuple(float(k / (INTEGRAL_TIME_FACTOR * t_v)) for k in kp)
+
+
+def dynamic_plant_model(machine, home: tuple[float, ...], stop_time: float = SHORT_PATH_TIME) -> Model | None:
+    """The dynamic plant of a machine (issue 29, items 1 and 2), None without a mass model."""
+    _check_saturated_code()
+    values = dynamic_plant_values(machine, home)
+    if values is None:
+        return None
+    constants, kp, ki = values
+    peak = dict(constants)["PEAK_TORQUE"]
+    all_tau = lambda i: (_element("tau_ff", i), _element("w_cmd", i), _element("Kp_w", i))
+    variables = [
+        TIME,
+        *_vector("Kp_w", 5, "Real", "parameter", "fixed", "velocity loop's proportional gain on the motor speed, drive",
+                 "N.m.s/rad", list(kp), KP_W_RANGE),
+        *_vector("Ki_w", 5, "Real", "parameter", "fixed", "velocity loop's integral gain, drive", "N.m/rad", list(ki),
+                 KI_W_RANGE),
+        Variable("T_current", "Real", "parameter", "fixed",
+                 "current loop's time constant (first order); 0: an ideal current loop", 0.0, "s", *T_CURRENT_RANGE),
+        *_vector("q_start", 5, "Real", "parameter", "fixed", "actuator position at the start (at rest)", "m",
+                 list(home), ACTUATOR_RANGE),
+        *_vector("w_cmd", 5, "Real", "input", "continuous", "motor speed command, drive", "rad/s", 0.0, W_CMD_RANGE),
+        *_vector("tau_ff", 5, "Real", "input", "continuous",
+                 "motor torque feed-forward, added to the velocity loop's output, drive", "N.m", 0.0, TAU_FF_RANGE),
+        *_vector("q", 5, "Real", "output", "continuous", "actuator position", "m",
+                 depends=lambda i: (_element("q_start", i),)),
+        *_vector("q_dot", 5, "Real", "output", "continuous", "actuator speed", "m/s"),
+        *_vector("tau", 5, "Real", "output", "continuous",
+                 f"motor torque applied (saturated at peak_torque {', '.join(map(str, peak))} N m), drive", "N.m",
+                 depends=all_tau),
+        *_vector("tcp", 6, "Real", "output", "continuous",
+                 "tool pose by forward kinematics (X, Y, Z, alpha, beta, gamma), component",
+                 ["m", "m", "m", "rad", "rad", "rad"], depends=lambda i: ALL_Q_START),
+        *_vector("saturated", 5, "Boolean", "output", "discrete", "the torque command is at peak_torque, drive", None,
+                 depends=all_tau),
+        Variable("status", "Integer", "output", "discrete",
+                 "0 ok; 3 singular, 5 not_converged: the motion left the reachable set and the FMU stopped (doStep "
+                 f"Discard, the state of the last good step kept); 7 joint_limit, 8 collision while past a limit; "
+                 f"{SATURATED} saturated while a drive's torque command is past peak_torque",
+                 initial_dependencies=ALL_Q_START + tuple(_element("tau_ff", i) for i in range(5))
+                 + tuple(_element("w_cmd", i) for i in range(5)) + tuple(_element("Kp_w", i) for i in range(5))),
+    ]
+    return Model("GantryTauDynamicPlant",
+                 "Gantry-Tau dynamic plant: the mechanism's dynamics in actuator space (mass matrix, bias and gravity "
+                 "from the generated kernels) with five servo drives (PI velocity loop on the motor speed, torque "
+                 "saturation at peak_torque, first-order current loop, rotor inertia, viscous friction and Coulomb "
+                 f"friction as coulomb tanh(q_dot / {V_BAND} m/s)), RK4 inside doStep, the pose by warm forward "
+                 "kinematics", tuple(variables), "dynamic_plant", "dynamic_plant", stop_time, constants)

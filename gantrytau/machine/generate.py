@@ -15,6 +15,7 @@ From a geometry file it derives and writes, all or nothing:
                                                     rules, a CMake package and a pkg-config file
     lib/libgantrytau.so                             the library, compiled for this platform
     fmu/GantryTau{Controller,Plant}-fmi{2,3}.fmu    the four FMUs, for this geometry
+    fmu/GantryTauDynamicPlant-fmi{2,3}.fmu          the dynamic plant, where the geometry has a mass model
     manifest.json                                   geometry hash, op counts, toolchain, and a
                                                     hash of every file above
 
@@ -94,7 +95,8 @@ def _compile_library(folder: Path) -> None:
 
 
 def _build_fmus(folder: Path) -> None:
-    """The controller and plant, FMI 2 and 3, from the folder's own sources and geometry."""
+    """The controller and plant (and the dynamic plant, with a mass model), FMI 2 and 3, from the
+    folder's own sources and geometry."""
     from gantrytau.fmu.build import build_all
 
     machine = folder_machine(folder, f"the machine folder being written ({folder})")
@@ -105,7 +107,7 @@ def generate_machine(geometry_file: str | Path, out: str | Path,
                      drive_train_file: str | Path = DEFAULT_DRIVE_TRAIN_FILE, fmus: bool = True,
                      progress: Callable[[str], None] | None = None) -> dict:
     """Write the machine folder `out` for geometry_file; returns its manifest. fmus=False leaves
-    out the four FMUs (two thirds of the time; a design sweep needs only the kinematics).
+    out the FMUs (the four, and the dynamic plant's two where the machine has a mass model; two thirds of the time; a design sweep needs only the kinematics).
     progress (if given) is told each step as it starts: the run takes a minute."""
     say = progress or (lambda step: None)
     out, drive_train_file = Path(out), resources.file_or_shipped(drive_train_file, SHIPPED_DRIVE_TRAINS)
@@ -122,7 +124,7 @@ def generate_machine(geometry_file: str | Path, out: str | Path,
         say("compiling the library")
         _compile_library(staging)
         if fmus:
-            say("building the four FMUs")
+            say("building the FMUs")
             _build_fmus(staging)
         fmt = folder_format(folder_machine(staging, f"the machine folder being written ({staging})").kernels)
         manifest = {"format": fmt, "geometry_file": geometry.source_file,
