@@ -44,7 +44,7 @@ install(TARGETS gantrytau_default LIBRARY DESTINATION gantrytau/prebuilt)
 
 set(FMU_DIR ${CMAKE_CURRENT_BINARY_DIR}/fmu)
 set(FMU_NAMES GantryTauController-fmi2.fmu GantryTauController-fmi3.fmu GantryTauPlant-fmi2.fmu
-              GantryTauPlant-fmi3.fmu)
+              GantryTauPlant-fmi3.fmu GantryTauDynamicPlant-fmi2.fmu GantryTauDynamicPlant-fmi3.fmu)
 list(TRANSFORM FMU_NAMES PREPEND ${FMU_DIR}/ OUTPUT_VARIABLE FMU_FILES)
 file(GLOB_RECURSE FMU_INPUTS CONFIGURE_DEPENDS gantrytau/*.py fmu/c/*.c fmu/c/*.h templates/fmu/*.jinja paths/*.toml
      geometry/*.toml generated/geometry.toml)

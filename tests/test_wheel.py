@@ -22,7 +22,7 @@ RESOURCES = {  # folder in the repository -> where the wheel holds it
     "templates": "gantrytau/resources/templates", "runtime": "gantrytau/resources/runtime",
     "generated": "gantrytau/resources/generated", "fmu": "gantrytau/resources/fmu", "gantrytau": "gantrytau",
 }
-FMUS = [f"gantrytau/prebuilt/fmu/GantryTau{model}-fmi{fmi}.fmu" for model in ("Controller", "Plant") for fmi in (2, 3)]
+FMUS = [f"gantrytau/prebuilt/fmu/GantryTau{model}-fmi{fmi}.fmu" for model in ("Controller", "Plant", "DynamicPlant") for fmi in (2, 3)]
 
 
 def _tracked() -> list[str]:
