@@ -24,22 +24,8 @@
  * parts on the actuators and the IK.
  */
 
-/* The dynamics kernels' header repeats the preamble every kernels header has (the status, link
- * and limit names, the guarded reciprocal and square root), already defined by
- * gantrytau_kernels.h in this unit: its copies get names of their own here (identical
- * definitions; its kernels call its own reciprocal), and the two headers' settings and pose
- * layout, the same macros with the same values, are defined once. */
-#define gt_status_names gt_dynamics_status_names
-#define gt_link_labels gt_dynamics_link_labels
-#define gt_limit_labels gt_dynamics_limit_labels
-#define gt_safe_inverse gt_dynamics_safe_inverse
-#define gt_safe_sqrt gt_dynamics_safe_sqrt
+/* the dynamics kernels (they include gantrytau_kernels.h for the settings and the guarded helpers) */
 #include "gantrytau_dynamics_kernels.h"
-#undef gt_status_names
-#undef gt_link_labels
-#undef gt_limit_labels
-#undef gt_safe_inverse
-#undef gt_safe_sqrt
 
 /* Inlined wherever called, so that each call's sizes are constants the loops unroll to. */
 #if defined(__GNUC__)
